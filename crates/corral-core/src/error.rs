@@ -1,0 +1,53 @@
+//! Errors of the core crate.
+
+use thiserror::Error;
+
+/// A task file or catalog name that cannot be used. Messages name the file, the field and
+/// what to change.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum TaskError {
+    /// The file could not be read.
+    #[error("{file}: cannot read task file: {message}")]
+    Io {
+        /// File path.
+        file: String,
+        /// OS error.
+        message: String,
+    },
+    /// The TOML is malformed or a field has the wrong type or an unknown name.
+    #[error("{file}: {message}")]
+    Parse {
+        /// File path.
+        file: String,
+        /// Parser message (with line and column).
+        message: String,
+    },
+    /// The file parses but describes an impossible task.
+    #[error("{}{field}: {message}", file.as_ref().map(|f| format!("{f}: ")).unwrap_or_default())]
+    Invalid {
+        /// File path, once known.
+        file: Option<String>,
+        /// Field path, e.g. `objects[3].pose`.
+        field: String,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+    /// Neither a file nor a catalog name.
+    #[error("`{name}` is neither a task file nor a catalog name; catalog names are: {}", known.join(", "))]
+    NotFound {
+        /// What was asked for.
+        name: String,
+        /// Catalog names.
+        known: Vec<String>,
+    },
+}
+
+impl TaskError {
+    /// Attaches the file name to a validation error.
+    pub fn in_file(self, file: &str) -> TaskError {
+        match self {
+            TaskError::Invalid { file: None, field, message } => TaskError::Invalid { file: Some(file.to_string()), field, message },
+            e => e,
+        }
+    }
+}

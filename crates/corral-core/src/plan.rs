@@ -1,0 +1,110 @@
+//! Plans: what every planner produces. A [`Plan`] is a sequence of [`PlanStep`]s, so the
+//! executor, metrics, renderer and service treat object-centric planners (OCP: object
+//! motions) and robot-centric ones (pushes, end-effector paths with transits) alike.
+
+use crate::math::Pose2;
+use crate::scene::{ObjectId, State};
+use serde::{Deserialize, Serialize};
+
+/// How an OCP motion was generated (paper 002 Sec. V-C).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MotionMode {
+    /// Mode I: ε-greedy straight line.
+    StraightLine,
+    /// Mode II: Soft-A* path to the optimal cell.
+    SoftAStar,
+    /// Any other generator (later planners, boundary guard).
+    Other,
+}
+
+/// One object's desired trajectory 𝒯^i (an object-centric action).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectMotion {
+    /// The activated object.
+    pub object: ObjectId,
+    /// Waypoints ŝ_1 … ŝ_K in SE(2).
+    pub waypoints: Vec<Pose2>,
+    /// Which exploration mode produced it.
+    pub mode: MotionMode,
+}
+
+/// A robot push: the pusher goes (lifted) to `start`, lowers, and follows `path` on the table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotPush {
+    /// The object the push is aimed at, if any.
+    pub object: Option<ObjectId>,
+    /// End-effector pose where the push starts.
+    pub start: Pose2,
+    /// End-effector poses along the push (on the table).
+    pub path: Vec<Pose2>,
+}
+
+/// A pusher move between pushes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Transit {
+    /// End-effector poses.
+    pub path: Vec<Pose2>,
+    /// Whether the pusher is lifted above the table (otherwise it moves planar and must
+    /// avoid objects).
+    pub lifted: bool,
+}
+
+/// One step of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum PlanStep {
+    /// Object-centric motion.
+    Motion(ObjectMotion),
+    /// Robot push.
+    Push(RobotPush),
+    /// Pusher transit.
+    Transit(Transit),
+}
+
+/// A step with the arrangement the planner's model predicts after it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannedStep {
+    /// The step.
+    #[serde(flatten)]
+    pub step: PlanStep,
+    /// Predicted arrangement after the step (in the planner's model).
+    pub predicted: Option<State>,
+}
+
+/// A plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Plan {
+    /// Steps in execution order.
+    pub steps: Vec<PlannedStep>,
+}
+
+impl Plan {
+    /// Number of object-centric motions.
+    pub fn motions(&self) -> usize {
+        self.steps.iter().filter(|s| matches!(s.step, PlanStep::Motion(_))).count()
+    }
+    /// Number of robot pushes.
+    pub fn pushes(&self) -> usize {
+        self.steps.iter().filter(|s| matches!(s.step, PlanStep::Push(_))).count()
+    }
+    /// The object motions in order.
+    pub fn object_motions(&self) -> impl Iterator<Item = &ObjectMotion> {
+        self.steps.iter().filter_map(|s| match &s.step {
+            PlanStep::Motion(m) => Some(m),
+            _ => None,
+        })
+    }
+    /// The last predicted arrangement, if any.
+    pub fn final_prediction(&self) -> Option<&State> {
+        self.steps.iter().rev().find_map(|s| s.predicted.as_ref())
+    }
+    /// Appends another plan.
+    pub fn extend(&mut self, other: Plan) {
+        self.steps.extend(other.steps);
+    }
+    /// Whether the plan has no steps.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+}

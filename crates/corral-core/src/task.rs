@@ -1,0 +1,798 @@
+//! Task files: the serde [`TaskSpec`] mirrors the TOML file; [`TaskSpec::validate`] checks it
+//! once and resolves it into a [`Task`] that planners use (two-stage configuration).
+//!
+//! See `docs/task-format.md` for the file format with a full example.
+
+use crate::error::TaskError;
+use crate::geometry::{is_convex, Convex};
+use crate::goal::{ClusterGoal, Goal, GoalTerm, PoseTarget, Region, RegionGroup, RegionMode};
+use crate::math::{Pose2, Vec2};
+use crate::rng::{stream, Stream};
+use crate::scene::{Class, ClassId, Object, ObjectId, Obstacle, Part, Primitive, Shape, State, Workspace};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
+
+/// Default object mass (kg): a 4 cm wooden cube weighs about 40 g; chosen 0.05.
+pub const DEFAULT_MASS: f64 = 0.05;
+/// Default object–object / pusher friction coefficient (wood on wood, chosen 0.4).
+pub const DEFAULT_FRICTION: f64 = 0.4;
+/// Overlap tolerance when validating initial poses (m).
+pub const OVERLAP_TOLERANCE: f64 = 1e-4;
+
+const PALETTE: [&str; 8] = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+
+/// The task file, as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// Task name (catalog name or free text).
+    #[serde(default)]
+    pub name: String,
+    /// One-line description.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// Default seed for `[[generate]]` sections (overridden by `--seed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Planning budget the source paper uses for this task (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget_s: Option<f64>,
+    /// The table.
+    pub workspace: WorkspaceSpec,
+    /// Object classes.
+    #[serde(default)]
+    pub classes: Vec<ClassSpec>,
+    /// Static obstacles.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Explicitly placed objects.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub objects: Vec<ObjectSpec>,
+    /// Randomly placed objects (seeded).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub generate: Vec<GenerateSpec>,
+    /// The goal.
+    #[serde(default)]
+    pub goal: GoalSpec,
+}
+
+/// `[workspace]`: either `size` (centred at the origin) or `min` and `max`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct WorkspaceSpec {
+    /// `[width, height]` (m), centred at the origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<[f64; 2]>,
+    /// Lower-left corner (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 2]>,
+    /// Upper-right corner (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 2]>,
+    /// Out-of-bounds band inside the rectangle (m).
+    #[serde(default)]
+    pub out_of_bounds: f64,
+}
+
+/// `[[classes]]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassSpec {
+    /// Name referenced by objects and goals.
+    pub name: String,
+    /// `#rrggbb` display colour.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color: Option<String>,
+}
+
+/// `[[obstacles]]`: a convex polygon.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Vertices `[[x, y], …]` (m).
+    pub polygon: Vec<[f64; 2]>,
+}
+
+/// A shape in a task file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum ShapeSpec {
+    /// Rectangle `size = [w, h]`.
+    Box {
+        /// `[width, height]` (m).
+        size: [f64; 2],
+    },
+    /// Disk.
+    Circle {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Convex polygon.
+    Polygon {
+        /// Vertices (m), body frame.
+        points: Vec<[f64; 2]>,
+        /// Rotational symmetry order (default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        symmetry: Option<u32>,
+    },
+    /// Union of convex parts (non-convex shapes such as letters).
+    Compound {
+        /// Parts.
+        parts: Vec<PartSpec>,
+        /// Rotational symmetry order (default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        symmetry: Option<u32>,
+    },
+}
+
+/// One part of a compound shape.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PartSpec {
+    /// The convex primitive (`type = "box" | "circle" | "polygon"`).
+    #[serde(flatten)]
+    pub primitive: Primitive,
+    /// Offset `[x, y, theta]` in the shape frame.
+    #[serde(default)]
+    pub offset: [f64; 3],
+}
+
+/// `[[objects]]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// Unique non-negative id.
+    pub id: u32,
+    /// Class name.
+    pub class: String,
+    /// Footprint.
+    pub shape: ShapeSpec,
+    /// Initial pose `[x, y, theta]` (m, m, rad).
+    pub pose: [f64; 3],
+    /// Mass (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Friction coefficient.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+}
+
+/// `[[generate]]`: `count` objects of one class at random, non-overlapping poses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenerateSpec {
+    /// Class name.
+    pub class: String,
+    /// How many objects.
+    pub count: u32,
+    /// Footprint.
+    pub shape: ShapeSpec,
+    /// Mass (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Friction coefficient.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Placement rectangle `[[xmin, ymin], [xmax, ymax]]` (default: the inner workspace).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<[[f64; 2]; 2]>,
+    /// Minimum gap between generated objects (m, default 0.005).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gap: Option<f64>,
+    /// Random orientations (default true); `false` keeps θ = 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotate: Option<bool>,
+}
+
+/// `[goal]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct GoalSpec {
+    /// `[[goal.regions]]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub regions: Vec<RegionGroupSpec>,
+    /// `[[goal.poses]]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub poses: Vec<PoseGoalSpec>,
+    /// `[goal.clusters]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clusters: Option<ClusterSpec>,
+}
+
+/// `[[goal.regions]]`: the objects of a class (or listed ids) must lie in these regions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionGroupSpec {
+    /// Class whose objects this group constrains.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub class: Option<String>,
+    /// Object ids this group constrains (instead of `class`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objects: Option<Vec<u32>>,
+    /// `"any"` (default) or `"assign"`.
+    #[serde(default)]
+    pub mode: RegionMode,
+    /// Circular regions.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub circles: Vec<CircleSpec>,
+    /// Convex polygon regions.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygons: Vec<Vec<[f64; 2]>>,
+}
+
+/// A circle `{ center = [x, y], radius = r }`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    /// Centre (m).
+    pub center: [f64; 2],
+    /// Radius (m).
+    pub radius: f64,
+}
+
+/// `[[goal.poses]]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseGoalSpec {
+    /// Object id.
+    pub object: u32,
+    /// Goal pose `[x, y, theta]`.
+    pub pose: [f64; 3],
+    /// Position tolerance (m, default 0.01).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_tolerance: Option<f64>,
+    /// Rotation tolerance (rad, default 10°).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation_tolerance: Option<f64>,
+    /// Rotational symmetry order (default: the shape's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetry: Option<u32>,
+}
+
+/// `[goal.clusters]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClusterSpec {
+    /// ε_d (m).
+    pub epsilon: f64,
+    /// ρ (m; default ε_d + 2 × mean object size).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rho: Option<f64>,
+    /// λ (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lambda: Option<f64>,
+}
+
+/// A validated task: scene, goal and initial arrangement.
+#[derive(Debug, Clone)]
+pub struct Task {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub description: String,
+    /// Table.
+    pub workspace: Workspace,
+    /// Classes, indexed by [`ClassId`].
+    pub classes: Vec<Class>,
+    /// Objects; [`State::poses`] is aligned with this list.
+    pub objects: Vec<Object>,
+    /// Static obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// Goal.
+    pub goal: Goal,
+    /// Initial arrangement.
+    pub initial: State,
+    /// Planning budget from the source paper (s), if the file gives one.
+    pub budget_s: Option<f64>,
+    /// Seed used for generated objects.
+    pub seed: u64,
+    /// The spec this task was built from.
+    pub spec: TaskSpec,
+}
+
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> TaskError {
+    TaskError::Invalid { file: None, field: field.into(), message: message.into() }
+}
+
+fn finite(field: &str, vals: &[f64]) -> Result<(), TaskError> {
+    if vals.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(invalid(field, "contains a NaN or infinite number; write a finite value in metres/radians"))
+    }
+}
+
+impl ShapeSpec {
+    /// Validates and builds the shape; `field` names it in errors.
+    pub fn build(&self, field: &str) -> Result<Shape, TaskError> {
+        let prim = |p: &Primitive, f: &str| -> Result<(), TaskError> {
+            match p {
+                Primitive::Box { size } => {
+                    finite(f, size)?;
+                    if size[0] <= 0.0 || size[1] <= 0.0 {
+                        return Err(invalid(format!("{f}.size"), format!("box sides must be positive, got {size:?}")));
+                    }
+                }
+                Primitive::Circle { radius } => {
+                    finite(f, &[*radius])?;
+                    if *radius <= 0.0 {
+                        return Err(invalid(format!("{f}.radius"), format!("radius must be positive, got {radius}")));
+                    }
+                }
+                Primitive::Polygon { points } => {
+                    let flat: Vec<f64> = points.iter().flat_map(|p| [p[0], p[1]]).collect();
+                    finite(f, &flat)?;
+                    let v: Vec<Vec2> = points.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+                    if v.len() < 3 || !is_convex(&v) {
+                        return Err(invalid(
+                            format!("{f}.points"),
+                            "polygon must have at least 3 vertices and be convex; split a non-convex shape into parts with type = \"compound\"",
+                        ));
+                    }
+                }
+            }
+            Ok(())
+        };
+        match self {
+            ShapeSpec::Box { size } => {
+                let p = Primitive::Box { size: *size };
+                prim(&p, field)?;
+                Ok(Shape::cuboid(size[0], size[1]))
+            }
+            ShapeSpec::Circle { radius } => {
+                prim(&Primitive::Circle { radius: *radius }, field)?;
+                Ok(Shape::circle(*radius))
+            }
+            ShapeSpec::Polygon { points, symmetry } => {
+                let p = Primitive::Polygon { points: points.clone() };
+                prim(&p, field)?;
+                Ok(Shape::new(vec![Part { offset: Pose2::default(), primitive: p }], symmetry.unwrap_or(1)))
+            }
+            ShapeSpec::Compound { parts, symmetry } => {
+                if parts.is_empty() {
+                    return Err(invalid(format!("{field}.parts"), "a compound shape needs at least one part"));
+                }
+                let mut out = Vec::with_capacity(parts.len());
+                for (k, p) in parts.iter().enumerate() {
+                    let f = format!("{field}.parts[{k}]");
+                    prim(&p.primitive, &f)?;
+                    finite(&format!("{f}.offset"), &p.offset)?;
+                    out.push(Part { offset: Pose2::from(p.offset), primitive: p.primitive.clone() });
+                }
+                Ok(Shape::new(out, symmetry.unwrap_or(1)))
+            }
+        }
+    }
+}
+
+impl TaskSpec {
+    /// Parses TOML text. `origin` names the file in error messages.
+    pub fn from_toml(text: &str, origin: &str) -> Result<TaskSpec, TaskError> {
+        toml::from_str(text).map_err(|e| TaskError::Parse { file: origin.to_string(), message: e.to_string() })
+    }
+
+    /// Reads and parses a task file.
+    pub fn load(path: &Path) -> Result<TaskSpec, TaskError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| TaskError::Io { file: path.display().to_string(), message: e.to_string() })?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Serialises back to TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialise task: {e}\n"))
+    }
+
+    /// Validates the spec and resolves it into a [`Task`]. `seed` overrides the file's
+    /// `seed` for `[[generate]]` sections.
+    pub fn validate(&self, seed: Option<u64>) -> Result<Task, TaskError> {
+        let seed = seed.or(self.seed).unwrap_or(0);
+        // --- workspace
+        let w = &self.workspace;
+        let (min, max) = match (w.size, w.min, w.max) {
+            (Some(s), None, None) => {
+                finite("workspace.size", &s)?;
+                ([-s[0] / 2.0, -s[1] / 2.0], [s[0] / 2.0, s[1] / 2.0])
+            }
+            (None, Some(a), Some(b)) => {
+                finite("workspace.min", &a)?;
+                finite("workspace.max", &b)?;
+                (a, b)
+            }
+            _ => {
+                return Err(invalid(
+                    "workspace",
+                    "give either `size = [width, height]` (centred at the origin) or both `min` and `max`",
+                ))
+            }
+        };
+        if max[0] <= min[0] || max[1] <= min[1] {
+            return Err(invalid("workspace", "the workspace rectangle must have positive width and height"));
+        }
+        finite("workspace.out_of_bounds", &[w.out_of_bounds])?;
+        if w.out_of_bounds < 0.0 || 2.0 * w.out_of_bounds >= (max[0] - min[0]).min(max[1] - min[1]) {
+            return Err(invalid(
+                "workspace.out_of_bounds",
+                "the band must be ≥ 0 and leave a non-empty inner rectangle",
+            ));
+        }
+        let workspace = Workspace {
+            min: Vec2::new(min[0], min[1]),
+            max: Vec2::new(max[0], max[1]),
+            band: w.out_of_bounds,
+        };
+        // --- classes
+        if self.classes.is_empty() {
+            return Err(invalid("classes", "declare at least one [[classes]] entry with a `name`"));
+        }
+        let mut class_index: BTreeMap<&str, ClassId> = BTreeMap::new();
+        let mut classes = Vec::new();
+        for (k, c) in self.classes.iter().enumerate() {
+            if c.name.is_empty() {
+                return Err(invalid(format!("classes[{k}].name"), "class names must not be empty"));
+            }
+            if class_index.insert(c.name.as_str(), ClassId(k as u16)).is_some() {
+                return Err(invalid(format!("classes[{k}].name"), format!("class `{}` is declared twice", c.name)));
+            }
+            let color = match &c.color {
+                Some(col) => {
+                    let ok = col.len() == 7 && col.starts_with('#') && col[1..].chars().all(|ch| ch.is_ascii_hexdigit());
+                    if !ok {
+                        return Err(invalid(format!("classes[{k}].color"), format!("`{col}` is not a colour; write `#rrggbb`")));
+                    }
+                    col.clone()
+                }
+                None => PALETTE[k % PALETTE.len()].to_string(),
+            };
+            classes.push(Class { name: c.name.clone(), color });
+        }
+        let lookup_class = |name: &str, field: String| -> Result<ClassId, TaskError> {
+            class_index.get(name).copied().ok_or_else(|| {
+                let known: Vec<&str> = class_index.keys().copied().collect();
+                invalid(field, format!("unknown class `{name}`; declared classes are {known:?} — add a [[classes]] entry or fix the name"))
+            })
+        };
+        // --- obstacles
+        let mut obstacles = Vec::new();
+        for (k, o) in self.obstacles.iter().enumerate() {
+            let f = format!("obstacles[{k}].polygon");
+            let flat: Vec<f64> = o.polygon.iter().flat_map(|p| [p[0], p[1]]).collect();
+            finite(&f, &flat)?;
+            let v: Vec<Vec2> = o.polygon.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+            if v.len() < 3 || !is_convex(&v) {
+                return Err(invalid(f, "an obstacle must be a convex polygon with at least 3 vertices; split others into several obstacles"));
+            }
+            obstacles.push(Obstacle { polygon: crate::geometry::convex_hull(&v) });
+        }
+        // --- explicit objects
+        let mut objects: Vec<Object> = Vec::new();
+        let mut poses: Vec<Pose2> = Vec::new();
+        let mut fields: Vec<String> = Vec::new();
+        let mut ids: HashSet<u32> = HashSet::new();
+        let check_mass = |m: Option<f64>, f: String| -> Result<f64, TaskError> {
+            let m = m.unwrap_or(DEFAULT_MASS);
+            if !m.is_finite() || m <= 0.0 {
+                return Err(invalid(f, format!("mass must be a positive number of kilograms, got {m}")));
+            }
+            Ok(m)
+        };
+        let check_friction = |mu: Option<f64>, f: String| -> Result<f64, TaskError> {
+            let mu = mu.unwrap_or(DEFAULT_FRICTION);
+            if !mu.is_finite() || mu < 0.0 {
+                return Err(invalid(f, format!("friction must be a number ≥ 0, got {mu}")));
+            }
+            Ok(mu)
+        };
+        for (k, o) in self.objects.iter().enumerate() {
+            let f = format!("objects[{k}]");
+            if !ids.insert(o.id) {
+                return Err(invalid(format!("{f}.id"), format!("id {} is used twice; ids must be unique", o.id)));
+            }
+            let class = lookup_class(&o.class, format!("{f}.class"))?;
+            let shape = o.shape.build(&format!("{f}.shape"))?;
+            finite(&format!("{f}.pose"), &o.pose)?;
+            let pose = Pose2::from(o.pose);
+            if !workspace.contains(pose.position()) {
+                let (lo, hi) = workspace.inner();
+                return Err(invalid(
+                    format!("{f}.pose"),
+                    format!(
+                        "object {} at ({:.3}, {:.3}) is off the table: positions must lie in [{:.3}, {:.3}] × [{:.3}, {:.3}] (inside the out-of-bounds band)",
+                        o.id, pose.x, pose.y, lo.x, hi.x, lo.y, hi.y
+                    ),
+                ));
+            }
+            let mass = check_mass(o.mass, format!("{f}.mass"))?;
+            let friction = check_friction(o.friction, format!("{f}.friction"))?;
+            objects.push(Object { id: ObjectId(o.id), class, shape, mass, friction });
+            poses.push(pose);
+            fields.push(f);
+        }
+        // overlap among explicit objects and with obstacles
+        let obstacle_parts: Vec<Convex> = obstacles.iter().map(|o| o.convex()).collect();
+        for a in 0..objects.len() {
+            for b in (a + 1)..objects.len() {
+                if objects[a].shape.overlaps(&poses[a], &objects[b].shape, &poses[b], OVERLAP_TOLERANCE) {
+                    return Err(invalid(
+                        format!("{}.pose", fields[b]),
+                        format!(
+                            "object {} overlaps object {} ({}); move one of them so their footprints do not intersect",
+                            objects[b].id, objects[a].id, fields[a]
+                        ),
+                    ));
+                }
+            }
+            for (k, ob) in obstacle_parts.iter().enumerate() {
+                if objects[a].shape.overlaps_convex(&poses[a], ob, OVERLAP_TOLERANCE) {
+                    return Err(invalid(
+                        format!("{}.pose", fields[a]),
+                        format!("object {} overlaps obstacles[{k}]; move it off the obstacle", objects[a].id),
+                    ));
+                }
+            }
+        }
+        // --- generated objects
+        let mut rng = stream(seed, Stream::TaskGeneration);
+        let mut next_id = ids.iter().max().map_or(0, |m| m + 1);
+        for (k, g) in self.generate.iter().enumerate() {
+            let f = format!("generate[{k}]");
+            let class = lookup_class(&g.class, format!("{f}.class"))?;
+            let shape = g.shape.build(&format!("{f}.shape"))?;
+            let mass = check_mass(g.mass, format!("{f}.mass"))?;
+            let friction = check_friction(g.friction, format!("{f}.friction"))?;
+            let gap = g.gap.unwrap_or(0.005);
+            finite(&format!("{f}.gap"), &[gap])?;
+            let (ilo, ihi) = workspace.inner();
+            let (lo, hi) = match g.region {
+                Some(r) => {
+                    finite(&format!("{f}.region"), &[r[0][0], r[0][1], r[1][0], r[1][1]])?;
+                    (Vec2::new(r[0][0].max(ilo.x), r[0][1].max(ilo.y)), Vec2::new(r[1][0].min(ihi.x), r[1][1].min(ihi.y)))
+                }
+                None => (ilo, ihi),
+            };
+            // keep the whole footprint on the inner table so nothing starts in the band
+            let m = shape.bounding_radius();
+            let (lo, hi) = (Vec2::new(lo.x + m, lo.y + m), Vec2::new(hi.x - m, hi.y - m));
+            if hi.x <= lo.x || hi.y <= lo.y {
+                return Err(invalid(format!("{f}.region"), "the placement region is smaller than one object; enlarge it"));
+            }
+            let rotate = g.rotate.unwrap_or(true);
+            for n in 0..g.count {
+                let mut placed = false;
+                for _attempt in 0..20_000 {
+                    let p = Pose2::new(
+                        rng.random_range(lo.x..=hi.x),
+                        rng.random_range(lo.y..=hi.y),
+                        if rotate { rng.random_range(-std::f64::consts::PI..std::f64::consts::PI) } else { 0.0 },
+                    );
+                    let clash = objects.iter().zip(&poses).any(|(o, q)| {
+                        let near = p.position().dist(q.position()) < shape.bounding_radius() + o.shape.bounding_radius() + gap;
+                        near && min_gap(&shape, &p, &o.shape, q) <= gap
+                    }) || obstacle_parts.iter().any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
+                    if !clash {
+                        while ids.contains(&next_id) {
+                            next_id += 1;
+                        }
+                        ids.insert(next_id);
+                        objects.push(Object { id: ObjectId(next_id), class, shape: shape.clone(), mass, friction });
+                        poses.push(p);
+                        placed = true;
+                        break;
+                    }
+                }
+                if !placed {
+                    return Err(invalid(
+                        format!("{f}.count"),
+                        format!(
+                            "could only place {n} of {} objects without overlap (seed {seed}); lower `count`, shrink the shapes or enlarge the workspace",
+                            g.count
+                        ),
+                    ));
+                }
+            }
+        }
+        if objects.is_empty() {
+            return Err(invalid("objects", "the task has no objects; add [[objects]] or [[generate]] sections"));
+        }
+        // --- goal
+        let index_of = |id: u32| objects.iter().position(|o| o.id.0 == id);
+        let mut terms = Vec::new();
+        for (k, r) in self.goal.regions.iter().enumerate() {
+            let f = format!("goal.regions[{k}]");
+            let members: Vec<usize> = match (&r.class, &r.objects) {
+                (Some(c), None) => {
+                    let cid = lookup_class(c, format!("{f}.class"))?;
+                    objects.iter().enumerate().filter(|(_, o)| o.class == cid).map(|(i, _)| i).collect()
+                }
+                (None, Some(list)) => {
+                    let mut v = Vec::new();
+                    for id in list {
+                        v.push(index_of(*id).ok_or_else(|| invalid(format!("{f}.objects"), format!("unknown object id {id}")))?);
+                    }
+                    v
+                }
+                _ => return Err(invalid(f, "give exactly one of `class = \"name\"` or `objects = [ids]`")),
+            };
+            if members.is_empty() {
+                return Err(invalid(f, "this goal group constrains no objects (empty goal); check its class or ids"));
+            }
+            let mut regions = Vec::new();
+            for (j, c) in r.circles.iter().enumerate() {
+                finite(&format!("{f}.circles[{j}]"), &[c.center[0], c.center[1], c.radius])?;
+                if c.radius <= 0.0 {
+                    return Err(invalid(format!("{f}.circles[{j}].radius"), "goal radius must be positive"));
+                }
+                regions.push(Region::Circle { center: Vec2::new(c.center[0], c.center[1]), radius: c.radius });
+            }
+            for (j, poly) in r.polygons.iter().enumerate() {
+                let v: Vec<Vec2> = poly.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+                if v.iter().any(|p| !p.is_finite()) || v.len() < 3 || !is_convex(&v) {
+                    return Err(invalid(format!("{f}.polygons[{j}]"), "goal polygons must be convex with ≥ 3 finite vertices"));
+                }
+                regions.push(Region::Polygon { points: crate::geometry::convex_hull(&v) });
+            }
+            if regions.is_empty() {
+                return Err(invalid(f, "empty goal: give at least one region in `circles` or `polygons`"));
+            }
+            if r.mode == RegionMode::Assign && regions.len() < members.len() {
+                return Err(invalid(
+                    format!("{f}.mode"),
+                    format!("`assign` needs one region per object: {} objects but {} regions", members.len(), regions.len()),
+                ));
+            }
+            terms.push(GoalTerm::Regions(RegionGroup { objects: members, regions, mode: r.mode }));
+        }
+        if !self.goal.poses.is_empty() {
+            let mut targets = Vec::new();
+            for (k, p) in self.goal.poses.iter().enumerate() {
+                let f = format!("goal.poses[{k}]");
+                let i = index_of(p.object).ok_or_else(|| invalid(format!("{f}.object"), format!("unknown object id {}", p.object)))?;
+                finite(&format!("{f}.pose"), &p.pose)?;
+                let pt = p.position_tolerance.unwrap_or(0.01);
+                let rt = p.rotation_tolerance.unwrap_or(10f64.to_radians());
+                if !(pt > 0.0 && rt > 0.0 && pt.is_finite() && rt.is_finite()) {
+                    return Err(invalid(f, "tolerances must be positive"));
+                }
+                targets.push(PoseTarget {
+                    object: i,
+                    pose: Pose2::from(p.pose),
+                    position_tolerance: pt,
+                    rotation_tolerance: rt,
+                    symmetry: p.symmetry.unwrap_or(objects[i].shape.symmetry),
+                });
+            }
+            terms.push(GoalTerm::Poses { targets });
+        }
+        if let Some(c) = &self.goal.clusters {
+            finite("goal.clusters.epsilon", &[c.epsilon])?;
+            if c.epsilon <= 0.0 {
+                return Err(invalid("goal.clusters.epsilon", "ε_d must be positive (m)"));
+            }
+            let scale = objects.iter().map(|o| o.shape.size()).sum::<f64>() / objects.len() as f64;
+            let rho = c.rho.unwrap_or(c.epsilon + 2.0 * scale);
+            let lambda = c.lambda.unwrap_or(1.0);
+            if !(rho > 0.0 && lambda >= 0.0 && rho.is_finite() && lambda.is_finite()) {
+                return Err(invalid("goal.clusters", "rho must be > 0 and lambda ≥ 0"));
+            }
+            if classes.len() < 2 {
+                return Err(invalid("goal.clusters", "clustering needs at least two classes"));
+            }
+            terms.push(GoalTerm::Clusters(ClusterGoal { epsilon: c.epsilon, rho, lambda, scale }));
+        }
+        if terms.is_empty() {
+            return Err(invalid("goal", "empty goal: add [[goal.regions]], [[goal.poses]] or [goal.clusters]"));
+        }
+        if let Some(b) = self.budget_s {
+            if !(b.is_finite() && b > 0.0) {
+                return Err(invalid("budget_s", "the budget must be a positive number of seconds"));
+            }
+        }
+        Ok(Task {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            workspace,
+            classes,
+            objects,
+            obstacles,
+            goal: Goal { terms },
+            initial: State::new(poses),
+            budget_s: self.budget_s,
+            seed,
+            spec: self.clone(),
+        })
+    }
+}
+
+fn min_gap(a: &Shape, pa: &Pose2, b: &Shape, pb: &Pose2) -> f64 {
+    let pa_parts = a.world_parts(pa);
+    let pb_parts = b.world_parts(pb);
+    let mut d = f64::INFINITY;
+    for x in &pa_parts {
+        for y in &pb_parts {
+            d = d.min(x.distance(y));
+        }
+    }
+    d
+}
+
+impl Task {
+    /// Loads a task from a file path or a catalog name (see [`crate::catalog`]).
+    pub fn load(name_or_path: &str, seed: Option<u64>) -> Result<Task, TaskError> {
+        let path = Path::new(name_or_path);
+        let spec = if path.is_file() {
+            TaskSpec::load(path)?
+        } else if let Some(text) = crate::catalog::source(name_or_path) {
+            TaskSpec::from_toml(text, &format!("catalog:{name_or_path}"))?
+        } else {
+            return Err(TaskError::NotFound { name: name_or_path.to_string(), known: crate::catalog::names() });
+        };
+        let origin = if path.is_file() { path.display().to_string() } else { format!("catalog:{name_or_path}") };
+        spec.validate(seed).map_err(|e| e.in_file(&origin))
+    }
+
+    /// Number of objects.
+    pub fn len(&self) -> usize {
+        self.objects.len()
+    }
+    /// Whether the task has no objects (never true for a validated task).
+    pub fn is_empty(&self) -> bool {
+        self.objects.is_empty()
+    }
+    /// Index of an object id.
+    pub fn index_of(&self, id: ObjectId) -> Option<usize> {
+        self.objects.iter().position(|o| o.id == id)
+    }
+    /// Mean object size (m), the length scale of size-relative parameters.
+    pub fn object_scale(&self) -> f64 {
+        self.objects.iter().map(|o| o.shape.size()).sum::<f64>() / self.objects.len().max(1) as f64
+    }
+    /// Packing factor: summed object area over the inner workspace area.
+    pub fn packing_factor(&self) -> f64 {
+        self.objects.iter().map(|o| o.shape.area()).sum::<f64>() / self.workspace.inner_area()
+    }
+    /// Whether every object position in `s` is inside the workspace (paper 002 Eq. 3e).
+    pub fn valid(&self, s: &State) -> bool {
+        s.poses.iter().all(|p| self.workspace.contains(p.position()))
+    }
+
+    /// This task with its initial arrangement made explicit (no generators): the file
+    /// `corral tasks generate` writes.
+    pub fn instance_spec(&self) -> TaskSpec {
+        let mut spec = self.spec.clone();
+        spec.generate.clear();
+        spec.seed = None;
+        spec.objects = self
+            .objects
+            .iter()
+            .zip(&self.initial.poses)
+            .map(|(o, p)| ObjectSpec {
+                id: o.id.0,
+                class: self.classes[o.class.0 as usize].name.clone(),
+                shape: shape_to_spec(&o.shape),
+                pose: [round6(p.x), round6(p.y), round6(p.theta)],
+                mass: Some(o.mass),
+                friction: Some(o.friction),
+            })
+            .collect();
+        spec
+    }
+}
+
+fn round6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+fn shape_to_spec(s: &Shape) -> ShapeSpec {
+    if s.parts.len() == 1 && s.parts[0].offset == Pose2::default() {
+        match &s.parts[0].primitive {
+            Primitive::Box { size } => return ShapeSpec::Box { size: *size },
+            Primitive::Circle { radius } => return ShapeSpec::Circle { radius: *radius },
+            Primitive::Polygon { points } => return ShapeSpec::Polygon { points: points.clone(), symmetry: Some(s.symmetry) },
+        }
+    }
+    ShapeSpec::Compound {
+        parts: s.parts.iter().map(|p| PartSpec { primitive: p.primitive.clone(), offset: p.offset.to_array() }).collect(),
+        symmetry: Some(s.symmetry),
+    }
+}
