@@ -1,1 +1,42 @@
-fn main() {}
+//! `corral`: plan and execute pushing rearrangement from the command line.
+
+mod commands;
+mod render;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// corral — nonprehensile (pushing) rearrangement planning for many objects on a table.
+#[derive(Debug, Parser)]
+#[command(name = "corral", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// List, show and generate tasks.
+    #[command(subcommand)]
+    Tasks(commands::TasksCommand),
+    /// Plan in the physics model Π (Alg. 1 with Π as the world) and report the plan.
+    Plan(commands::PlanArgs),
+    /// Render a task's initial arrangement or a saved plan (SVG, PNG or GIF).
+    Render(commands::RenderArgs),
+    /// List the registered planners and their parameters.
+    Planners(commands::PlannersArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result: Result<()> = match cli.command {
+        Command::Tasks(c) => commands::tasks(c),
+        Command::Plan(a) => commands::plan(a),
+        Command::Render(a) => commands::render(a),
+        Command::Planners(a) => commands::planners(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(2);
+    }
+}

@@ -223,6 +223,13 @@ impl Goal {
         self.terms.iter().map(|t| t.evaluate(task, s, Some(grad))).sum()
     }
 
+    /// The part of h(s) that depends on object `i`'s pose (the sum of the terms that involve
+    /// `i`). Minimising it over `i`'s position minimises h, at a fraction of the cost; the
+    /// Soft-A* search for g* uses it.
+    pub fn heuristic_involving(&self, task: &Task, s: &State, i: usize) -> f64 {
+        self.terms.iter().filter(|t| t.involves(i)).map(|t| t.evaluate(task, s, None)).sum()
+    }
+
     /// Full report: criterion, heuristic and per-object status.
     pub fn report(&self, task: &Task, s: &State) -> GoalReport {
         let mut at_goal = vec![true; s.len()];
@@ -309,6 +316,15 @@ impl RegionGroup {
 }
 
 impl GoalTerm {
+    /// Whether the term depends on object `i`.
+    pub fn involves(&self, i: usize) -> bool {
+        match self {
+            GoalTerm::Regions(g) => g.objects.contains(&i),
+            GoalTerm::Poses { targets } => targets.iter().any(|t| t.object == i),
+            GoalTerm::Clusters(_) => true,
+        }
+    }
+
     /// Whether this term holds.
     pub fn satisfied(&self, task: &Task, s: &State) -> bool {
         match self {

@@ -289,6 +289,64 @@ impl Obstacle {
     }
 }
 
+/// The robot's pusher (end-effector footprint on the table).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Pusher {
+    /// A round finger.
+    Disk {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A flat fence whose pose is SE(2); its long side is along the local y axis and it
+    /// pushes along its local x axis.
+    Fence {
+        /// Length of the flat face (m).
+        width: f64,
+        /// Thickness (m).
+        thickness: f64,
+    },
+}
+
+impl Default for Pusher {
+    fn default() -> Self {
+        Pusher::Disk { radius: 0.01 }
+    }
+}
+
+impl Pusher {
+    /// The pusher's footprint at `pose` as a convex part.
+    pub fn convex(&self, pose: &Pose2) -> Convex {
+        match self {
+            Pusher::Disk { radius } => Convex::Circle { center: pose.position(), radius: *radius },
+            Pusher::Fence { width, thickness } => {
+                let (hx, hy) = (thickness / 2.0, width / 2.0);
+                Convex::Polygon(vec![
+                    pose.transform_point(Vec2::new(-hx, -hy)),
+                    pose.transform_point(Vec2::new(hx, -hy)),
+                    pose.transform_point(Vec2::new(hx, hy)),
+                    pose.transform_point(Vec2::new(-hx, hy)),
+                ])
+            }
+        }
+    }
+    /// Half-extent along the pushing direction: how far the pusher's centre stays behind
+    /// the contact point (m).
+    pub fn depth(&self) -> f64 {
+        match self {
+            Pusher::Disk { radius } => *radius,
+            Pusher::Fence { thickness, .. } => thickness / 2.0,
+        }
+    }
+    /// Whether the dimensions are positive and finite.
+    pub fn is_valid(&self) -> bool {
+        match self {
+            Pusher::Disk { radius } => radius.is_finite() && *radius > 0.0,
+            Pusher::Fence { width, thickness } => width.is_finite() && thickness.is_finite() && *width > 0.0 && *thickness > 0.0,
+        }
+    }
+}
+
 /// An arrangement: one pose per object, in the order of [`crate::task::Task::objects`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct State {

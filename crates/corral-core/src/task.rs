@@ -8,7 +8,7 @@ use crate::geometry::{is_convex, Convex};
 use crate::goal::{ClusterGoal, Goal, GoalTerm, PoseTarget, Region, RegionGroup, RegionMode};
 use crate::math::{Pose2, Vec2};
 use crate::rng::{stream, Stream};
-use crate::scene::{Class, ClassId, Object, ObjectId, Obstacle, Part, Primitive, Shape, State, Workspace};
+use crate::scene::{Class, ClassId, Object, ObjectId, Obstacle, Part, Primitive, Pusher, Shape, State, Workspace};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashSet};
@@ -56,6 +56,9 @@ pub struct TaskSpec {
     /// The goal.
     #[serde(default)]
     pub goal: GoalSpec,
+    /// The robot's pusher (default: a disk of radius 1 cm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pusher: Option<Pusher>,
 }
 
 /// `[workspace]`: either `size` (centred at the origin) or `min` and `max`.
@@ -285,6 +288,8 @@ pub struct Task {
     pub initial: State,
     /// Planning budget from the source paper (s), if the file gives one.
     pub budget_s: Option<f64>,
+    /// The robot's pusher.
+    pub pusher: Pusher,
     /// Seed used for generated objects.
     pub seed: u64,
     /// The spec this task was built from.
@@ -688,7 +693,12 @@ impl TaskSpec {
                 return Err(invalid("budget_s", "the budget must be a positive number of seconds"));
             }
         }
+        let pusher = self.pusher.unwrap_or_default();
+        if !pusher.is_valid() {
+            return Err(invalid("pusher", "pusher dimensions must be positive numbers of metres"));
+        }
         Ok(Task {
+            pusher,
             name: self.name.clone(),
             description: self.description.clone(),
             workspace,

@@ -1,1 +1,27 @@
-//! placeholder during bring-up
+//! # corral-plan
+//!
+//! Planners behind the [`corral_core::planner::Planner`] interface:
+//!
+//! * [`ocp`] — OCP, the object-centric planner of paper 002 (Alg. 2–3), with
+//!   [`soft_astar`] (Sec. V-D);
+//! * [`model_loop`] — Alg. 1 run in the planning model Π;
+//! * [`registry`] — names to constructors and parameter lists.
+//!
+//! ```no_run
+//! use corral_core::{planner::Budget, task::Task};
+//! let task = Task::load("ocp/sort-goals-24", Some(0)).unwrap();
+//! let mut planner = corral_plan::registry::create("ocp", &task, &[]).unwrap();
+//! let run = corral_plan::model_loop::plan_in_model(planner.as_mut(), &task, &task.initial, 0, &Budget::seconds(30.0), &mut ());
+//! println!("goal reached: {}, motions: {}", run.goal_reached, run.plan.motions());
+//! ```
+#![warn(missing_docs)]
+
+pub mod model_loop;
+pub mod ocp;
+pub mod params;
+pub mod registry;
+pub mod soft_astar;
+
+pub use model_loop::{plan_in_model, ModelRun};
+pub use ocp::OcpPlanner;
+pub use params::OcpParams;

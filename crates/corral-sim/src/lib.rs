@@ -1,1 +1,21 @@
-//! placeholder during bring-up
+//! # corral-sim
+//!
+//! Physics for corral, on rapier2d (pinned) behind corral's own types.
+//!
+//! * [`ObjectCentricModel`] — the object-centric transition function Π of paper 002
+//!   (Eq. 2): `s' = Π(s, i, 𝒯^i)`. The activated object is driven along its waypoints as a
+//!   kinematic body (the virtual actuator of Sec. IV-A); the other objects react through
+//!   contacts and come to rest under table friction (quasi-static).
+//! * [`RapierObjectModel`] — the rapier2d implementation.
+//!
+//! Branching is exact: every rollout builds a fresh rapier world from the stored
+//! [`State`](corral_core::State) (poses only; objects are at rest between motions), so no
+//! contact cache or solver warm start leaks from one branch to another, and the same input
+//! gives a bit-identical output.
+#![warn(missing_docs)]
+
+mod world;
+
+pub use world::{
+    ObjectCentricModel, PhysicsParams, RapierObjectModel, Recording, Rollout, RolloutEnd, TABLE_GRAVITY,
+};

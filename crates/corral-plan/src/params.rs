@@ -1,0 +1,191 @@
+//! Planner parameters as plain structs with `Default`, settable by name
+//! (`--param name=value`) and self-describing for docs and benchmark records.
+
+use corral_core::planner::{ParamError, ParamInfo};
+use corral_sim::PhysicsParams;
+use serde::{Deserialize, Serialize};
+
+/// Parses and range-checks one value.
+fn parse_in<T: std::str::FromStr + PartialOrd + Copy + std::fmt::Display>(name: &str, value: &str, lo: T, hi: T) -> Result<T, ParamError> {
+    let v: T = value.parse().map_err(|_| ParamError::BadValue {
+        name: name.to_string(),
+        value: value.to_string(),
+        reason: "not a number".to_string(),
+    })?;
+    // NaN fails both comparisons and is rejected here as well
+    if !(v >= lo && v <= hi) {
+        return Err(ParamError::BadValue { name: name.to_string(), value: value.to_string(), reason: format!("must lie in [{lo}, {hi}]") });
+    }
+    Ok(v)
+}
+
+/// Defines a parameter struct with `Default`, `describe()` and `set()`, from one table.
+macro_rules! define_params {
+    (
+        $(#[$meta:meta])* $name:ident, $planner:literal {
+            $( $(#[$fmeta:meta])* $field:ident : $ty:ty = $default:expr, [$lo:expr, $hi:expr], $unit:literal, $doc:literal, $source:literal; )*
+        }
+        physics: $phys:ident
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        pub struct $name {
+            $( $(#[$fmeta])* pub $field: $ty, )*
+            /// Physics model parameters (`physics.*`).
+            pub $phys: PhysicsParams,
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self { $( $field: $default, )* $phys: PhysicsParams::default() }
+            }
+        }
+
+        impl $name {
+            /// Every parameter with its default, unit, range, meaning and source.
+            pub fn describe() -> Vec<ParamInfo> {
+                let d = Self::default();
+                let mut v = vec![ $( ParamInfo {
+                    name: stringify!($field),
+                    default: d.$field.to_string(),
+                    unit: $unit,
+                    range: concat!("[", stringify!($lo), ", ", stringify!($hi), "]"),
+                    doc: $doc,
+                    source: $source,
+                }, )* ];
+                v.extend(physics_describe(&d.$phys));
+                v
+            }
+
+            /// Sets a parameter from text.
+            pub fn set(&mut self, name: &str, value: &str) -> Result<(), ParamError> {
+                let backup = self.clone();
+                match name {
+                    $( stringify!($field) => { self.$field = parse_in::<$ty>(name, value, $lo, $hi)?; } )*
+                    other => {
+                        if let Some(p) = other.strip_prefix("physics.") {
+                            return physics_set(&mut self.$phys, p, value);
+                        }
+                        return Err(ParamError::Unknown {
+                            planner: $planner.to_string(),
+                            name: name.to_string(),
+                            known: Self::describe().iter().map(|p| p.name.to_string()).collect(),
+                        });
+                    }
+                }
+                self.check().inspect_err(|_| *self = backup)
+            }
+
+            /// Current values as `(name, value)` pairs, for records.
+            pub fn values(&self) -> Vec<(String, String)> {
+                let mut v = vec![ $( (stringify!($field).to_string(), self.$field.to_string()), )* ];
+                v.extend(physics_values(&self.$phys));
+                v
+            }
+        }
+    };
+}
+
+define_params! {
+    /// Parameters of OCP (paper 002). Lengths marked "× object size" are multiples of the
+    /// task's mean object size, so one set of defaults works from 2.5 cm to 7 cm objects.
+    OcpParams, "ocp" {
+        /// S_max: maximum motion-tree size (nodes).
+        s_max: usize = 100, [2, 100000], "nodes", "S_max, maximum number of tree nodes per planning cycle (Alg. 2)", "paper 002 Sec. VII-B studies 20–500; chosen 100 as the middle of Fig. 9's range";
+        /// D_max: maximum tree depth = motions per planning cycle.
+        d_max: usize = 4, [1, 1000], "motions", "D_max, planning horizon: maximum depth of the tree and motions per cycle (Eq. 3b, Eq. 4)", "chosen 4: short enough that Γ's deviations stay small before replanning, long enough to clear a path then place an object (paper leaves it open)";
+        /// p_A*: probability of Mode II.
+        p_astar: f64 = 0.5, [0.0, 1.0], "probability", "p_A*, probability of a Mode II (Soft-A*) expansion (Alg. 3)", "paper 002 Fig. 9 studies 0–1; chosen 0.5";
+        /// ε of the ε-greedy Mode I.
+        epsilon: f64 = 0.2, [0.0, 1.0], "probability", "ε, probability that Mode I picks a uniformly random direction instead of the descent direction (Sec. V-C)", "chosen 0.2 (paper leaves it open)";
+        /// k of the stretching function f(x) = x^k.
+        k: f64 = 2.0, [1.0, 10.0], "-", "k > 1, exponent of the stretching function f(x) = x^k in the activation mixture (Eq. 5)", "chosen 2 (paper: k > 1)";
+        /// σ of the activation Gaussians.
+        sigma: f64 = 1.5, [0.01, 100.0], "× object size", "σ of the Gaussian mixture for object activation (Eq. 5b)", "chosen 1.5 object sizes: a neighbour touching the object gets weight e^{-1/4.5} ≈ 0.8, one three sizes away e^{-2} ≈ 0.14";
+        /// l_min of Mode I.
+        l_min: f64 = 1.0, [0.0, 100.0], "× object size", "l_min, shortest Mode I straight line (Sec. V-C)", "chosen 1 object size (paper: chosen by workspace and problem scale)";
+        /// l_max of Mode I.
+        l_max: f64 = 3.0, [0.0, 100.0], "× object size", "l_max, longest Mode I straight line (Sec. V-C)", "chosen 3 object sizes";
+        /// Largest |Δθ| of Mode I.
+        max_rotation: f64 = std::f64::consts::PI, [0.0, 3.141592653589793], "rad", "bound of the Mode I rotation Δθ ∈ [−max, max] (Sec. V-C)", "paper 002 Sec. V-C: Δθ ∈ [−π, π]";
+        /// Δ: Soft-A* cell size.
+        grid: f64 = 1.0, [0.1, 20.0], "× object size", "Δ, Soft-A* grid cell size (Sec. V-D)", "paper 002 Sec. V-D: a cell similar to the object size works well";
+        /// C_min of Eq. 6a.
+        c_min: f64 = 0.75, [0.0, 20.0], "× object size", "C_min, distance to the nearest other object below which a cell is unacceptable (Eq. 6a)", "chosen 0.75: centres closer than ¾ of a side always overlap for cubes";
+        /// C_max of Eq. 6a.
+        c_max: f64 = 1.5, [0.0, 40.0], "× object size", "C_max, distance above which a cell is free (Eq. 6a)", "chosen 1.5: beyond the diagonal (≈1.41) two cubes cannot touch";
+        /// Cap on expansion attempts per cycle.
+        max_attempts: usize = 2000, [1, 100000000], "attempts", "expansion attempts per cycle before giving up on filling the tree (Alg. 2 loops until S_max nodes)", "chosen 20 × S_max so a cycle whose expansions are all infeasible still ends without the budget";
+    }
+    physics: physics
+}
+
+fn physics_describe(p: &PhysicsParams) -> Vec<ParamInfo> {
+    vec![
+        ParamInfo { name: "physics.dt", default: p.dt.to_string(), unit: "s", range: "(0, 0.1]", doc: "integration step of Π", source: "chosen 1/60 s, rapier's default" },
+        ParamInfo { name: "physics.drive_speed", default: p.drive_speed.to_string(), unit: "m/s", range: "(0, 10]", doc: "speed of the activated object along its waypoints in Π", source: "chosen 0.15 m/s, a careful pushing speed; slow enough for quasi-static outcomes" },
+        ParamInfo { name: "physics.drive_angular_speed", default: p.drive_angular_speed.to_string(), unit: "rad/s", range: "(0, 100]", doc: "angular speed of the activated object in Π", source: "chosen 1.5 rad/s" },
+        ParamInfo { name: "physics.table_friction", default: p.table_friction.to_string(), unit: "-", range: "[0, 5]", doc: "Coulomb friction coefficient object–table (deceleration μ·g)", source: "chosen 0.35, wood on a laminate table" },
+        ParamInfo { name: "physics.max_settle_steps", default: p.max_settle_steps.to_string(), unit: "steps", range: "[0, 10000]", doc: "steps after the motion for pushed objects to come to rest", source: "chosen 45 (0.75 s), enough for μg = 3.4 m/s² to stop 0.5 m/s" },
+        ParamInfo { name: "physics.rest_speed", default: p.rest_speed.to_string(), unit: "m/s", range: "[0, 1]", doc: "speed below which an object counts as at rest", source: "chosen 2 mm/s" },
+        ParamInfo { name: "physics.solver_iterations", default: p.solver_iterations.to_string(), unit: "-", range: "[1, 100]", doc: "velocity-solver iterations per step", source: "rapier's default 4" },
+    ]
+}
+
+fn physics_values(p: &PhysicsParams) -> Vec<(String, String)> {
+    physics_describe(p).into_iter().map(|i| (i.name.to_string(), i.default)).collect()
+}
+
+fn physics_set(p: &mut PhysicsParams, name: &str, value: &str) -> Result<(), ParamError> {
+    let full = format!("physics.{name}");
+    match name {
+        "dt" => p.dt = parse_in(&full, value, 1e-5, 0.1)?,
+        "drive_speed" => p.drive_speed = parse_in(&full, value, 1e-4, 10.0)?,
+        "drive_angular_speed" => p.drive_angular_speed = parse_in(&full, value, 1e-4, 100.0)?,
+        "table_friction" => p.table_friction = parse_in(&full, value, 0.0, 5.0)?,
+        "max_settle_steps" => p.max_settle_steps = parse_in(&full, value, 0, 10000)?,
+        "rest_speed" => p.rest_speed = parse_in(&full, value, 0.0, 1.0)?,
+        "solver_iterations" => p.solver_iterations = parse_in(&full, value, 1, 100)?,
+        _ => {
+            return Err(ParamError::Unknown {
+                planner: "physics".to_string(),
+                name: full,
+                known: physics_describe(p).iter().map(|i| i.name.to_string()).collect(),
+            })
+        }
+    }
+    Ok(())
+}
+
+impl OcpParams {
+    fn check(&self) -> Result<(), ParamError> {
+        if self.l_min > self.l_max {
+            return Err(ParamError::BadValue { name: "l_min".into(), value: self.l_min.to_string(), reason: format!("l_min must not exceed l_max = {}", self.l_max) });
+        }
+        if self.c_min > self.c_max {
+            return Err(ParamError::BadValue { name: "c_min".into(), value: self.c_min.to_string(), reason: format!("c_min must not exceed c_max = {}", self.c_max) });
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_and_reject() {
+        let mut p = OcpParams::default();
+        p.set("s_max", "200").unwrap();
+        assert_eq!(p.s_max, 200);
+        p.set("physics.dt", "0.01").unwrap();
+        assert_eq!(p.physics.dt, 0.01);
+        assert!(matches!(p.set("s_max", "x"), Err(ParamError::BadValue { .. })));
+        assert!(matches!(p.set("p_astar", "1.5"), Err(ParamError::BadValue { .. })));
+        assert!(matches!(p.set("p_astar", "NaN"), Err(ParamError::BadValue { .. })));
+        assert!(matches!(p.set("nope", "1"), Err(ParamError::Unknown { .. })));
+        assert!(matches!(p.set("l_min", "50"), Err(ParamError::BadValue { .. })));
+        let names: Vec<_> = OcpParams::describe().iter().map(|d| d.name).collect();
+        assert!(names.contains(&"s_max") && names.contains(&"physics.table_friction"));
+    }
+}

@@ -1,0 +1,84 @@
+//! The planner registry: names to constructors with their parameter lists.
+
+use crate::ocp::OcpPlanner;
+use crate::params::OcpParams;
+use corral_core::planner::{split_param, ParamError, ParamInfo, Planner};
+use corral_core::task::Task;
+use thiserror::Error;
+
+/// A registered planner.
+#[derive(Debug, Clone)]
+pub struct PlannerInfo {
+    /// Name used on the command line.
+    pub name: &'static str,
+    /// One line.
+    pub description: &'static str,
+    /// Source.
+    pub paper: &'static str,
+    /// Parameters.
+    pub params: fn() -> Vec<ParamInfo>,
+}
+
+/// Every registered planner.
+pub fn planners() -> Vec<PlannerInfo> {
+    vec![PlannerInfo {
+        name: "ocp",
+        description: "object-centric kinodynamic planner: motion tree of object trajectories in Π, Mode I straight lines and Mode II Soft-A*",
+        paper: "Ren et al., paper 002, Alg. 1–3",
+        params: OcpParams::describe,
+    }]
+}
+
+/// Could not create a planner.
+#[derive(Debug, Error)]
+pub enum RegistryError {
+    /// No planner by that name.
+    #[error("unknown planner `{name}`; registered planners: {}", known.join(", "))]
+    UnknownPlanner {
+        /// Name given.
+        name: String,
+        /// Registered names.
+        known: Vec<String>,
+    },
+    /// A bad parameter.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+}
+
+/// Creates planner `name` for `task`, applying `name=value` parameter overrides.
+///
+/// ```
+/// use corral_core::task::Task;
+/// let task = Task::load("test/sort-4", Some(0)).unwrap();
+/// let p = corral_plan::registry::create("ocp", &task, &["s_max=50".to_string()]).unwrap();
+/// assert_eq!(p.name(), "ocp");
+/// assert!(corral_plan::registry::create("nope", &task, &[]).is_err());
+/// ```
+pub fn create(name: &str, task: &Task, overrides: &[String]) -> Result<Box<dyn Planner>, RegistryError> {
+    match name {
+        "ocp" => {
+            let mut p = OcpParams::default();
+            for o in overrides {
+                let (k, v) = split_param(o)?;
+                p.set(k, v)?;
+            }
+            Ok(Box::new(OcpPlanner::new(task, p)))
+        }
+        _ => Err(RegistryError::UnknownPlanner { name: name.to_string(), known: planners().iter().map(|p| p.name.to_string()).collect() }),
+    }
+}
+
+/// Resolved parameter values of planner `name` after overrides (for records and `--json`).
+pub fn resolved_params(name: &str, overrides: &[String]) -> Result<Vec<(String, String)>, RegistryError> {
+    match name {
+        "ocp" => {
+            let mut p = OcpParams::default();
+            for o in overrides {
+                let (k, v) = split_param(o)?;
+                p.set(k, v)?;
+            }
+            Ok(p.values())
+        }
+        _ => Err(RegistryError::UnknownPlanner { name: name.to_string(), known: planners().iter().map(|p| p.name.to_string()).collect() }),
+    }
+}

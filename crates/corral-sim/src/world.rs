@@ -1,0 +1,389 @@
+use corral_core::math::{wrap_angle, Pose2};
+use corral_core::scene::{Primitive, State};
+use corral_core::task::Task;
+use rapier2d::math::{Pose, Rotation, Vector};
+use rapier2d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Gravity used for table friction (m/s²).
+pub const TABLE_GRAVITY: f64 = 9.81;
+
+/// Parameters of the physics model. Lengths in metres, times in seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PhysicsParams {
+    /// Integration step (s).
+    pub dt: f64,
+    /// Speed of the activated object along its waypoints (m/s).
+    pub drive_speed: f64,
+    /// Angular speed of the activated object (rad/s).
+    pub drive_angular_speed: f64,
+    /// Coulomb friction coefficient between objects and the table (deceleration μ·g).
+    pub table_friction: f64,
+    /// Steps allowed after the activated object stops, for the others to come to rest.
+    pub max_settle_steps: u32,
+    /// Speed below which an object counts as at rest (m/s).
+    pub rest_speed: f64,
+    /// Velocity-solver iterations per step.
+    pub solver_iterations: usize,
+}
+
+impl Default for PhysicsParams {
+    fn default() -> Self {
+        Self {
+            dt: 1.0 / 30.0,
+            drive_speed: 0.25,
+            drive_angular_speed: 1.5,
+            table_friction: 0.35,
+            max_settle_steps: 45,
+            rest_speed: 2e-3,
+            solver_iterations: 4,
+        }
+    }
+}
+
+/// Why a rollout ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RolloutEnd {
+    /// Motion finished and the scene came to rest with every object in the workspace.
+    Completed,
+    /// An object left the workspace (paper 002 Eq. 3e); the rollout stopped there.
+    OutOfBounds,
+}
+
+/// Result of simulating one object motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rollout {
+    /// Arrangement at the end.
+    pub state: State,
+    /// How it ended.
+    pub end: RolloutEnd,
+    /// Physics steps taken.
+    pub steps: u32,
+    /// Index of the first object found outside the workspace, if any.
+    pub out_of_bounds: Option<usize>,
+}
+
+impl Rollout {
+    /// Whether the outcome is valid (every object inside the workspace).
+    pub fn valid(&self) -> bool {
+        self.end == RolloutEnd::Completed
+    }
+}
+
+/// Intermediate arrangements of a rollout, for animation.
+#[derive(Debug, Clone, Default)]
+pub struct Recording {
+    /// Record every `every`-th step (0 = nothing).
+    pub every: u32,
+    /// Recorded arrangements.
+    pub frames: Vec<State>,
+}
+
+/// The object-centric transition function Π (paper 002, Eq. 2).
+pub trait ObjectCentricModel: Send + Sync {
+    /// Simulates object `object` following `waypoints` from arrangement `start`.
+    fn simulate(&self, start: &State, object: usize, waypoints: &[Pose2], record: Option<&mut Recording>) -> Rollout;
+}
+
+struct BodyTemplate {
+    parts: Vec<(Pose, SharedShape)>,
+    density: f32,
+    friction: f32,
+    /// Angular deceleration per unit of linear deceleration (1/m).
+    spin_factor: f64,
+}
+
+/// Π on rapier2d.
+pub struct RapierObjectModel {
+    params: PhysicsParams,
+    templates: Vec<BodyTemplate>,
+    obstacles: Vec<SharedShape>,
+    inner_min: [f64; 2],
+    inner_max: [f64; 2],
+    length_unit: f32,
+}
+
+pub(crate) fn shared_shape(p: &Primitive) -> Option<SharedShape> {
+    match p {
+        Primitive::Box { size } => Some(SharedShape::cuboid(size[0] as f32 / 2.0, size[1] as f32 / 2.0)),
+        Primitive::Circle { radius } => Some(SharedShape::ball(*radius as f32)),
+        Primitive::Polygon { points } => {
+            let pts: Vec<Vector> = points.iter().map(|p| Vector::new(p[0] as f32, p[1] as f32)).collect();
+            SharedShape::convex_hull(&pts)
+        }
+    }
+}
+
+pub(crate) fn to_pose(p: &Pose2) -> Pose {
+    Pose::new(Vector::new(p.x as f32, p.y as f32), p.theta as f32)
+}
+
+impl RapierObjectModel {
+    /// Builds the model for a task.
+    pub fn new(task: &Task, params: PhysicsParams) -> Self {
+        let templates = task
+            .objects
+            .iter()
+            .map(|o| {
+                let parts: Vec<(Pose, SharedShape)> = o
+                    .shape
+                    .parts
+                    .iter()
+                    .filter_map(|part| shared_shape(&part.primitive).map(|s| (to_pose(&part.offset), s)))
+                    .collect();
+                let area = o.shape.area().max(1e-9);
+                BodyTemplate {
+                    parts,
+                    density: (o.mass / area) as f32,
+                    friction: o.friction as f32,
+                    // uniform pressure on a square of side a: α/a_lin ≈ 2.3/a
+                    spin_factor: 2.3 / o.shape.size().max(1e-3),
+                }
+            })
+            .collect();
+        let obstacles = task
+            .obstacles
+            .iter()
+            .filter_map(|ob| {
+                let pts: Vec<Vector> = ob.polygon.iter().map(|p| Vector::new(p.x as f32, p.y as f32)).collect();
+                SharedShape::convex_hull(&pts)
+            })
+            .collect();
+        let (lo, hi) = task.workspace.inner();
+        Self {
+            params,
+            templates,
+            obstacles,
+            inner_min: [lo.x, lo.y],
+            inner_max: [hi.x, hi.y],
+            length_unit: task.object_scale().max(1e-3) as f32,
+        }
+    }
+
+    /// The model's parameters.
+    pub fn params(&self) -> &PhysicsParams {
+        &self.params
+    }
+
+    fn inside(&self, x: f64, y: f64) -> bool {
+        x >= self.inner_min[0] && x <= self.inner_max[0] && y >= self.inner_min[1] && y <= self.inner_max[1]
+    }
+
+    fn build(&self, start: &State, active: usize) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = self.params.dt as f32;
+        world.integration_parameters.length_unit = self.length_unit;
+        world.integration_parameters.num_solver_iterations = self.params.solver_iterations.max(1);
+        let mut handles = Vec::with_capacity(start.len());
+        for (i, (t, p)) in self.templates.iter().zip(&start.poses).enumerate() {
+            let builder = if i == active {
+                RigidBodyBuilder::kinematic_position_based()
+            } else {
+                RigidBodyBuilder::dynamic().sleeping(true).linear_damping(0.0).angular_damping(0.0)
+            };
+            let h = world.insert_body(builder.pose(to_pose(p)));
+            for (off, s) in &t.parts {
+                let c = ColliderBuilder::new(s.clone())
+                    .position(*off)
+                    .density(t.density)
+                    .friction(t.friction)
+                    .restitution(0.0);
+                world.insert_collider(c, Some(h));
+            }
+            handles.push(h);
+        }
+        for s in &self.obstacles {
+            world.insert_collider(ColliderBuilder::new(s.clone()).friction(0.5), None);
+        }
+        (world, handles)
+    }
+
+    /// Applies table friction: Coulomb deceleration μ·g toward rest.
+    fn table_friction(&self, world: &mut PhysicsWorld, handles: &[RigidBodyHandle], active: usize) {
+        let dv = self.params.table_friction * TABLE_GRAVITY * self.params.dt;
+        for (i, h) in handles.iter().enumerate() {
+            if i == active {
+                continue;
+            }
+            let Some(b) = world.bodies.get_mut(*h) else { continue };
+            if b.is_sleeping() {
+                continue;
+            }
+            let v = b.linvel();
+            let speed = (v.x as f64).hypot(v.y as f64);
+            let nv = if speed <= dv { Vector::ZERO } else { v * ((speed - dv) / speed) as f32 };
+            let w = b.angvel() as f64;
+            let dw = dv * self.templates[i].spin_factor;
+            let nw = if w.abs() <= dw { 0.0 } else { w - dw * w.signum() };
+            b.set_linvel(nv, false);
+            b.set_angvel(nw as f32, false);
+        }
+    }
+
+    fn read_state(world: &PhysicsWorld, handles: &[RigidBodyHandle], start: &State) -> State {
+        let mut poses = Vec::with_capacity(handles.len());
+        for (k, h) in handles.iter().enumerate() {
+            match world.bodies.get(*h) {
+                Some(b) => {
+                    let t = b.translation();
+                    let r: &Rotation = b.rotation();
+                    poses.push(Pose2::new(t.x as f64, t.y as f64, wrap_angle(r.angle() as f64)));
+                }
+                None => poses.push(start.poses[k]),
+            }
+        }
+        State::new(poses)
+    }
+}
+
+impl ObjectCentricModel for RapierObjectModel {
+    fn simulate(&self, start: &State, object: usize, waypoints: &[Pose2], mut record: Option<&mut Recording>) -> Rollout {
+        let (mut world, handles) = self.build(start, object);
+        let p = &self.params;
+        let mut steps: u32 = 0;
+        let mut current = start.poses[object];
+        let check = |world: &PhysicsWorld, handles: &[RigidBodyHandle]| -> Option<usize> {
+            handles.iter().enumerate().find_map(|(k, h)| {
+                let b = world.bodies.get(*h)?;
+                let t = b.translation();
+                (!self.inside(t.x as f64, t.y as f64)).then_some(k)
+            })
+        };
+        let rec = |world: &PhysicsWorld, steps: u32, record: &mut Option<&mut Recording>| {
+            if let Some(r) = record.as_deref_mut() {
+                if r.every > 0 && steps % r.every == 0 {
+                    r.frames.push(Self::read_state(world, &handles, start));
+                }
+            }
+        };
+        rec(&world, 0, &mut record);
+        // Drive the activated object waypoint by waypoint at constant speed.
+        for wp in waypoints {
+            let dpos = wp.position() - current.position();
+            let dth = wrap_angle(wp.theta - current.theta);
+            let t = (dpos.norm() / p.drive_speed).max(dth.abs() / p.drive_angular_speed);
+            let n = ((t / p.dt).ceil() as u32).max(1);
+            for k in 1..=n {
+                let s = k as f64 / n as f64;
+                let q = Pose2::from_parts(current.position() + dpos * s, current.theta + dth * s);
+                if let Some(b) = world.bodies.get_mut(handles[object]) {
+                    b.set_next_kinematic_position(to_pose(&q));
+                }
+                world.step();
+                self.table_friction(&mut world, &handles, object);
+                steps += 1;
+                rec(&world, steps, &mut record);
+                if let Some(k) = check(&world, &handles) {
+                    return Rollout { state: Self::read_state(&world, &handles, start), end: RolloutEnd::OutOfBounds, steps, out_of_bounds: Some(k) };
+                }
+            }
+            current = Pose2::from_parts(wp.position(), current.theta + dth);
+        }
+        // Let the pushed objects come to rest (quasi-static outcome).
+        let rest2 = (p.rest_speed * p.rest_speed) as f32;
+        for _ in 0..p.max_settle_steps {
+            let moving = handles.iter().enumerate().any(|(k, h)| {
+                k != object && world.bodies.get(*h).is_some_and(|b| !b.is_sleeping() && b.linvel().length_squared() > rest2)
+            });
+            if !moving {
+                break;
+            }
+            world.step();
+            self.table_friction(&mut world, &handles, object);
+            steps += 1;
+            rec(&world, steps, &mut record);
+            if let Some(k) = check(&world, &handles) {
+                return Rollout { state: Self::read_state(&world, &handles, start), end: RolloutEnd::OutOfBounds, steps, out_of_bounds: Some(k) };
+            }
+        }
+        if let Some(r) = record.as_deref_mut() {
+            if r.every > 0 {
+                r.frames.push(Self::read_state(&world, &handles, start));
+            }
+        }
+        let mut state = Self::read_state(&world, &handles, start);
+        // The actuated object ends exactly where it was driven.
+        state.poses[object] = Pose2::from_parts(current.position(), wrap_angle(current.theta));
+        Rollout { state, end: RolloutEnd::Completed, steps, out_of_bounds: None }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use corral_core::task::TaskSpec;
+
+    fn two_cubes() -> Task {
+        let toml = r#"
+            name = "two"
+            [workspace]
+            size = [0.5, 0.5]
+            [[classes]]
+            name = "a"
+            [[objects]]
+            id = 0
+            class = "a"
+            shape = { type = "box", size = [0.04, 0.04] }
+            pose = [-0.1, 0.0, 0.0]
+            [[objects]]
+            id = 1
+            class = "a"
+            shape = { type = "box", size = [0.04, 0.04] }
+            pose = [0.0, 0.0, 0.0]
+            [[goal.regions]]
+            class = "a"
+            circles = [{ center = [0.15, 0.0], radius = 0.05 }]
+        "#;
+        TaskSpec::from_toml(toml, "inline").unwrap().validate(None).unwrap()
+    }
+
+    #[test]
+    fn activated_object_pushes_the_other() {
+        let task = two_cubes();
+        let m = RapierObjectModel::new(&task, PhysicsParams::default());
+        let r = m.simulate(&task.initial, 0, &[Pose2::new(0.05, 0.0, 0.0)], None);
+        assert!(r.valid());
+        assert!((r.state.poses[0].x - 0.05).abs() < 1e-6);
+        // the second cube was pushed ahead, at least to touching distance
+        assert!(r.state.poses[1].x > 0.085, "x = {}", r.state.poses[1].x);
+        assert!(r.state.poses[1].y.abs() < 0.01);
+    }
+
+    #[test]
+    fn untouched_object_stays_put() {
+        let task = two_cubes();
+        let m = RapierObjectModel::new(&task, PhysicsParams::default());
+        let r = m.simulate(&task.initial, 0, &[Pose2::new(-0.1, 0.15, 0.5)], None);
+        assert!(r.valid());
+        assert!(r.state.poses[1].position().dist(task.initial.poses[1].position()) < 1e-6);
+        assert!((r.state.poses[0].theta - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn leaving_the_workspace_is_invalid() {
+        let task = two_cubes();
+        let m = RapierObjectModel::new(&task, PhysicsParams::default());
+        let r = m.simulate(&task.initial, 1, &[Pose2::new(0.4, 0.0, 0.0)], None);
+        assert_eq!(r.end, RolloutEnd::OutOfBounds);
+        assert_eq!(r.out_of_bounds, Some(1));
+    }
+
+    #[test]
+    fn same_input_gives_bit_identical_output() {
+        let task = corral_core::task::Task::load("ocp/sort-goals-24", Some(5)).unwrap();
+        let m = RapierObjectModel::new(&task, PhysicsParams::default());
+        let c = task.initial.position(3);
+        let wps = [Pose2::new(c.x + 0.08, c.y + 0.02, 1.0), Pose2::new(c.x + 0.02, c.y - 0.06, 0.0)];
+        let a = m.simulate(&task.initial, 3, &wps, None);
+        // an unrelated rollout in between must not influence the next one
+        let _ = m.simulate(&task.initial, 7, &[Pose2::new(0.0, 0.0, 0.0)], None);
+        let b = m.simulate(&task.initial, 3, &wps, None);
+        assert_eq!(a, b);
+        for (p, q) in a.state.poses.iter().zip(&b.state.poses) {
+            assert_eq!(p.x.to_bits(), q.x.to_bits());
+            assert_eq!(p.theta.to_bits(), q.theta.to_bits());
+        }
+    }
+}
