@@ -246,6 +246,22 @@ impl Goal {
         self.terms.iter().find_map(|t| t.attractor(task, s, i))
     }
 
+    /// Analytic minimisers of the heuristic for object `i` alone (paper 002 Sec. V-D: "for
+    /// simple-formed heuristic functions, analytically finding the optimal g* is easy"): the
+    /// centroids of the regions `i` may occupy and `i`'s goal position. Empty for clusters,
+    /// whose optimum is found by search over the grid.
+    pub fn candidate_positions(&self, i: usize) -> Vec<Vec2> {
+        let mut out = Vec::new();
+        for t in &self.terms {
+            match t {
+                GoalTerm::Regions(g) if g.objects.contains(&i) => out.extend(g.regions.iter().map(|r| r.centroid())),
+                GoalTerm::Poses { targets } => out.extend(targets.iter().filter(|t| t.object == i).map(|t| t.pose.position())),
+                _ => {}
+            }
+        }
+        out
+    }
+
     /// Whether the goal fixes where objects go (regions or poses) rather than only their
     /// relative arrangement (clusters).
     pub fn has_explicit_targets(&self) -> bool {

@@ -202,21 +202,32 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
         let mut scratch = s.clone();
         let theta = s.poses[i].theta;
         let attractor = task.goal.attractor(task, s, i);
-        let goal = grid.optimal_cell(
+        let extra = task.goal.candidate_positions(i);
+        let value_at = |c: Vec2| {
+            let d = s.poses.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, q)| c.dist(q.position())).fold(f64::INFINITY, f64::min);
+            crate::soft_astar::cell_value(d, gp.c_min, gp.c_max)
+        };
+        let target = grid.optimal_position(
             |c| {
                 scratch.poses[i] = Pose2::from_parts(c, theta);
                 task.goal.heuristic_involving(task, &scratch, i)
             },
+            &extra,
+            value_at,
             attractor,
         )?;
         let start_cell = grid.cell_of(s.position(i));
-        if start_cell == goal {
-            let c = grid.center(goal.0, goal.1);
-            // already in g*: centre the object in it if that is a real move
-            return (c.dist(s.position(i)) > 0.25 * gp.cell).then(|| vec![Pose2::from_parts(c, theta)]);
+        let goal_cell = grid.cell_of(target);
+        if start_cell == goal_cell {
+            // already in g*'s cell: move onto g* if that is a real move
+            return (target.dist(s.position(i)) > 0.1 * gp.cell).then(|| vec![Pose2::from_parts(target, theta)]);
         }
-        let (path, _cost) = grid.soft_astar(start_cell, goal)?;
-        let wps = grid.waypoints(&path, theta);
+        let (path, _cost) = grid.soft_astar(start_cell, goal_cell)?;
+        let mut wps = grid.waypoints(&path, theta);
+        // end exactly on g* (the centre of the last cell when g* is a cell centre)
+        if let Some(last) = wps.last_mut() {
+            *last = Pose2::from_parts(target, theta);
+        }
         (!wps.is_empty()).then_some(wps)
     }
 

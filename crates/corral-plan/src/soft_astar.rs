@@ -100,38 +100,60 @@ impl Grid {
         self.values[cy * self.nx + cx]
     }
 
-    /// The optimal cell g*: among cells with g.v < 1, the one minimising `h_at(position)`;
-    /// ties (equal h up to 1e-9, e.g. every cell inside a goal region scores 0 under Eq. 11)
-    /// are broken by lower g.v, then by distance to `attractor`.
-    pub fn optimal_cell(&self, mut h_at: impl FnMut(Vec2) -> f64, attractor: Option<Vec2>) -> Option<(usize, usize)> {
-        let mut best: Option<((usize, usize), f64, f64, f64)> = None;
+    /// The optimal position g*: among cell centres and the goal's analytic optima
+    /// (`extra`, e.g. region centres that need not be cell centres) whose value g.v < 1, the
+    /// one minimising `h_at(position)`; ties (equal h up to 1e-9, e.g. every cell inside a
+    /// goal region scores 0 under Eq. 11) are broken by lower g.v, then by distance to
+    /// `attractor`. `value_at` gives g.v of an arbitrary point (Eq. 6).
+    pub fn optimal_position(
+        &self,
+        mut h_at: impl FnMut(Vec2) -> f64,
+        extra: &[Vec2],
+        value_at: impl Fn(Vec2) -> f64,
+        attractor: Option<Vec2>,
+    ) -> Option<Vec2> {
+        let mut best: Option<(Vec2, f64, f64, f64)> = None;
+        let mut consider = |c: Vec2, v: f64, best: &mut Option<(Vec2, f64, f64, f64)>| {
+            if v >= 1.0 {
+                return;
+            }
+            let h = h_at(c);
+            let d = attractor.map_or(0.0, |a| a.dist(c));
+            let better = match *best {
+                None => true,
+                Some((_, bh, bv, bd)) => {
+                    if (h - bh).abs() > 1e-9 * (1.0 + bh.abs()) {
+                        h < bh
+                    } else if (v - bv).abs() > 1e-12 {
+                        v < bv
+                    } else {
+                        d < bd
+                    }
+                }
+            };
+            if better {
+                *best = Some((c, h, v, d));
+            }
+        };
         for cy in 0..self.ny {
             for cx in 0..self.nx {
-                let v = self.value(cx, cy);
-                if v >= 1.0 {
-                    continue;
-                }
-                let c = self.center(cx, cy);
-                let h = h_at(c);
-                let d = attractor.map_or(0.0, |a| a.dist(c));
-                let better = match best {
-                    None => true,
-                    Some((_, bh, bv, bd)) => {
-                        if (h - bh).abs() > 1e-9 * (1.0 + bh.abs()) {
-                            h < bh
-                        } else if (v - bv).abs() > 1e-12 {
-                            v < bv
-                        } else {
-                            d < bd
-                        }
-                    }
-                };
-                if better {
-                    best = Some(((cx, cy), h, v, d));
-                }
+                consider(self.center(cx, cy), self.value(cx, cy), &mut best);
+            }
+        }
+        for &p in extra {
+            if self.contains(p) {
+                let (cx, cy) = self.cell_of(p);
+                // a point inside a blocked cell is blocked as well: A* cannot enter it
+                let v = if self.value(cx, cy) >= 1.0 { 1.0 } else { value_at(p) };
+                consider(p, v, &mut best);
             }
         }
         best.map(|b| b.0)
+    }
+
+    /// Whether a point lies on the grid.
+    pub fn contains(&self, p: Vec2) -> bool {
+        p.x >= self.origin.x && p.y >= self.origin.y && p.x <= self.origin.x + self.nx as f64 * self.dx && p.y <= self.origin.y + self.ny as f64 * self.dy
     }
 
     /// A* from `start` to `goal` with the cost of Eq. 7:
@@ -278,15 +300,21 @@ mod tests {
     }
 
     #[test]
-    fn optimal_cell_skips_blocked_cells_and_breaks_ties() {
+    fn optimal_position_skips_blocked_cells_and_breaks_ties() {
         let mut g = open_grid(4, 1);
         g.values[0] = 1.0;
         // h is 0 everywhere: the tie goes to the freest cell, then nearest to the attractor
         g.values[1] = 0.5;
-        let c = g.optimal_cell(|_| 0.0, Some(Vec2::new(0.0, 0.5))).unwrap();
-        assert_eq!(c, (2, 0));
+        let c = g.optimal_position(|_| 0.0, &[], |_| 0.0, Some(Vec2::new(0.0, 0.5))).unwrap();
+        assert_eq!(c, g.center(2, 0));
         // a strictly better h wins regardless of value
-        let c = g.optimal_cell(|p| (p.x - 1.5).abs(), None).unwrap();
-        assert_eq!(c, (1, 0));
+        let c = g.optimal_position(|p| (p.x - 1.5).abs(), &[], |_| 0.0, None).unwrap();
+        assert_eq!(c, g.center(1, 0));
+        // an analytic optimum off the cell centres beats every centre
+        let c = g.optimal_position(|p| (p.x - 2.2).abs(), &[Vec2::new(2.2, 0.5)], |_| 0.0, None).unwrap();
+        assert_eq!(c, Vec2::new(2.2, 0.5));
+        // unless it lies in a blocked cell
+        let c = g.optimal_position(|p| (p.x - 0.2).abs(), &[Vec2::new(0.2, 0.5)], |_| 0.0, None).unwrap();
+        assert_eq!(c, g.center(1, 0));
     }
 }
