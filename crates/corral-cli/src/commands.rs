@@ -63,7 +63,7 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Planning budget in seconds (default: the task's paper budget, else 30).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     budget: Option<f64>,
     /// Planner parameter override, repeatable: --param s_max=200.
     #[arg(long = "param", value_name = "NAME=VALUE")]

@@ -1,0 +1,95 @@
+//! The conformance test every registered planner must pass: it solves a tiny task, stops
+//! within its budget, and the same seed gives the same plan.
+
+use corral_core::planner::{Budget, Counters, PlanStatus, Problem};
+use corral_core::task::Task;
+use corral_plan::registry;
+use std::time::Instant;
+
+fn tiny() -> Task {
+    Task::load("test/sort-4", Some(0)).expect("catalog task test/sort-4")
+}
+
+#[test]
+fn every_planner_solves_a_tiny_task() {
+    let task = tiny();
+    for info in registry::planners() {
+        let mut p = registry::create(info.name, &task, &[]).unwrap();
+        let run = corral_plan::plan_in_model(p.as_mut(), &task, &task.initial, 1, &Budget::seconds(60.0), &mut ());
+        assert!(run.goal_reached, "{}: {:?} {:?}", info.name, run.status, run.message);
+        assert_eq!(run.status, PlanStatus::Exact);
+        assert!(task.goal.satisfied(&task, &run.final_state));
+        assert!(run.plan.motions() + run.plan.pushes() > 0, "{}: the tiny task does not start solved", info.name);
+        // the plan's predictions chain: the last one is the final state
+        assert_eq!(run.plan.final_prediction(), Some(&run.final_state));
+    }
+}
+
+#[test]
+fn every_planner_stops_within_its_budget() {
+    let task = Task::load("ocp/sort-goals-24", Some(0)).unwrap();
+    for info in registry::planners() {
+        // a deterministic cap: a handful of expansions, far too few to solve the task
+        let mut p = registry::create(info.name, &task, &[]).unwrap();
+        let problem = Problem { task: &task, start: &task.initial, seed: 0, cycle: 0 };
+        let out = p.solve(&problem, &Budget::unlimited().with_max_expansions(5), &mut ());
+        assert!(out.counters.expansions <= 5, "{}: {} expansions", info.name, out.counters.expansions);
+        assert_eq!(out.status, PlanStatus::Timeout, "{}", info.name);
+        // a wall-clock budget: generous slack so a loaded CI machine cannot fail it, but a
+        // planner that ignores its budget (30 s to solve this task) would
+        let t = Instant::now();
+        let run = corral_plan::plan_in_model(p.as_mut(), &task, &task.initial, 0, &Budget::seconds(0.05), &mut ());
+        let dt = t.elapsed().as_secs_f64();
+        assert!(dt < 1.5, "{}: ran {dt:.3} s on a 0.05 s budget", info.name);
+        assert!(!run.goal_reached);
+        assert_eq!(run.status, PlanStatus::Timeout);
+    }
+}
+
+#[test]
+fn same_seed_gives_the_same_plan() {
+    let task = Task::load("ocp/sort-goals-24", Some(2)).unwrap();
+    for info in registry::planners() {
+        let plan_once = |seed: u64| {
+            let mut p = registry::create(info.name, &task, &["s_max=30".to_string()]).unwrap();
+            // cycles capped by expansions, not time, so the result cannot depend on speed
+            let mut state = task.initial.clone();
+            let mut all = Vec::new();
+            let mut counters = Counters::default();
+            for cycle in 0..3 {
+                let problem = Problem { task: &task, start: &state, seed, cycle };
+                let out = p.solve(&problem, &Budget::unlimited(), &mut ());
+                counters.add(&out.counters);
+                if let Some(s) = out.plan.final_prediction() {
+                    state = s.clone();
+                }
+                all.push(serde_json::to_string(&out.plan).unwrap());
+            }
+            (all, state, counters)
+        };
+        let a = plan_once(7);
+        let b = plan_once(7);
+        assert_eq!(a.0, b.0, "{}: same seed, different plans", info.name);
+        assert_eq!(a.1, b.1);
+        assert_eq!(a.2, b.2);
+        let c = plan_once(8);
+        assert_ne!(a.0, c.0, "{}: the seed has no effect", info.name);
+    }
+}
+
+#[test]
+fn invalid_start_is_reported_not_panicked() {
+    let task = tiny();
+    for info in registry::planners() {
+        let mut p = registry::create(info.name, &task, &[]).unwrap();
+        let mut bad = task.initial.clone();
+        bad.poses[0].x = 10.0;
+        let out = p.solve(&Problem { task: &task, start: &bad, seed: 0, cycle: 0 }, &Budget::seconds(1.0), &mut ());
+        assert_eq!(out.status, PlanStatus::InvalidStart, "{}", info.name);
+        assert!(out.message.unwrap_or_default().contains("outside"));
+        let mut short = task.initial.clone();
+        short.poses.pop();
+        let out = p.solve(&Problem { task: &task, start: &short, seed: 0, cycle: 0 }, &Budget::seconds(1.0), &mut ());
+        assert_eq!(out.status, PlanStatus::InvalidStart, "{}", info.name);
+    }
+}
