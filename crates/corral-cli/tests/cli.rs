@@ -110,3 +110,14 @@ fn planners_lists_parameters() {
         assert!(names.contains(&n), "{n}");
     }
 }
+
+#[test]
+fn parameters_doc_lists_every_parameter() {
+    let doc = include_str!("../../../docs/parameters.md");
+    for info in corral_plan::registry::planners() {
+        for p in (info.params)() {
+            assert!(doc.contains(&format!("`{}`", p.name)), "docs/parameters.md lacks `{}` of {}", p.name, info.name);
+            assert!(doc.contains(&format!("| {} |", p.default)), "docs/parameters.md has a stale default for `{}` (now {})", p.name, p.default);
+        }
+    }
+}

@@ -122,11 +122,11 @@ define_params! {
 
 fn physics_describe(p: &PhysicsParams) -> Vec<ParamInfo> {
     vec![
-        ParamInfo { name: "physics.dt", default: p.dt.to_string(), unit: "s", range: "(0, 0.1]", doc: "integration step of Π", source: "chosen 1/60 s, rapier's default" },
-        ParamInfo { name: "physics.drive_speed", default: p.drive_speed.to_string(), unit: "m/s", range: "(0, 10]", doc: "speed of the activated object along its waypoints in Π", source: "chosen 0.15 m/s, a careful pushing speed; slow enough for quasi-static outcomes" },
+        ParamInfo { name: "physics.dt", default: p.dt.to_string(), unit: "s", range: "(0, 0.1]", doc: "integration step of Π", source: "chosen 1/30 s: with 0.25 m/s drive, pushed cubes land 5.5 mm (mean) from a 1/120 s, 5 cm/s reference, at 2.5× the speed of 1/60 s (example model_accuracy)" },
+        ParamInfo { name: "physics.drive_speed", default: p.drive_speed.to_string(), unit: "m/s", range: "(0, 10]", doc: "speed of the activated object along its waypoints in Π", source: "chosen 0.25 m/s with dt = 1/30 s (5–8 mm per step, below a fifth of a 4 cm cube; see physics.dt)" },
         ParamInfo { name: "physics.drive_angular_speed", default: p.drive_angular_speed.to_string(), unit: "rad/s", range: "(0, 100]", doc: "angular speed of the activated object in Π", source: "chosen 1.5 rad/s" },
         ParamInfo { name: "physics.table_friction", default: p.table_friction.to_string(), unit: "-", range: "[0, 5]", doc: "Coulomb friction coefficient object–table (deceleration μ·g)", source: "chosen 0.35, wood on a laminate table" },
-        ParamInfo { name: "physics.max_settle_steps", default: p.max_settle_steps.to_string(), unit: "steps", range: "[0, 10000]", doc: "steps after the motion for pushed objects to come to rest", source: "chosen 45 (0.75 s), enough for μg = 3.4 m/s² to stop 0.5 m/s" },
+        ParamInfo { name: "physics.max_settle_steps", default: p.max_settle_steps.to_string(), unit: "steps", range: "[0, 10000]", doc: "steps after the motion for pushed objects to come to rest", source: "chosen 45 (1.5 s at dt = 1/30 s), far more than μg = 3.4 m/s² needs to stop 0.5 m/s" },
         ParamInfo { name: "physics.rest_speed", default: p.rest_speed.to_string(), unit: "m/s", range: "[0, 1]", doc: "speed below which an object counts as at rest", source: "chosen 2 mm/s" },
         ParamInfo { name: "physics.solver_iterations", default: p.solver_iterations.to_string(), unit: "-", range: "[1, 100]", doc: "velocity-solver iterations per step", source: "rapier's default 4" },
     ]

@@ -1,3 +1,6 @@
+//! How far Π's outcome moves with the integration step and drive speed: pushes each cube of
+//! `ocp/sort-goals-24` 10 cm toward the centre and compares where the pushed cubes land with a
+//! fine reference (dt = 1/120 s at 5 cm/s). Run: `cargo run --release -p corral-sim --example model_accuracy`.
 use corral_core::math::Pose2;
 use corral_core::task::Task;
 use corral_sim::{ObjectCentricModel, PhysicsParams, RapierObjectModel};
