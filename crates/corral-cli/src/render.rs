@@ -10,7 +10,13 @@ use corral_viz::{Frame, RenderOptions};
 use std::path::Path;
 
 /// Frames of a plan: the start, intermediate states of every motion, and the end.
-pub fn plan_frames(task: &Task, start: &State, plan: &Plan, physics: &PhysicsParams, max_frames: usize) -> Vec<Frame> {
+pub fn plan_frames(
+    task: &Task,
+    start: &State,
+    plan: &Plan,
+    physics: &PhysicsParams,
+    max_frames: usize,
+) -> Vec<Frame> {
     let model = RapierObjectModel::new(task, physics.clone());
     let motions = plan.motions().max(1);
     // about `max_frames` in total, at least 2 per motion
@@ -19,8 +25,12 @@ pub fn plan_frames(task: &Task, start: &State, plan: &Plan, physics: &PhysicsPar
     let mut state = start.clone();
     let mut k = 0;
     for step in &plan.steps {
-        let PlanStep::Motion(m) = &step.step else { continue };
-        let Some(i) = task.index_of(m.object) else { continue };
+        let PlanStep::Motion(m) = &step.step else {
+            continue;
+        };
+        let Some(i) = task.index_of(m.object) else {
+            continue;
+        };
         k += 1;
         // a rough step count for the motion, to spread frames evenly over it
         let mut len = 0.0;
@@ -30,11 +40,21 @@ pub fn plan_frames(task: &Task, start: &State, plan: &Plan, physics: &PhysicsPar
             prev = w.position();
         }
         let est_steps = ((len / physics.drive_speed) / physics.dt).ceil() as u32 + 4;
-        let mut rec = Recording { every: (est_steps / per_motion).max(1), frames: Vec::new() };
+        let mut rec = Recording {
+            every: (est_steps / per_motion).max(1),
+            frames: Vec::new(),
+        };
         let r = model.simulate(&state, i, &m.waypoints, Some(&mut rec));
-        let path: Vec<_> = std::iter::once(state.poses[i].position()).chain(m.waypoints.iter().map(|w| w.position())).collect();
+        let path: Vec<_> = std::iter::once(state.poses[i].position())
+            .chain(m.waypoints.iter().map(|w| w.position()))
+            .collect();
         for s in rec.frames {
-            let mut f = Frame::new(s).with_caption(format!("motion {k}/{}  object {}  {:?}", plan.motions(), m.object, m.mode));
+            let mut f = Frame::new(s).with_caption(format!(
+                "motion {k}/{}  object {}  {:?}",
+                plan.motions(),
+                m.object,
+                m.mode
+            ));
             f.active = Some(i);
             f.path = path.clone();
             frames.push(f);
@@ -47,21 +67,37 @@ pub fn plan_frames(task: &Task, start: &State, plan: &Plan, physics: &PhysicsPar
         plan.motions(),
         report.objects_at_goal(),
         task.len(),
-        if report.satisfied { "  goal reached" } else { "" }
+        if report.satisfied {
+            "  goal reached"
+        } else {
+            ""
+        }
     )));
     frames
 }
 
 /// Writes a picture by extension: `.gif` animates the frames, `.svg`/`.png` show the last.
 pub fn write_picture(path: &Path, task: &Task, frames: &[Frame]) -> Result<()> {
-    let opts = RenderOptions { title: Some(task.name.clone()), ..RenderOptions::default() };
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let Some(last) = frames.last() else { bail!("nothing to render") };
+    let opts = RenderOptions {
+        title: Some(task.name.clone()),
+        ..RenderOptions::default()
+    };
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let Some(last) = frames.last() else {
+        bail!("nothing to render")
+    };
     match ext.as_str() {
         "gif" => corral_viz::write_gif_file(path, task, frames, &opts, 8),
         "svg" => corral_viz::write_svg_file(path, task, last, &opts),
         "png" => corral_viz::write_png_file(path, task, last, &opts),
-        _ => bail!("{}: unknown picture format `.{ext}`; use .svg, .png or .gif", path.display()),
+        _ => bail!(
+            "{}: unknown picture format `.{ext}`; use .svg, .png or .gif",
+            path.display()
+        ),
     }
     .with_context(|| format!("rendering {}", path.display()))
 }

@@ -4,8 +4,15 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn corral(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_corral")).args(args).output().expect("run corral");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_corral"))
+        .args(args)
+        .output()
+        .expect("run corral");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -18,7 +25,12 @@ fn tmp(name: &str) -> PathBuf {
 fn tasks_list_has_the_catalog() {
     let (code, out, _) = corral(&["tasks", "list"]);
     assert_eq!(code, 0);
-    for name in ["ocp/sort-goals-24", "ocp/singulate-33", "ocp/separate-25", "ocp/sort-nogoal-L2-N20"] {
+    for name in [
+        "ocp/sort-goals-24",
+        "ocp/singulate-33",
+        "ocp/separate-25",
+        "ocp/sort-nogoal-L2-N20",
+    ] {
         assert!(out.contains(name), "{name} missing in:\n{out}");
     }
 }
@@ -35,39 +47,90 @@ fn tasks_show_json() {
 #[test]
 fn generate_then_plan_from_the_file_with_json_out_and_gif() {
     let file = tmp("sort4.toml");
-    let (code, _, err) = corral(&["tasks", "generate", "test/sort-4", "--seed", "3", "--out", file.to_str().unwrap()]);
+    let (code, _, err) = corral(&[
+        "tasks",
+        "generate",
+        "test/sort-4",
+        "--seed",
+        "3",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let plan = tmp("plan.json");
     let gif = tmp("plan.gif");
     let (code, out, err) = corral(&[
-        "plan", "--task", file.to_str().unwrap(), "--planner", "ocp", "--seed", "1", "--budget", "30",
-        "--out", plan.to_str().unwrap(), "--render", gif.to_str().unwrap(), "--json", "--param", "s_max=60",
+        "plan",
+        "--task",
+        file.to_str().unwrap(),
+        "--planner",
+        "ocp",
+        "--seed",
+        "1",
+        "--budget",
+        "30",
+        "--out",
+        plan.to_str().unwrap(),
+        "--render",
+        gif.to_str().unwrap(),
+        "--json",
+        "--param",
+        "s_max=60",
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
-    for key in ["goal_reached", "status", "motions", "planning_time_s", "nodes"] {
+    for key in [
+        "goal_reached",
+        "status",
+        "motions",
+        "planning_time_s",
+        "nodes",
+    ] {
         assert!(v.get(key).is_some(), "--json lacks `{key}`: {out}");
     }
     assert_eq!(v["goal_reached"], true);
     assert_eq!(v["status"], "exact");
-    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
-    assert_eq!(saved["motions"].as_array().unwrap().len() as u64, v["motions"].as_u64().unwrap());
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    assert_eq!(
+        saved["motions"].as_array().unwrap().len() as u64,
+        v["motions"].as_u64().unwrap()
+    );
     assert_eq!(saved["params"]["s_max"], "60");
     let bytes = std::fs::read(&gif).unwrap();
     assert!(bytes.starts_with(b"GIF89a"));
     // the saved plan renders again
     let svg = tmp("again.gif");
-    let (code, _, err) = corral(&["render", "--task", file.to_str().unwrap(), "--plan", plan.to_str().unwrap(), "--out", svg.to_str().unwrap()]);
+    let (code, _, err) = corral(&[
+        "render",
+        "--task",
+        file.to_str().unwrap(),
+        "--plan",
+        plan.to_str().unwrap(),
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
 }
 
 #[test]
 fn human_summary_and_svg() {
     let svg = tmp("final.svg");
-    let (code, out, err) = corral(&["plan", "--task", "test/sort-4", "--seed", "2", "--render", svg.to_str().unwrap()]);
+    let (code, out, err) = corral(&[
+        "plan",
+        "--task",
+        "test/sort-4",
+        "--seed",
+        "2",
+        "--render",
+        svg.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("goal reached"), "{out}");
-    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg") || std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    assert!(
+        std::fs::read_to_string(&svg).unwrap().starts_with("<svg")
+            || std::fs::read_to_string(&svg).unwrap().contains("<svg")
+    );
 }
 
 #[test]
@@ -80,7 +143,12 @@ fn bad_inputs_get_messages_not_panics() {
     .unwrap();
     let (code, _, err) = corral(&["plan", "--task", bad.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert!(err.contains("bad.toml") && err.contains("objects[0].class") && err.contains("unknown class"), "{err}");
+    assert!(
+        err.contains("bad.toml")
+            && err.contains("objects[0].class")
+            && err.contains("unknown class"),
+        "{err}"
+    );
     let (code, _, err) = corral(&["plan", "--task", "no/such-task"]);
     assert_eq!(code, 2);
     assert!(err.contains("catalog names"), "{err}");
@@ -104,9 +172,22 @@ fn planners_lists_parameters() {
     let (code, out, _) = corral(&["planners", "--json"]);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let ocp = v.as_array().unwrap().iter().find(|p| p["name"] == "ocp").unwrap();
-    let names: Vec<&str> = ocp["params"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap()).collect();
-    for n in ["s_max", "d_max", "p_astar", "epsilon", "k", "sigma", "l_min", "l_max", "grid", "c_min", "c_max"] {
+    let ocp = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "ocp")
+        .unwrap();
+    let names: Vec<&str> = ocp["params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    for n in [
+        "s_max", "d_max", "p_astar", "epsilon", "k", "sigma", "l_min", "l_max", "grid", "c_min",
+        "c_max",
+    ] {
         assert!(names.contains(&n), "{n}");
     }
 }
@@ -116,8 +197,18 @@ fn parameters_doc_lists_every_parameter() {
     let doc = include_str!("../../../docs/parameters.md");
     for info in corral_plan::registry::planners() {
         for p in (info.params)() {
-            assert!(doc.contains(&format!("`{}`", p.name)), "docs/parameters.md lacks `{}` of {}", p.name, info.name);
-            assert!(doc.contains(&format!("| {} |", p.default)), "docs/parameters.md has a stale default for `{}` (now {})", p.name, p.default);
+            assert!(
+                doc.contains(&format!("`{}`", p.name)),
+                "docs/parameters.md lacks `{}` of {}",
+                p.name,
+                info.name
+            );
+            assert!(
+                doc.contains(&format!("| {} |", p.default)),
+                "docs/parameters.md has a stale default for `{}` (now {})",
+                p.name,
+                p.default
+            );
         }
     }
 }

@@ -89,7 +89,13 @@ pub fn perfect_matching_exists(allowed: &[bool], n: usize, m: usize) -> bool {
         return false;
     }
     let mut match_col: Vec<Option<usize>> = vec![None; m];
-    fn try_row(r: usize, allowed: &[bool], m: usize, seen: &mut [bool], match_col: &mut [Option<usize>]) -> bool {
+    fn try_row(
+        r: usize,
+        allowed: &[bool],
+        m: usize,
+        seen: &mut [bool],
+        match_col: &mut [Option<usize>],
+    ) -> bool {
         for c in 0..m {
             if allowed[r * m + c] && !seen[c] {
                 seen[c] = true;

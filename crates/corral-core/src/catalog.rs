@@ -2,18 +2,54 @@
 
 /// (catalog name, TOML source).
 pub static CATALOG: &[(&str, &str)] = &[
-    ("ocp/sort-goals-24", include_str!("../../../tasks/ocp/sort-goals-24.toml")),
-    ("ocp/sort-goals-100", include_str!("../../../tasks/ocp/sort-goals-100.toml")),
-    ("ocp/singulate-33", include_str!("../../../tasks/ocp/singulate-33.toml")),
-    ("ocp/separate-25", include_str!("../../../tasks/ocp/separate-25.toml")),
-    ("ocp/sort-nogoal-L2-N20", include_str!("../../../tasks/ocp/sort-nogoal-L2-N20.toml")),
-    ("ocp/sort-nogoal-L2-N30", include_str!("../../../tasks/ocp/sort-nogoal-L2-N30.toml")),
-    ("ocp/sort-nogoal-L3-N20", include_str!("../../../tasks/ocp/sort-nogoal-L3-N20.toml")),
-    ("ocp/sort-nogoal-L3-N30", include_str!("../../../tasks/ocp/sort-nogoal-L3-N30.toml")),
-    ("ocp/sort-nogoal-L4-N20", include_str!("../../../tasks/ocp/sort-nogoal-L4-N20.toml")),
-    ("ocp/sort-nogoal-L4-N30", include_str!("../../../tasks/ocp/sort-nogoal-L4-N30.toml")),
-    ("ocp/params-32", include_str!("../../../tasks/ocp/params-32.toml")),
-    ("test/sort-4", include_str!("../../../tasks/test/sort-4.toml")),
+    (
+        "ocp/sort-goals-24",
+        include_str!("../../../tasks/ocp/sort-goals-24.toml"),
+    ),
+    (
+        "ocp/sort-goals-100",
+        include_str!("../../../tasks/ocp/sort-goals-100.toml"),
+    ),
+    (
+        "ocp/singulate-33",
+        include_str!("../../../tasks/ocp/singulate-33.toml"),
+    ),
+    (
+        "ocp/separate-25",
+        include_str!("../../../tasks/ocp/separate-25.toml"),
+    ),
+    (
+        "ocp/sort-nogoal-L2-N20",
+        include_str!("../../../tasks/ocp/sort-nogoal-L2-N20.toml"),
+    ),
+    (
+        "ocp/sort-nogoal-L2-N30",
+        include_str!("../../../tasks/ocp/sort-nogoal-L2-N30.toml"),
+    ),
+    (
+        "ocp/sort-nogoal-L3-N20",
+        include_str!("../../../tasks/ocp/sort-nogoal-L3-N20.toml"),
+    ),
+    (
+        "ocp/sort-nogoal-L3-N30",
+        include_str!("../../../tasks/ocp/sort-nogoal-L3-N30.toml"),
+    ),
+    (
+        "ocp/sort-nogoal-L4-N20",
+        include_str!("../../../tasks/ocp/sort-nogoal-L4-N20.toml"),
+    ),
+    (
+        "ocp/sort-nogoal-L4-N30",
+        include_str!("../../../tasks/ocp/sort-nogoal-L4-N30.toml"),
+    ),
+    (
+        "ocp/params-32",
+        include_str!("../../../tasks/ocp/params-32.toml"),
+    ),
+    (
+        "test/sort-4",
+        include_str!("../../../tasks/test/sort-4.toml"),
+    ),
 ];
 
 /// The TOML source of a catalog task.

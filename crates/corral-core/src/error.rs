@@ -46,7 +46,15 @@ impl TaskError {
     /// Attaches the file name to a validation error.
     pub fn in_file(self, file: &str) -> TaskError {
         match self {
-            TaskError::Invalid { file: None, field, message } => TaskError::Invalid { file: Some(file.to_string()), field, message },
+            TaskError::Invalid {
+                file: None,
+                field,
+                message,
+            } => TaskError::Invalid {
+                file: Some(file.to_string()),
+                field,
+                message,
+            },
             e => e,
         }
     }

@@ -22,7 +22,9 @@ impl Convex {
     /// This part moved by `pose` (part given in body coordinates).
     pub fn transformed(&self, pose: &Pose2) -> Convex {
         match self {
-            Convex::Polygon(v) => Convex::Polygon(v.iter().map(|p| pose.transform_point(*p)).collect()),
+            Convex::Polygon(v) => {
+                Convex::Polygon(v.iter().map(|p| pose.transform_point(*p)).collect())
+            }
             Convex::Circle { center, radius } => Convex::Circle {
                 center: pose.transform_point(*center),
                 radius: *radius,
@@ -55,9 +57,16 @@ impl Convex {
     /// Penetration-free distance between two parts (0 when they touch or overlap).
     pub fn distance(&self, other: &Convex) -> f64 {
         match (self, other) {
-            (Convex::Circle { center: a, radius: ra }, Convex::Circle { center: b, radius: rb }) => {
-                (a.dist(*b) - ra - rb).max(0.0)
-            }
+            (
+                Convex::Circle {
+                    center: a,
+                    radius: ra,
+                },
+                Convex::Circle {
+                    center: b,
+                    radius: rb,
+                },
+            ) => (a.dist(*b) - ra - rb).max(0.0),
             (Convex::Polygon(v), Convex::Circle { center, radius })
             | (Convex::Circle { center, radius }, Convex::Polygon(v)) => {
                 if polygon_contains(v, *center) {
@@ -73,9 +82,16 @@ impl Convex {
     /// Whether the two parts overlap by more than `tolerance` (touching is not overlap).
     pub fn overlaps(&self, other: &Convex, tolerance: f64) -> bool {
         match (self, other) {
-            (Convex::Circle { center: a, radius: ra }, Convex::Circle { center: b, radius: rb }) => {
-                a.dist(*b) < ra + rb - tolerance
-            }
+            (
+                Convex::Circle {
+                    center: a,
+                    radius: ra,
+                },
+                Convex::Circle {
+                    center: b,
+                    radius: rb,
+                },
+            ) => a.dist(*b) < ra + rb - tolerance,
             (Convex::Polygon(v), Convex::Circle { center, radius })
             | (Convex::Circle { center, radius }, Convex::Polygon(v)) => {
                 if polygon_contains(v, *center) {
@@ -289,14 +305,20 @@ pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
     }
     let mut lower: Vec<Vec2> = Vec::with_capacity(pts.len());
     for &p in &pts {
-        while lower.len() >= 2 && (lower[lower.len() - 1] - lower[lower.len() - 2]).cross(p - lower[lower.len() - 2]) <= 0.0 {
+        while lower.len() >= 2
+            && (lower[lower.len() - 1] - lower[lower.len() - 2]).cross(p - lower[lower.len() - 2])
+                <= 0.0
+        {
             lower.pop();
         }
         lower.push(p);
     }
     let mut upper: Vec<Vec2> = Vec::with_capacity(pts.len());
     for &p in pts.iter().rev() {
-        while upper.len() >= 2 && (upper[upper.len() - 1] - upper[upper.len() - 2]).cross(p - upper[upper.len() - 2]) <= 0.0 {
+        while upper.len() >= 2
+            && (upper[upper.len() - 1] - upper[upper.len() - 2]).cross(p - upper[upper.len() - 2])
+                <= 0.0
+        {
             upper.pop();
         }
         upper.push(p);
@@ -376,16 +398,23 @@ mod tests {
         let c = Convex::Polygon(square(Vec2::new(1.5, 0.0), 1.0));
         assert!(a.overlaps(&c, 0.0));
         assert_eq!(a.distance(&c), 0.0);
-        let d = Convex::Circle { center: Vec2::new(0.0, 2.5), radius: 1.0 };
+        let d = Convex::Circle {
+            center: Vec2::new(0.0, 2.5),
+            radius: 1.0,
+        };
         assert!((a.distance(&d) - 0.5).abs() < 1e-12);
     }
 
     #[test]
     fn ray_hits_square_face() {
         let a = Convex::Polygon(square(Vec2::ZERO, 1.0));
-        let t = a.ray_cast(Vec2::new(-5.0, 0.0), Vec2::new(1.0, 0.0)).unwrap();
+        let t = a
+            .ray_cast(Vec2::new(-5.0, 0.0), Vec2::new(1.0, 0.0))
+            .unwrap();
         assert!((t - 4.0).abs() < 1e-12);
-        assert!(a.ray_cast(Vec2::new(-5.0, 3.0), Vec2::new(1.0, 0.0)).is_none());
+        assert!(a
+            .ray_cast(Vec2::new(-5.0, 3.0), Vec2::new(1.0, 0.0))
+            .is_none());
     }
 
     #[test]

@@ -220,14 +220,21 @@ impl Goal {
     pub fn heuristic_and_gradient(&self, task: &Task, s: &State, grad: &mut Vec<PoseGrad>) -> f64 {
         grad.clear();
         grad.resize(s.len(), PoseGrad::default());
-        self.terms.iter().map(|t| t.evaluate(task, s, Some(grad))).sum()
+        self.terms
+            .iter()
+            .map(|t| t.evaluate(task, s, Some(grad)))
+            .sum()
     }
 
     /// The part of h(s) that depends on object `i`'s pose (the sum of the terms that involve
     /// `i`). Minimising it over `i`'s position minimises h, at a fraction of the cost; the
     /// Soft-A* search for g* uses it.
     pub fn heuristic_involving(&self, task: &Task, s: &State, i: usize) -> f64 {
-        self.terms.iter().filter(|t| t.involves(i)).map(|t| t.evaluate(task, s, None)).sum()
+        self.terms
+            .iter()
+            .filter(|t| t.involves(i))
+            .map(|t| t.evaluate(task, s, None))
+            .sum()
     }
 
     /// Full report: criterion, heuristic and per-object status.
@@ -236,7 +243,11 @@ impl Goal {
         for t in &self.terms {
             t.mark_at_goal(task, s, &mut at_goal);
         }
-        GoalReport { satisfied: self.satisfied(task, s), heuristic: self.heuristic(task, s), at_goal }
+        GoalReport {
+            satisfied: self.satisfied(task, s),
+            heuristic: self.heuristic(task, s),
+            at_goal,
+        }
     }
 
     /// A point the goal draws object `i` toward in arrangement `s` (its assigned region's
@@ -254,8 +265,15 @@ impl Goal {
         let mut out = Vec::new();
         for t in &self.terms {
             match t {
-                GoalTerm::Regions(g) if g.objects.contains(&i) => out.extend(g.regions.iter().map(|r| r.centroid())),
-                GoalTerm::Poses { targets } => out.extend(targets.iter().filter(|t| t.object == i).map(|t| t.pose.position())),
+                GoalTerm::Regions(g) if g.objects.contains(&i) => {
+                    out.extend(g.regions.iter().map(|r| r.centroid()))
+                }
+                GoalTerm::Poses { targets } => out.extend(
+                    targets
+                        .iter()
+                        .filter(|t| t.object == i)
+                        .map(|t| t.pose.position()),
+                ),
                 _ => {}
             }
         }
@@ -265,7 +283,9 @@ impl Goal {
     /// Whether the goal fixes where objects go (regions or poses) rather than only their
     /// relative arrangement (clusters).
     pub fn has_explicit_targets(&self) -> bool {
-        self.terms.iter().any(|t| !matches!(t, GoalTerm::Clusters(_)))
+        self.terms
+            .iter()
+            .any(|t| !matches!(t, GoalTerm::Clusters(_)))
     }
 }
 
@@ -316,7 +336,10 @@ impl RegionGroup {
 
     fn satisfied(&self, s: &State) -> bool {
         match self.mode {
-            RegionMode::Any => self.objects.iter().all(|&i| self.regions.iter().any(|r| r.contains(s.position(i)))),
+            RegionMode::Any => self
+                .objects
+                .iter()
+                .all(|&i| self.regions.iter().any(|r| r.contains(s.position(i)))),
             RegionMode::Assign => {
                 let (n, m) = (self.objects.len(), self.regions.len());
                 let mut allowed = Vec::with_capacity(n * m);
@@ -447,7 +470,10 @@ impl GoalTerm {
                 let a = g.assign(s);
                 Some(g.regions[a[k]].centroid())
             }
-            GoalTerm::Poses { targets } => targets.iter().find(|t| t.object == i).map(|t| t.pose.position()),
+            GoalTerm::Poses { targets } => targets
+                .iter()
+                .find(|t| t.object == i)
+                .map(|t| t.pose.position()),
             GoalTerm::Clusters(_) => {
                 let class = task.objects[i].class;
                 let (mut c, mut n) = (Vec2::ZERO, 0.0);
@@ -496,12 +522,18 @@ pub fn cluster_separations(task: &Task, s: &State, eps: f64) -> Vec<bool> {
 pub fn class_hulls(task: &Task, s: &State) -> Vec<Vec<Vec2>> {
     let mut pts: Vec<Vec<Vec2>> = vec![Vec::new(); task.classes.len()];
     for (i, o) in task.objects.iter().enumerate() {
-        o.shape.hull_points(&s.poses[i], &mut pts[o.class.0 as usize]);
+        o.shape
+            .hull_points(&s.poses[i], &mut pts[o.class.0 as usize]);
     }
     pts.iter().map(|p| convex_hull(p)).collect()
 }
 
-fn cluster_heuristic(task: &Task, s: &State, c: &ClusterGoal, mut grad: Option<&mut Vec<PoseGrad>>) -> f64 {
+fn cluster_heuristic(
+    task: &Task,
+    s: &State,
+    c: &ClusterGoal,
+    mut grad: Option<&mut Vec<PoseGrad>>,
+) -> f64 {
     let nc = task.classes.len();
     let mut cent = vec![Vec2::ZERO; nc];
     let mut cnt = vec![0.0; nc];

@@ -82,11 +82,17 @@ pub struct Plan {
 impl Plan {
     /// Number of object-centric motions.
     pub fn motions(&self) -> usize {
-        self.steps.iter().filter(|s| matches!(s.step, PlanStep::Motion(_))).count()
+        self.steps
+            .iter()
+            .filter(|s| matches!(s.step, PlanStep::Motion(_)))
+            .count()
     }
     /// Number of robot pushes.
     pub fn pushes(&self) -> usize {
-        self.steps.iter().filter(|s| matches!(s.step, PlanStep::Push(_))).count()
+        self.steps
+            .iter()
+            .filter(|s| matches!(s.step, PlanStep::Push(_)))
+            .count()
     }
     /// The object motions in order.
     pub fn object_motions(&self) -> impl Iterator<Item = &ObjectMotion> {

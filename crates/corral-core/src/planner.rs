@@ -42,7 +42,13 @@ pub struct Budget {
 impl Budget {
     /// No limits.
     pub fn unlimited() -> Self {
-        Self { start: Instant::now(), deadline: None, max_expansions: None, max_sim_steps: None, abort: None }
+        Self {
+            start: Instant::now(),
+            deadline: None,
+            max_expansions: None,
+            max_sim_steps: None,
+            abort: None,
+        }
     }
     /// A wall-clock limit from now.
     pub fn seconds(s: f64) -> Self {
@@ -78,7 +84,8 @@ impl Budget {
     }
     /// Seconds left before the deadline (`None` when unlimited).
     pub fn remaining(&self) -> Option<f64> {
-        self.deadline.map(|d| d.saturating_duration_since(Instant::now()).as_secs_f64())
+        self.deadline
+            .map(|d| d.saturating_duration_since(Instant::now()).as_secs_f64())
     }
     /// Whether the deadline passed or the abort flag is set.
     #[inline]
@@ -93,11 +100,15 @@ impl Budget {
     /// Whether any limit is reached given the counters so far.
     #[inline]
     pub fn exhausted(&self, c: &Counters) -> bool {
-        self.max_expansions.is_some_and(|m| c.expansions >= m) || self.max_sim_steps.is_some_and(|m| c.sim_steps >= m) || self.time_up()
+        self.max_expansions.is_some_and(|m| c.expansions >= m)
+            || self.max_sim_steps.is_some_and(|m| c.sim_steps >= m)
+            || self.time_up()
     }
     /// Whether the abort flag is set.
     pub fn aborted(&self) -> bool {
-        self.abort.as_ref().is_some_and(|a| a.load(Ordering::Relaxed))
+        self.abort
+            .as_ref()
+            .is_some_and(|a| a.load(Ordering::Relaxed))
     }
 }
 
@@ -215,7 +226,12 @@ pub trait Planner: Send {
     /// Registered name.
     fn name(&self) -> &'static str;
     /// Plans one cycle from `problem.start`.
-    fn solve(&mut self, problem: &Problem<'_>, budget: &Budget, observer: &mut dyn PlanObserver) -> PlanOutcome;
+    fn solve(
+        &mut self,
+        problem: &Problem<'_>,
+        budget: &Budget,
+        observer: &mut dyn PlanObserver,
+    ) -> PlanOutcome;
 }
 
 /// Description of one tunable parameter, for `--param`, docs and benchmark records.
@@ -265,5 +281,7 @@ pub enum ParamError {
 
 /// Splits `name=value`.
 pub fn split_param(s: &str) -> Result<(&str, &str), ParamError> {
-    s.split_once('=').map(|(a, b)| (a.trim(), b.trim())).ok_or_else(|| ParamError::Syntax(s.to_string()))
+    s.split_once('=')
+        .map(|(a, b)| (a.trim(), b.trim()))
+        .ok_or_else(|| ParamError::Syntax(s.to_string()))
 }

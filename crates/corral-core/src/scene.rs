@@ -65,7 +65,10 @@ impl Primitive {
                     Vec2::new(-hx, hy),
                 ])
             }
-            Primitive::Circle { radius } => Convex::Circle { center: Vec2::ZERO, radius: *radius },
+            Primitive::Circle { radius } => Convex::Circle {
+                center: Vec2::ZERO,
+                radius: *radius,
+            },
             Primitive::Polygon { points } => {
                 let pts: Vec<Vec2> = points.iter().map(|p| Vec2::new(p[0], p[1])).collect();
                 Convex::Polygon(convex_hull(&pts))
@@ -102,7 +105,10 @@ pub struct Shape {
 impl Shape {
     /// Builds a shape from parts with a given symmetry order.
     pub fn new(parts: Vec<Part>, symmetry: u32) -> Self {
-        let local: Vec<Convex> = parts.iter().map(|p| p.primitive.to_convex(&p.offset)).collect();
+        let local: Vec<Convex> = parts
+            .iter()
+            .map(|p| p.primitive.to_convex(&p.offset))
+            .collect();
         let mut r: f64 = 0.0;
         for c in &local {
             match c {
@@ -114,18 +120,35 @@ impl Shape {
                 Convex::Circle { center, radius } => r = r.max(center.norm() + radius),
             }
         }
-        Self { parts, symmetry, local, bounding_radius: r }
+        Self {
+            parts,
+            symmetry,
+            local,
+            bounding_radius: r,
+        }
     }
 
     /// A `w × h` box (a cube seen from above when `w == h`).
     pub fn cuboid(w: f64, h: f64) -> Self {
         let sym = if (w - h).abs() < 1e-12 { 4 } else { 2 };
-        Self::new(vec![Part { offset: Pose2::default(), primitive: Primitive::Box { size: [w, h] } }], sym)
+        Self::new(
+            vec![Part {
+                offset: Pose2::default(),
+                primitive: Primitive::Box { size: [w, h] },
+            }],
+            sym,
+        )
     }
 
     /// A disk.
     pub fn circle(radius: f64) -> Self {
-        Self::new(vec![Part { offset: Pose2::default(), primitive: Primitive::Circle { radius } }], 0)
+        Self::new(
+            vec![Part {
+                offset: Pose2::default(),
+                primitive: Primitive::Circle { radius },
+            }],
+            0,
+        )
     }
 
     /// Convex parts in the body frame.
@@ -156,7 +179,10 @@ impl Shape {
 
     /// Characteristic size: the larger side of the body-frame bounding box (m).
     pub fn size(&self) -> f64 {
-        let (mut lo, mut hi) = (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+        let (mut lo, mut hi) = (
+            Vec2::new(f64::INFINITY, f64::INFINITY),
+            Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+        );
         for c in &self.local {
             let (a, b) = c.aabb();
             lo.x = lo.x.min(a.x);
@@ -174,8 +200,16 @@ impl Shape {
     }
 
     /// Whether two placed shapes overlap by more than `tolerance`.
-    pub fn overlaps(&self, pose: &Pose2, other: &Shape, other_pose: &Pose2, tolerance: f64) -> bool {
-        if pose.position().dist(other_pose.position()) > self.bounding_radius + other.bounding_radius {
+    pub fn overlaps(
+        &self,
+        pose: &Pose2,
+        other: &Shape,
+        other_pose: &Pose2,
+        tolerance: f64,
+    ) -> bool {
+        if pose.position().dist(other_pose.position())
+            > self.bounding_radius + other.bounding_radius
+        {
             return false;
         }
         let a = self.world_parts(pose);
@@ -185,13 +219,18 @@ impl Shape {
 
     /// Whether the placed shape overlaps a placed convex part by more than `tolerance`.
     pub fn overlaps_convex(&self, pose: &Pose2, part: &Convex, tolerance: f64) -> bool {
-        self.world_parts(pose).iter().any(|x| x.overlaps(part, tolerance))
+        self.world_parts(pose)
+            .iter()
+            .any(|x| x.overlaps(part, tolerance))
     }
 
     /// Distance from the placed shape to a world point (0 inside).
     pub fn distance_to_point(&self, pose: &Pose2, p: Vec2) -> f64 {
         let q = pose.inverse_transform_point(p);
-        self.local.iter().map(|c| c.distance_to_point(q)).fold(f64::INFINITY, f64::min)
+        self.local
+            .iter()
+            .map(|c| c.distance_to_point(q))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Points whose convex hull covers the placed shape.
@@ -205,7 +244,12 @@ impl Shape {
     pub fn ray_cast(&self, pose: &Pose2, origin: Vec2, dir: Vec2) -> Option<f64> {
         let o = pose.inverse_transform_point(origin);
         let d = dir.rotated(-pose.theta);
-        self.local.iter().filter_map(|c| c.ray_cast(o, d)).fold(None, |acc: Option<f64>, t| Some(acc.map_or(t, |a| a.min(t))))
+        self.local
+            .iter()
+            .filter_map(|c| c.ray_cast(o, d))
+            .fold(None, |acc: Option<f64>, t| {
+                Some(acc.map_or(t, |a| a.min(t)))
+            })
     }
 }
 
@@ -318,7 +362,10 @@ impl Pusher {
     /// The pusher's footprint at `pose` as a convex part.
     pub fn convex(&self, pose: &Pose2) -> Convex {
         match self {
-            Pusher::Disk { radius } => Convex::Circle { center: pose.position(), radius: *radius },
+            Pusher::Disk { radius } => Convex::Circle {
+                center: pose.position(),
+                radius: *radius,
+            },
             Pusher::Fence { width, thickness } => {
                 let (hx, hy) = (thickness / 2.0, width / 2.0);
                 Convex::Polygon(vec![
@@ -342,7 +389,9 @@ impl Pusher {
     pub fn is_valid(&self) -> bool {
         match self {
             Pusher::Disk { radius } => radius.is_finite() && *radius > 0.0,
-            Pusher::Fence { width, thickness } => width.is_finite() && thickness.is_finite() && *width > 0.0 && *thickness > 0.0,
+            Pusher::Fence { width, thickness } => {
+                width.is_finite() && thickness.is_finite() && *width > 0.0 && *thickness > 0.0
+            }
         }
     }
 }
@@ -373,7 +422,11 @@ impl State {
     }
     /// Largest displacement of any object between two states (m).
     pub fn max_displacement(&self, other: &State) -> f64 {
-        self.poses.iter().zip(&other.poses).map(|(a, b)| a.position().dist(b.position())).fold(0.0, f64::max)
+        self.poses
+            .iter()
+            .zip(&other.poses)
+            .map(|(a, b)| a.position().dist(b.position()))
+            .fold(0.0, f64::max)
     }
 }
 
@@ -391,13 +444,23 @@ mod tests {
         let p = Pose2::new(0.1, 0.0, 0.3);
         assert!(s.contains(&p, Vec2::new(0.1, 0.0)));
         assert!(!s.contains(&p, Vec2::new(0.2, 0.0)));
-        let t = s.ray_cast(&Pose2::new(0.0, 0.0, 0.0), Vec2::new(-1.0, 0.0), Vec2::new(1.0, 0.0)).unwrap();
+        let t = s
+            .ray_cast(
+                &Pose2::new(0.0, 0.0, 0.0),
+                Vec2::new(-1.0, 0.0),
+                Vec2::new(1.0, 0.0),
+            )
+            .unwrap();
         assert!((t - 0.98).abs() < 1e-12);
     }
 
     #[test]
     fn inner_workspace() {
-        let w = Workspace { min: Vec2::new(-0.2, -0.2), max: Vec2::new(0.2, 0.2), band: 0.02 };
+        let w = Workspace {
+            min: Vec2::new(-0.2, -0.2),
+            max: Vec2::new(0.2, 0.2),
+            band: 0.02,
+        };
         assert!(w.contains(Vec2::new(0.17, 0.0)));
         assert!(!w.contains(Vec2::new(0.19, 0.0)));
         assert!(w.contains_outer(Vec2::new(0.19, 0.0)));

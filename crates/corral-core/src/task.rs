@@ -8,7 +8,9 @@ use crate::geometry::{is_convex, Convex};
 use crate::goal::{ClusterGoal, Goal, GoalTerm, PoseTarget, Region, RegionGroup, RegionMode};
 use crate::math::{Pose2, Vec2};
 use crate::rng::{stream, Stream};
-use crate::scene::{Class, ClassId, Object, ObjectId, Obstacle, Part, Primitive, Pusher, Shape, State, Workspace};
+use crate::scene::{
+    Class, ClassId, Object, ObjectId, Obstacle, Part, Primitive, Pusher, Shape, State, Workspace,
+};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashSet};
@@ -21,7 +23,9 @@ pub const DEFAULT_FRICTION: f64 = 0.4;
 /// Overlap tolerance when validating initial poses (m).
 pub const OVERLAP_TOLERANCE: f64 = 1e-4;
 
-const PALETTE: [&str; 8] = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+const PALETTE: [&str; 8] = [
+    "#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+];
 
 /// The task file, as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -297,14 +301,21 @@ pub struct Task {
 }
 
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> TaskError {
-    TaskError::Invalid { file: None, field: field.into(), message: message.into() }
+    TaskError::Invalid {
+        file: None,
+        field: field.into(),
+        message: message.into(),
+    }
 }
 
 fn finite(field: &str, vals: &[f64]) -> Result<(), TaskError> {
     if vals.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(invalid(field, "contains a NaN or infinite number; write a finite value in metres/radians"))
+        Err(invalid(
+            field,
+            "contains a NaN or infinite number; write a finite value in metres/radians",
+        ))
     }
 }
 
@@ -316,13 +327,19 @@ impl ShapeSpec {
                 Primitive::Box { size } => {
                     finite(f, size)?;
                     if size[0] <= 0.0 || size[1] <= 0.0 {
-                        return Err(invalid(format!("{f}.size"), format!("box sides must be positive, got {size:?}")));
+                        return Err(invalid(
+                            format!("{f}.size"),
+                            format!("box sides must be positive, got {size:?}"),
+                        ));
                     }
                 }
                 Primitive::Circle { radius } => {
                     finite(f, &[*radius])?;
                     if *radius <= 0.0 {
-                        return Err(invalid(format!("{f}.radius"), format!("radius must be positive, got {radius}")));
+                        return Err(invalid(
+                            format!("{f}.radius"),
+                            format!("radius must be positive, got {radius}"),
+                        ));
                     }
                 }
                 Primitive::Polygon { points } => {
@@ -350,20 +367,34 @@ impl ShapeSpec {
                 Ok(Shape::circle(*radius))
             }
             ShapeSpec::Polygon { points, symmetry } => {
-                let p = Primitive::Polygon { points: points.clone() };
+                let p = Primitive::Polygon {
+                    points: points.clone(),
+                };
                 prim(&p, field)?;
-                Ok(Shape::new(vec![Part { offset: Pose2::default(), primitive: p }], symmetry.unwrap_or(1)))
+                Ok(Shape::new(
+                    vec![Part {
+                        offset: Pose2::default(),
+                        primitive: p,
+                    }],
+                    symmetry.unwrap_or(1),
+                ))
             }
             ShapeSpec::Compound { parts, symmetry } => {
                 if parts.is_empty() {
-                    return Err(invalid(format!("{field}.parts"), "a compound shape needs at least one part"));
+                    return Err(invalid(
+                        format!("{field}.parts"),
+                        "a compound shape needs at least one part",
+                    ));
                 }
                 let mut out = Vec::with_capacity(parts.len());
                 for (k, p) in parts.iter().enumerate() {
                     let f = format!("{field}.parts[{k}]");
                     prim(&p.primitive, &f)?;
                     finite(&format!("{f}.offset"), &p.offset)?;
-                    out.push(Part { offset: Pose2::from(p.offset), primitive: p.primitive.clone() });
+                    out.push(Part {
+                        offset: Pose2::from(p.offset),
+                        primitive: p.primitive.clone(),
+                    });
                 }
                 Ok(Shape::new(out, symmetry.unwrap_or(1)))
             }
@@ -374,13 +405,18 @@ impl ShapeSpec {
 impl TaskSpec {
     /// Parses TOML text. `origin` names the file in error messages.
     pub fn from_toml(text: &str, origin: &str) -> Result<TaskSpec, TaskError> {
-        toml::from_str(text).map_err(|e| TaskError::Parse { file: origin.to_string(), message: e.to_string() })
+        toml::from_str(text).map_err(|e| TaskError::Parse {
+            file: origin.to_string(),
+            message: e.to_string(),
+        })
     }
 
     /// Reads and parses a task file.
     pub fn load(path: &Path) -> Result<TaskSpec, TaskError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| TaskError::Io { file: path.display().to_string(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| TaskError::Io {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         Self::from_toml(&text, &path.display().to_string())
     }
 
@@ -413,10 +449,14 @@ impl TaskSpec {
             }
         };
         if max[0] <= min[0] || max[1] <= min[1] {
-            return Err(invalid("workspace", "the workspace rectangle must have positive width and height"));
+            return Err(invalid(
+                "workspace",
+                "the workspace rectangle must have positive width and height",
+            ));
         }
         finite("workspace.out_of_bounds", &[w.out_of_bounds])?;
-        if w.out_of_bounds < 0.0 || 2.0 * w.out_of_bounds >= (max[0] - min[0]).min(max[1] - min[1]) {
+        if w.out_of_bounds < 0.0 || 2.0 * w.out_of_bounds >= (max[0] - min[0]).min(max[1] - min[1])
+        {
             return Err(invalid(
                 "workspace.out_of_bounds",
                 "the band must be ≥ 0 and leave a non-empty inner rectangle",
@@ -429,28 +469,48 @@ impl TaskSpec {
         };
         // --- classes
         if self.classes.is_empty() {
-            return Err(invalid("classes", "declare at least one [[classes]] entry with a `name`"));
+            return Err(invalid(
+                "classes",
+                "declare at least one [[classes]] entry with a `name`",
+            ));
         }
         let mut class_index: BTreeMap<&str, ClassId> = BTreeMap::new();
         let mut classes = Vec::new();
         for (k, c) in self.classes.iter().enumerate() {
             if c.name.is_empty() {
-                return Err(invalid(format!("classes[{k}].name"), "class names must not be empty"));
+                return Err(invalid(
+                    format!("classes[{k}].name"),
+                    "class names must not be empty",
+                ));
             }
-            if class_index.insert(c.name.as_str(), ClassId(k as u16)).is_some() {
-                return Err(invalid(format!("classes[{k}].name"), format!("class `{}` is declared twice", c.name)));
+            if class_index
+                .insert(c.name.as_str(), ClassId(k as u16))
+                .is_some()
+            {
+                return Err(invalid(
+                    format!("classes[{k}].name"),
+                    format!("class `{}` is declared twice", c.name),
+                ));
             }
             let color = match &c.color {
                 Some(col) => {
-                    let ok = col.len() == 7 && col.starts_with('#') && col[1..].chars().all(|ch| ch.is_ascii_hexdigit());
+                    let ok = col.len() == 7
+                        && col.starts_with('#')
+                        && col[1..].chars().all(|ch| ch.is_ascii_hexdigit());
                     if !ok {
-                        return Err(invalid(format!("classes[{k}].color"), format!("`{col}` is not a colour; write `#rrggbb`")));
+                        return Err(invalid(
+                            format!("classes[{k}].color"),
+                            format!("`{col}` is not a colour; write `#rrggbb`"),
+                        ));
                     }
                     col.clone()
                 }
                 None => PALETTE[k % PALETTE.len()].to_string(),
             };
-            classes.push(Class { name: c.name.clone(), color });
+            classes.push(Class {
+                name: c.name.clone(),
+                color,
+            });
         }
         let lookup_class = |name: &str, field: String| -> Result<ClassId, TaskError> {
             class_index.get(name).copied().ok_or_else(|| {
@@ -468,7 +528,9 @@ impl TaskSpec {
             if v.len() < 3 || !is_convex(&v) {
                 return Err(invalid(f, "an obstacle must be a convex polygon with at least 3 vertices; split others into several obstacles"));
             }
-            obstacles.push(Obstacle { polygon: crate::geometry::convex_hull(&v) });
+            obstacles.push(Obstacle {
+                polygon: crate::geometry::convex_hull(&v),
+            });
         }
         // --- explicit objects
         let mut objects: Vec<Object> = Vec::new();
@@ -478,21 +540,30 @@ impl TaskSpec {
         let check_mass = |m: Option<f64>, f: String| -> Result<f64, TaskError> {
             let m = m.unwrap_or(DEFAULT_MASS);
             if !m.is_finite() || m <= 0.0 {
-                return Err(invalid(f, format!("mass must be a positive number of kilograms, got {m}")));
+                return Err(invalid(
+                    f,
+                    format!("mass must be a positive number of kilograms, got {m}"),
+                ));
             }
             Ok(m)
         };
         let check_friction = |mu: Option<f64>, f: String| -> Result<f64, TaskError> {
             let mu = mu.unwrap_or(DEFAULT_FRICTION);
             if !mu.is_finite() || mu < 0.0 {
-                return Err(invalid(f, format!("friction must be a number ≥ 0, got {mu}")));
+                return Err(invalid(
+                    f,
+                    format!("friction must be a number ≥ 0, got {mu}"),
+                ));
             }
             Ok(mu)
         };
         for (k, o) in self.objects.iter().enumerate() {
             let f = format!("objects[{k}]");
             if !ids.insert(o.id) {
-                return Err(invalid(format!("{f}.id"), format!("id {} is used twice; ids must be unique", o.id)));
+                return Err(invalid(
+                    format!("{f}.id"),
+                    format!("id {} is used twice; ids must be unique", o.id),
+                ));
             }
             let class = lookup_class(&o.class, format!("{f}.class"))?;
             let shape = o.shape.build(&format!("{f}.shape"))?;
@@ -510,7 +581,13 @@ impl TaskSpec {
             }
             let mass = check_mass(o.mass, format!("{f}.mass"))?;
             let friction = check_friction(o.friction, format!("{f}.friction"))?;
-            objects.push(Object { id: ObjectId(o.id), class, shape, mass, friction });
+            objects.push(Object {
+                id: ObjectId(o.id),
+                class,
+                shape,
+                mass,
+                friction,
+            });
             poses.push(pose);
             fields.push(f);
         }
@@ -518,7 +595,12 @@ impl TaskSpec {
         let obstacle_parts: Vec<Convex> = obstacles.iter().map(|o| o.convex()).collect();
         for a in 0..objects.len() {
             for b in (a + 1)..objects.len() {
-                if objects[a].shape.overlaps(&poses[a], &objects[b].shape, &poses[b], OVERLAP_TOLERANCE) {
+                if objects[a].shape.overlaps(
+                    &poses[a],
+                    &objects[b].shape,
+                    &poses[b],
+                    OVERLAP_TOLERANCE,
+                ) {
                     return Err(invalid(
                         format!("{}.pose", fields[b]),
                         format!(
@@ -529,17 +611,25 @@ impl TaskSpec {
                 }
             }
             for (k, ob) in obstacle_parts.iter().enumerate() {
-                if objects[a].shape.overlaps_convex(&poses[a], ob, OVERLAP_TOLERANCE) {
+                if objects[a]
+                    .shape
+                    .overlaps_convex(&poses[a], ob, OVERLAP_TOLERANCE)
+                {
                     return Err(invalid(
                         format!("{}.pose", fields[a]),
-                        format!("object {} overlaps obstacles[{k}]; move it off the obstacle", objects[a].id),
+                        format!(
+                            "object {} overlaps obstacles[{k}]; move it off the obstacle",
+                            objects[a].id
+                        ),
                     ));
                 }
             }
         }
         // --- generated objects
         let mut rng = stream(seed, Stream::TaskGeneration);
-        let mut next_id = ids.iter().max().map_or(0, |m| m + 1);
+        // saturating/wrapping: an explicit id of u32::MAX must not overflow (free ids below it
+        // are found by wrapping around)
+        let mut next_id = ids.iter().max().map_or(0, |m| m.saturating_add(1));
         for (k, g) in self.generate.iter().enumerate() {
             let f = format!("generate[{k}]");
             let class = lookup_class(&g.class, format!("{f}.class"))?;
@@ -548,11 +638,24 @@ impl TaskSpec {
             let friction = check_friction(g.friction, format!("{f}.friction"))?;
             let gap = g.gap.unwrap_or(0.005);
             finite(&format!("{f}.gap"), &[gap])?;
+            if gap < 0.0 {
+                // a negative gap would let generated objects overlap
+                return Err(invalid(
+                    format!("{f}.gap"),
+                    format!("the gap must be ≥ 0 m, got {gap}; generated objects must not overlap"),
+                ));
+            }
             let (ilo, ihi) = workspace.inner();
             let (lo, hi) = match g.region {
                 Some(r) => {
-                    finite(&format!("{f}.region"), &[r[0][0], r[0][1], r[1][0], r[1][1]])?;
-                    (Vec2::new(r[0][0].max(ilo.x), r[0][1].max(ilo.y)), Vec2::new(r[1][0].min(ihi.x), r[1][1].min(ihi.y)))
+                    finite(
+                        &format!("{f}.region"),
+                        &[r[0][0], r[0][1], r[1][0], r[1][1]],
+                    )?;
+                    (
+                        Vec2::new(r[0][0].max(ilo.x), r[0][1].max(ilo.y)),
+                        Vec2::new(r[1][0].min(ihi.x), r[1][1].min(ihi.y)),
+                    )
                 }
                 None => (ilo, ihi),
             };
@@ -560,7 +663,10 @@ impl TaskSpec {
             let m = shape.bounding_radius();
             let (lo, hi) = (Vec2::new(lo.x + m, lo.y + m), Vec2::new(hi.x - m, hi.y - m));
             if hi.x <= lo.x || hi.y <= lo.y {
-                return Err(invalid(format!("{f}.region"), "the placement region is smaller than one object; enlarge it"));
+                return Err(invalid(
+                    format!("{f}.region"),
+                    "the placement region is smaller than one object; enlarge it",
+                ));
             }
             let rotate = g.rotate.unwrap_or(true);
             for n in 0..g.count {
@@ -569,18 +675,31 @@ impl TaskSpec {
                     let p = Pose2::new(
                         rng.random_range(lo.x..=hi.x),
                         rng.random_range(lo.y..=hi.y),
-                        if rotate { rng.random_range(-std::f64::consts::PI..std::f64::consts::PI) } else { 0.0 },
+                        if rotate {
+                            rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+                        } else {
+                            0.0
+                        },
                     );
                     let clash = objects.iter().zip(&poses).any(|(o, q)| {
-                        let near = p.position().dist(q.position()) < shape.bounding_radius() + o.shape.bounding_radius() + gap;
+                        let near = p.position().dist(q.position())
+                            < shape.bounding_radius() + o.shape.bounding_radius() + gap;
                         near && min_gap(&shape, &p, &o.shape, q) <= gap
-                    }) || obstacle_parts.iter().any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
+                    }) || obstacle_parts
+                        .iter()
+                        .any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
                     if !clash {
                         while ids.contains(&next_id) {
-                            next_id += 1;
+                            next_id = next_id.wrapping_add(1);
                         }
                         ids.insert(next_id);
-                        objects.push(Object { id: ObjectId(next_id), class, shape: shape.clone(), mass, friction });
+                        objects.push(Object {
+                            id: ObjectId(next_id),
+                            class,
+                            shape: shape.clone(),
+                            mass,
+                            friction,
+                        });
                         poses.push(p);
                         placed = true;
                         break;
@@ -598,7 +717,10 @@ impl TaskSpec {
             }
         }
         if objects.is_empty() {
-            return Err(invalid("objects", "the task has no objects; add [[objects]] or [[generate]] sections"));
+            return Err(invalid(
+                "objects",
+                "the task has no objects; add [[objects]] or [[generate]] sections",
+            ));
         }
         // --- goal
         let index_of = |id: u32| objects.iter().position(|o| o.id.0 == id);
@@ -608,51 +730,96 @@ impl TaskSpec {
             let members: Vec<usize> = match (&r.class, &r.objects) {
                 (Some(c), None) => {
                     let cid = lookup_class(c, format!("{f}.class"))?;
-                    objects.iter().enumerate().filter(|(_, o)| o.class == cid).map(|(i, _)| i).collect()
+                    objects
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, o)| o.class == cid)
+                        .map(|(i, _)| i)
+                        .collect()
                 }
                 (None, Some(list)) => {
                     let mut v = Vec::new();
                     for id in list {
-                        v.push(index_of(*id).ok_or_else(|| invalid(format!("{f}.objects"), format!("unknown object id {id}")))?);
+                        v.push(index_of(*id).ok_or_else(|| {
+                            invalid(format!("{f}.objects"), format!("unknown object id {id}"))
+                        })?);
                     }
                     v
                 }
-                _ => return Err(invalid(f, "give exactly one of `class = \"name\"` or `objects = [ids]`")),
+                _ => {
+                    return Err(invalid(
+                        f,
+                        "give exactly one of `class = \"name\"` or `objects = [ids]`",
+                    ))
+                }
             };
             if members.is_empty() {
-                return Err(invalid(f, "this goal group constrains no objects (empty goal); check its class or ids"));
+                return Err(invalid(
+                    f,
+                    "this goal group constrains no objects (empty goal); check its class or ids",
+                ));
             }
             let mut regions = Vec::new();
             for (j, c) in r.circles.iter().enumerate() {
-                finite(&format!("{f}.circles[{j}]"), &[c.center[0], c.center[1], c.radius])?;
+                finite(
+                    &format!("{f}.circles[{j}]"),
+                    &[c.center[0], c.center[1], c.radius],
+                )?;
                 if c.radius <= 0.0 {
-                    return Err(invalid(format!("{f}.circles[{j}].radius"), "goal radius must be positive"));
+                    return Err(invalid(
+                        format!("{f}.circles[{j}].radius"),
+                        "goal radius must be positive",
+                    ));
                 }
-                regions.push(Region::Circle { center: Vec2::new(c.center[0], c.center[1]), radius: c.radius });
+                regions.push(Region::Circle {
+                    center: Vec2::new(c.center[0], c.center[1]),
+                    radius: c.radius,
+                });
             }
             for (j, poly) in r.polygons.iter().enumerate() {
                 let v: Vec<Vec2> = poly.iter().map(|p| Vec2::new(p[0], p[1])).collect();
                 if v.iter().any(|p| !p.is_finite()) || v.len() < 3 || !is_convex(&v) {
-                    return Err(invalid(format!("{f}.polygons[{j}]"), "goal polygons must be convex with ≥ 3 finite vertices"));
+                    return Err(invalid(
+                        format!("{f}.polygons[{j}]"),
+                        "goal polygons must be convex with ≥ 3 finite vertices",
+                    ));
                 }
-                regions.push(Region::Polygon { points: crate::geometry::convex_hull(&v) });
+                regions.push(Region::Polygon {
+                    points: crate::geometry::convex_hull(&v),
+                });
             }
             if regions.is_empty() {
-                return Err(invalid(f, "empty goal: give at least one region in `circles` or `polygons`"));
+                return Err(invalid(
+                    f,
+                    "empty goal: give at least one region in `circles` or `polygons`",
+                ));
             }
             if r.mode == RegionMode::Assign && regions.len() < members.len() {
                 return Err(invalid(
                     format!("{f}.mode"),
-                    format!("`assign` needs one region per object: {} objects but {} regions", members.len(), regions.len()),
+                    format!(
+                        "`assign` needs one region per object: {} objects but {} regions",
+                        members.len(),
+                        regions.len()
+                    ),
                 ));
             }
-            terms.push(GoalTerm::Regions(RegionGroup { objects: members, regions, mode: r.mode }));
+            terms.push(GoalTerm::Regions(RegionGroup {
+                objects: members,
+                regions,
+                mode: r.mode,
+            }));
         }
         if !self.goal.poses.is_empty() {
             let mut targets = Vec::new();
             for (k, p) in self.goal.poses.iter().enumerate() {
                 let f = format!("goal.poses[{k}]");
-                let i = index_of(p.object).ok_or_else(|| invalid(format!("{f}.object"), format!("unknown object id {}", p.object)))?;
+                let i = index_of(p.object).ok_or_else(|| {
+                    invalid(
+                        format!("{f}.object"),
+                        format!("unknown object id {}", p.object),
+                    )
+                })?;
                 finite(&format!("{f}.pose"), &p.pose)?;
                 let pt = p.position_tolerance.unwrap_or(0.01);
                 let rt = p.rotation_tolerance.unwrap_or(10f64.to_radians());
@@ -681,21 +848,38 @@ impl TaskSpec {
                 return Err(invalid("goal.clusters", "rho must be > 0 and lambda ≥ 0"));
             }
             if classes.len() < 2 {
-                return Err(invalid("goal.clusters", "clustering needs at least two classes"));
+                return Err(invalid(
+                    "goal.clusters",
+                    "clustering needs at least two classes",
+                ));
             }
-            terms.push(GoalTerm::Clusters(ClusterGoal { epsilon: c.epsilon, rho, lambda, scale }));
+            terms.push(GoalTerm::Clusters(ClusterGoal {
+                epsilon: c.epsilon,
+                rho,
+                lambda,
+                scale,
+            }));
         }
         if terms.is_empty() {
-            return Err(invalid("goal", "empty goal: add [[goal.regions]], [[goal.poses]] or [goal.clusters]"));
+            return Err(invalid(
+                "goal",
+                "empty goal: add [[goal.regions]], [[goal.poses]] or [goal.clusters]",
+            ));
         }
         if let Some(b) = self.budget_s {
             if !(b.is_finite() && b > 0.0) {
-                return Err(invalid("budget_s", "the budget must be a positive number of seconds"));
+                return Err(invalid(
+                    "budget_s",
+                    "the budget must be a positive number of seconds",
+                ));
             }
         }
         let pusher = self.pusher.unwrap_or_default();
         if !pusher.is_valid() {
-            return Err(invalid("pusher", "pusher dimensions must be positive numbers of metres"));
+            return Err(invalid(
+                "pusher",
+                "pusher dimensions must be positive numbers of metres",
+            ));
         }
         Ok(Task {
             pusher,
@@ -735,9 +919,16 @@ impl Task {
         } else if let Some(text) = crate::catalog::source(name_or_path) {
             TaskSpec::from_toml(text, &format!("catalog:{name_or_path}"))?
         } else {
-            return Err(TaskError::NotFound { name: name_or_path.to_string(), known: crate::catalog::names() });
+            return Err(TaskError::NotFound {
+                name: name_or_path.to_string(),
+                known: crate::catalog::names(),
+            });
         };
-        let origin = if path.is_file() { path.display().to_string() } else { format!("catalog:{name_or_path}") };
+        let origin = if path.is_file() {
+            path.display().to_string()
+        } else {
+            format!("catalog:{name_or_path}")
+        };
         spec.validate(seed).map_err(|e| e.in_file(&origin))
     }
 
@@ -763,7 +954,9 @@ impl Task {
     }
     /// Whether every object position in `s` is inside the workspace (paper 002 Eq. 3e).
     pub fn valid(&self, s: &State) -> bool {
-        s.poses.iter().all(|p| self.workspace.contains(p.position()))
+        s.poses
+            .iter()
+            .all(|p| self.workspace.contains(p.position()))
     }
 
     /// This task with its initial arrangement made explicit (no generators): the file
@@ -798,11 +991,23 @@ fn shape_to_spec(s: &Shape) -> ShapeSpec {
         match &s.parts[0].primitive {
             Primitive::Box { size } => return ShapeSpec::Box { size: *size },
             Primitive::Circle { radius } => return ShapeSpec::Circle { radius: *radius },
-            Primitive::Polygon { points } => return ShapeSpec::Polygon { points: points.clone(), symmetry: Some(s.symmetry) },
+            Primitive::Polygon { points } => {
+                return ShapeSpec::Polygon {
+                    points: points.clone(),
+                    symmetry: Some(s.symmetry),
+                }
+            }
         }
     }
     ShapeSpec::Compound {
-        parts: s.parts.iter().map(|p| PartSpec { primitive: p.primitive.clone(), offset: p.offset.to_array() }).collect(),
+        parts: s
+            .parts
+            .iter()
+            .map(|p| PartSpec {
+                primitive: p.primitive.clone(),
+                offset: p.offset.to_array(),
+            })
+            .collect(),
         symmetry: Some(s.symmetry),
     }
 }

@@ -54,7 +54,10 @@ fn check(text: &str) -> Result<Task, TaskError> {
 /// The Display text of the error `text` must produce.
 fn error_of(text: &str) -> String {
     match check(text) {
-        Ok(t) => panic!("expected an error, but the task validated ({} objects):\n{text}", t.len()),
+        Ok(t) => panic!(
+            "expected an error, but the task validated ({} objects):\n{text}",
+            t.len()
+        ),
         Err(e) => e.to_string(),
     }
 }
@@ -62,7 +65,10 @@ fn error_of(text: &str) -> String {
 #[track_caller]
 fn assert_mentions(msg: &str, parts: &[&str]) {
     for p in parts {
-        assert!(msg.contains(p), "error message does not mention `{p}`:\n  {msg}");
+        assert!(
+            msg.contains(p),
+            "error message does not mention `{p}`:\n  {msg}"
+        );
     }
 }
 
@@ -89,56 +95,117 @@ fn base_task_is_valid() {
 #[test]
 fn overlapping_objects_name_both_ids() {
     let objs = OBJECTS.replace("pose = [0.08, 0.0, 0.0]", "pose = [-0.06, 0.01, 0.0]");
-    let msg = assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].pose", &["object 2 overlaps object 1", "objects[0]", "move one"]);
-    assert!(!msg.starts_with("test.toml"), "no file name before Task::load attaches it: {msg}");
+    let msg = assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].pose",
+        &["object 2 overlaps object 1", "objects[0]", "move one"],
+    );
+    assert!(
+        !msg.starts_with("test.toml"),
+        "no file name before Task::load attaches it: {msg}"
+    );
 }
 
 #[test]
 fn overlap_with_an_obstacle() {
-    let obstacle = "\n[[obstacles]]\npolygon = [[-0.1, -0.03], [-0.06, -0.03], [-0.06, 0.03], [-0.1, 0.03]]\n";
-    assert_field(&text(&[HEADER, obstacle, OBJECTS, GOAL]), "objects[0].pose", &["overlaps obstacles[0]", "move it"]);
+    let obstacle =
+        "\n[[obstacles]]\npolygon = [[-0.1, -0.03], [-0.06, -0.03], [-0.06, 0.03], [-0.1, 0.03]]\n";
+    assert_field(
+        &text(&[HEADER, obstacle, OBJECTS, GOAL]),
+        "objects[0].pose",
+        &["overlaps obstacles[0]", "move it"],
+    );
 }
 
 #[test]
 fn object_in_the_out_of_bounds_band_is_off_the_table() {
     // 0.17 is on the table (|x| ≤ 0.2) but in the 0.05 m band (inner |x| ≤ 0.15).
     let objs = OBJECTS.replace("pose = [0.08, 0.0, 0.0]", "pose = [0.17, 0.0, 0.0]");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].pose", &["off the table", "[-0.150, 0.150]", "out-of-bounds band"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].pose",
+        &["off the table", "[-0.150, 0.150]", "out-of-bounds band"],
+    );
     // exactly on the inner boundary is fine
     let objs = OBJECTS.replace("pose = [0.08, 0.0, 0.0]", "pose = [0.15, 0.0, 0.0]");
     check(&text(&[HEADER, &objs, GOAL])).unwrap();
     // far away as well
     let objs = OBJECTS.replace("pose = [-0.08, 0.0, 0.0]", "pose = [-3.0, 0.0, 0.0]");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[0].pose", &["off the table"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[0].pose",
+        &["off the table"],
+    );
 }
 
 #[test]
 fn unknown_class_in_objects_and_goal() {
     let objs = OBJECTS.replace("class = \"blue\"", "class = \"bleu\"");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].class", &["unknown class `bleu`", "\"red\"", "\"blue\"", "add a [[classes]] entry"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].class",
+        &[
+            "unknown class `bleu`",
+            "\"red\"",
+            "\"blue\"",
+            "add a [[classes]] entry",
+        ],
+    );
     let goal = GOAL.replace("class = \"red\"", "class = \"green\"");
-    assert_field(&text(&[HEADER, OBJECTS, &goal]), "goal.regions[0].class", &["unknown class `green`", "add a [[classes]] entry"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, &goal]),
+        "goal.regions[0].class",
+        &["unknown class `green`", "add a [[classes]] entry"],
+    );
     let generate = "\n[[generate]]\nclass = \"purple\"\ncount = 1\nshape = { type = \"circle\", radius = 0.01 }\n";
-    assert_field(&text(&[HEADER, OBJECTS, generate, GOAL]), "generate[0].class", &["unknown class `purple`"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, generate, GOAL]),
+        "generate[0].class",
+        &["unknown class `purple`"],
+    );
 }
 
 #[test]
 fn empty_goals() {
     // no goal section at all
-    assert_field(&text(&[HEADER, OBJECTS]), "goal", &["empty goal", "add [[goal.regions]]"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS]),
+        "goal",
+        &["empty goal", "add [[goal.regions]]"],
+    );
     // a region group without regions
     let goal = "\n[[goal.regions]]\nclass = \"red\"\n";
-    assert_field(&text(&[HEADER, OBJECTS, goal]), "goal.regions[0]", &["empty goal", "`circles` or `polygons`"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, goal]),
+        "goal.regions[0]",
+        &["empty goal", "`circles` or `polygons`"],
+    );
     // a class without objects
     let objs = OBJECTS.replace("class = \"red\"", "class = \"blue\"");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "goal.regions[0]", &["constrains no objects", "check its class"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "goal.regions[0]",
+        &["constrains no objects", "check its class"],
+    );
     // both class and objects, or neither
     let goal = "\n[[goal.regions]]\nclass = \"red\"\nobjects = [1]\ncircles = [{ center = [0.0, 0.0], radius = 0.1 }]\n";
-    assert_field(&text(&[HEADER, OBJECTS, goal]), "goal.regions[0]", &["exactly one of"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, goal]),
+        "goal.regions[0]",
+        &["exactly one of"],
+    );
     let goal = "\n[[goal.regions]]\ncircles = [{ center = [0.0, 0.0], radius = 0.1 }]\n";
-    assert_field(&text(&[HEADER, OBJECTS, goal]), "goal.regions[0]", &["exactly one of"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, goal]),
+        "goal.regions[0]",
+        &["exactly one of"],
+    );
     // no objects at all
-    assert_field(&text(&[HEADER, GOAL]), "objects", &["no objects", "add [[objects]]"]);
+    assert_field(
+        &text(&[HEADER, GOAL]),
+        "objects",
+        &["no objects", "add [[objects]]"],
+    );
 }
 
 #[test]
@@ -149,93 +216,219 @@ fn unknown_shape_type_is_a_parse_error_with_line() {
     let err = check(&t).unwrap_err();
     assert!(matches!(err, TaskError::Parse { .. }), "{err:?}");
     let msg = err.to_string();
-    assert_mentions(&msg, &["test.toml", "hexagon", "box", "compound", &format!("line {line}")]);
+    assert_mentions(
+        &msg,
+        &[
+            "test.toml",
+            "hexagon",
+            "box",
+            "compound",
+            &format!("line {line}"),
+        ],
+    );
 }
 
 #[test]
 fn non_convex_polygon_shape() {
     let l_shape = "shape = { type = \"polygon\", points = [[0.0, 0.0], [0.04, 0.0], [0.04, 0.01], [0.01, 0.01], [0.01, 0.04], [0.0, 0.04]] }";
     let objs = OBJECTS.replace("shape = { type = \"box\", size = [0.04, 0.04] }", l_shape);
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[0].shape.points", &["convex", "type = \"compound\""]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[0].shape.points",
+        &["convex", "type = \"compound\""],
+    );
     // too few vertices
-    let objs = OBJECTS.replace("shape = { type = \"box\", size = [0.04, 0.04] }", "shape = { type = \"polygon\", points = [[0.0, 0.0], [0.04, 0.0]] }");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[0].shape.points", &["at least 3 vertices"]);
+    let objs = OBJECTS.replace(
+        "shape = { type = \"box\", size = [0.04, 0.04] }",
+        "shape = { type = \"polygon\", points = [[0.0, 0.0], [0.04, 0.0]] }",
+    );
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[0].shape.points",
+        &["at least 3 vertices"],
+    );
     // and inside a compound
     let compound = "shape = { type = \"compound\", parts = [{ type = \"box\", size = [0.02, 0.02] }, { type = \"polygon\", points = [[0.0, 0.0], [0.02, 0.02], [0.02, 0.0], [0.0, 0.02]], offset = [0.02, 0.0, 0.0] }] }";
     let objs = OBJECTS.replace("shape = { type = \"box\", size = [0.04, 0.04] }", compound);
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[0].shape.parts[1].points", &["convex"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[0].shape.parts[1].points",
+        &["convex"],
+    );
     // an empty compound
-    let objs = OBJECTS.replace("shape = { type = \"box\", size = [0.04, 0.04] }", "shape = { type = \"compound\", parts = [] }");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[0].shape.parts", &["at least one part"]);
+    let objs = OBJECTS.replace(
+        "shape = { type = \"box\", size = [0.04, 0.04] }",
+        "shape = { type = \"compound\", parts = [] }",
+    );
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[0].shape.parts",
+        &["at least one part"],
+    );
 }
 
 #[test]
 fn negative_sizes() {
     let objs = OBJECTS.replace("size = [0.04, 0.04]", "size = [0.04, -0.04]");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[0].shape.size", &["must be positive", "-0.04"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[0].shape.size",
+        &["must be positive", "-0.04"],
+    );
     let objs = OBJECTS.replace("radius = 0.02", "radius = 0.0");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].shape.radius", &["must be positive"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].shape.radius",
+        &["must be positive"],
+    );
     let goal = GOAL.replace("radius = 0.04", "radius = -0.04");
-    assert_field(&text(&[HEADER, OBJECTS, &goal]), "goal.regions[0].circles[0].radius", &["must be positive"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, &goal]),
+        "goal.regions[0].circles[0].radius",
+        &["must be positive"],
+    );
     let ws = HEADER.replace("out_of_bounds = 0.05", "out_of_bounds = -0.05");
-    assert_field(&text(&[&ws, OBJECTS, GOAL]), "workspace.out_of_bounds", &["≥ 0"]);
+    assert_field(
+        &text(&[&ws, OBJECTS, GOAL]),
+        "workspace.out_of_bounds",
+        &["≥ 0"],
+    );
     let ws = HEADER.replace("size = [0.40, 0.40]", "size = [0.40, -0.40]");
-    assert_field(&text(&[&ws, OBJECTS, GOAL]), "workspace", &["positive width and height"]);
-    let objs = OBJECTS.replace("pose = [0.08, 0.0, 0.0]", "pose = [0.08, 0.0, 0.0]\nmass = -1.0");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].mass", &["positive number of kilograms"]);
-    let objs = OBJECTS.replace("pose = [0.08, 0.0, 0.0]", "pose = [0.08, 0.0, 0.0]\nfriction = -0.1");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].friction", &["≥ 0"]);
+    assert_field(
+        &text(&[&ws, OBJECTS, GOAL]),
+        "workspace",
+        &["positive width and height"],
+    );
+    let objs = OBJECTS.replace(
+        "pose = [0.08, 0.0, 0.0]",
+        "pose = [0.08, 0.0, 0.0]\nmass = -1.0",
+    );
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].mass",
+        &["positive number of kilograms"],
+    );
+    let objs = OBJECTS.replace(
+        "pose = [0.08, 0.0, 0.0]",
+        "pose = [0.08, 0.0, 0.0]\nfriction = -0.1",
+    );
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].friction",
+        &["≥ 0"],
+    );
     let generate = "\n[[generate]]\nclass = \"red\"\ncount = 2\ngap = -0.01\nshape = { type = \"circle\", radius = 0.01 }\n";
-    assert_field(&text(&[HEADER, OBJECTS, generate, GOAL]), "generate[0].gap", &["≥ 0"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, generate, GOAL]),
+        "generate[0].gap",
+        &["≥ 0"],
+    );
 }
 
 #[test]
 fn duplicate_id() {
     let objs = OBJECTS.replace("id = 2", "id = 1");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].id", &["id 1 is used twice", "unique"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].id",
+        &["id 1 is used twice", "unique"],
+    );
 }
 
 #[test]
 fn nan_and_infinity() {
     let objs = OBJECTS.replace("pose = [0.08, 0.0, 0.0]", "pose = [0.08, nan, 0.0]");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].pose", &["NaN", "finite value"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].pose",
+        &["NaN", "finite value"],
+    );
     let objs = OBJECTS.replace("pose = [0.08, 0.0, 0.0]", "pose = [0.08, 0.0, inf]");
-    assert_field(&text(&[HEADER, &objs, GOAL]), "objects[1].pose", &["infinite"]);
+    assert_field(
+        &text(&[HEADER, &objs, GOAL]),
+        "objects[1].pose",
+        &["infinite"],
+    );
     let ws = HEADER.replace("size = [0.40, 0.40]", "size = [nan, 0.40]");
     assert_field(&text(&[&ws, OBJECTS, GOAL]), "workspace.size", &["NaN"]);
     let goal = GOAL.replace("center = [-0.1, 0.1]", "center = [-0.1, -inf]");
-    assert_field(&text(&[HEADER, OBJECTS, &goal]), "goal.regions[0].circles[0]", &["infinite"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, &goal]),
+        "goal.regions[0].circles[0]",
+        &["infinite"],
+    );
     let budget = format!("budget_s = nan\n{HEADER}");
-    assert_field(&text(&[&budget, OBJECTS, GOAL]), "budget_s", &["positive number of seconds"]);
+    assert_field(
+        &text(&[&budget, OBJECTS, GOAL]),
+        "budget_s",
+        &["positive number of seconds"],
+    );
 }
 
 #[test]
 fn assign_needs_a_region_per_object() {
     let objs = OBJECTS.replace("class = \"blue\"", "class = \"red\"");
     let goal = GOAL.replace("class = \"red\"", "class = \"red\"\nmode = \"assign\"");
-    assert_field(&text(&[HEADER, &objs, &goal]), "goal.regions[0].mode", &["one region per object", "2 objects but 1 regions"]);
+    assert_field(
+        &text(&[HEADER, &objs, &goal]),
+        "goal.regions[0].mode",
+        &["one region per object", "2 objects but 1 regions"],
+    );
     // any-mode may share a region
     check(&text(&[HEADER, &objs, GOAL])).unwrap();
-    let err = error_of(&text(&[HEADER, &objs, &GOAL.replace("class = \"red\"", "class = \"red\"\nmode = \"all\"")]));
-    assert_mentions(&err, &["test.toml", "unknown variant `all`", "any", "assign"]);
+    let err = error_of(&text(&[
+        HEADER,
+        &objs,
+        &GOAL.replace("class = \"red\"", "class = \"red\"\nmode = \"all\""),
+    ]));
+    assert_mentions(
+        &err,
+        &["test.toml", "unknown variant `all`", "any", "assign"],
+    );
 }
 
 #[test]
 fn unknown_object_ids_in_goals() {
     let goal = "\n[[goal.poses]]\nobject = 7\npose = [0.0, 0.0, 0.0]\n";
-    assert_field(&text(&[HEADER, OBJECTS, goal]), "goal.poses[0].object", &["unknown object id 7"]);
-    let goal = "\n[[goal.regions]]\nobjects = [1, 9]\ncircles = [{ center = [0.0, 0.0], radius = 0.1 }]\n";
-    assert_field(&text(&[HEADER, OBJECTS, goal]), "goal.regions[0].objects", &["unknown object id 9"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, goal]),
+        "goal.poses[0].object",
+        &["unknown object id 7"],
+    );
+    let goal =
+        "\n[[goal.regions]]\nobjects = [1, 9]\ncircles = [{ center = [0.0, 0.0], radius = 0.1 }]\n";
+    assert_field(
+        &text(&[HEADER, OBJECTS, goal]),
+        "goal.regions[0].objects",
+        &["unknown object id 9"],
+    );
     let goal = "\n[[goal.poses]]\nobject = 1\npose = [0.0, 0.0, 0.0]\nposition_tolerance = 0.0\n";
-    assert_field(&text(&[HEADER, OBJECTS, goal]), "goal.poses[0]", &["tolerances must be positive"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, goal]),
+        "goal.poses[0]",
+        &["tolerances must be positive"],
+    );
 }
 
 #[test]
 fn generator_that_cannot_place_its_objects() {
     let generate = "\n[[generate]]\nclass = \"blue\"\ncount = 200\nshape = { type = \"box\", size = [0.04, 0.04] }\n";
-    assert_field(&text(&[HEADER, OBJECTS, generate, GOAL]), "generate[0].count", &["could only place", "of 200 objects", "seed 0", "lower `count`"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, generate, GOAL]),
+        "generate[0].count",
+        &[
+            "could only place",
+            "of 200 objects",
+            "seed 0",
+            "lower `count`",
+        ],
+    );
     let generate = "\n[[generate]]\nclass = \"blue\"\ncount = 2\nregion = [[0.1, 0.1], [0.12, 0.12]]\nshape = { type = \"box\", size = [0.04, 0.04] }\n";
-    assert_field(&text(&[HEADER, OBJECTS, generate, GOAL]), "generate[0].region", &["smaller than one object", "enlarge"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, generate, GOAL]),
+        "generate[0].region",
+        &["smaller than one object", "enlarge"],
+    );
 }
 
 #[test]
@@ -258,14 +451,22 @@ fn generated_objects_keep_their_gap() {
     for a in 0..t.len() {
         for b in (a + 1)..t.len() {
             let (sa, sb) = (&t.objects[a].shape, &t.objects[b].shape);
-            assert!(!sa.overlaps(&t.initial.poses[a], sb, &t.initial.poses[b], 0.0), "objects {a} and {b} overlap");
+            assert!(
+                !sa.overlaps(&t.initial.poses[a], sb, &t.initial.poses[b], 0.0),
+                "objects {a} and {b} overlap"
+            );
         }
         // generated footprints stay on the inner table
         if a >= 2 {
             let (lo, hi) = t.workspace.inner();
             let mut pts = Vec::new();
-            t.objects[a].shape.hull_points(&t.initial.poses[a], &mut pts);
-            assert!(pts.iter().all(|p| p.x >= lo.x - 1e-12 && p.x <= hi.x + 1e-12 && p.y >= lo.y - 1e-12 && p.y <= hi.y + 1e-12));
+            t.objects[a]
+                .shape
+                .hull_points(&t.initial.poses[a], &mut pts);
+            assert!(pts.iter().all(|p| p.x >= lo.x - 1e-12
+                && p.x <= hi.x + 1e-12
+                && p.y >= lo.y - 1e-12
+                && p.y <= hi.y + 1e-12));
         }
     }
 }
@@ -275,44 +476,102 @@ fn unknown_keys_are_rejected() {
     let t = format!("colour = \"red\"\n{HEADER}{OBJECTS}{GOAL}");
     let err = check(&t).unwrap_err();
     assert!(matches!(err, TaskError::Parse { .. }), "{err:?}");
-    assert_mentions(&err.to_string(), &["test.toml", "unknown field `colour`", "line 1", "`name`"]);
+    assert_mentions(
+        &err.to_string(),
+        &["test.toml", "unknown field `colour`", "line 1", "`name`"],
+    );
     let objs = OBJECTS.replace("id = 2", "id = 2\nweight = 0.1");
-    assert_mentions(&error_of(&text(&[HEADER, &objs, GOAL])), &["unknown field `weight`", "`mass`"]);
+    assert_mentions(
+        &error_of(&text(&[HEADER, &objs, GOAL])),
+        &["unknown field `weight`", "`mass`"],
+    );
     let goal = GOAL.replace("radius = 0.04", "radius = 0.04, centre = [0.0, 0.0]");
-    assert_mentions(&error_of(&text(&[HEADER, OBJECTS, &goal])), &["unknown field `centre`"]);
+    assert_mentions(
+        &error_of(&text(&[HEADER, OBJECTS, &goal])),
+        &["unknown field `centre`"],
+    );
 }
 
 #[test]
 fn missing_workspace() {
     let ws = HEADER.replace("size = [0.40, 0.40]\n", "");
-    assert_field(&text(&[&ws, OBJECTS, GOAL]), "workspace", &["give either `size = [width, height]`", "`min` and `max`"]);
+    assert_field(
+        &text(&[&ws, OBJECTS, GOAL]),
+        "workspace",
+        &["give either `size = [width, height]`", "`min` and `max`"],
+    );
     let ws = HEADER.replace("size = [0.40, 0.40]", "min = [-0.2, -0.2]");
-    assert_field(&text(&[&ws, OBJECTS, GOAL]), "workspace", &["both `min` and `max`"]);
-    let ws = HEADER.replace("size = [0.40, 0.40]", "min = [-0.2, -0.2]\nmax = [0.2, 0.2]");
+    assert_field(
+        &text(&[&ws, OBJECTS, GOAL]),
+        "workspace",
+        &["both `min` and `max`"],
+    );
+    let ws = HEADER.replace(
+        "size = [0.40, 0.40]",
+        "min = [-0.2, -0.2]\nmax = [0.2, 0.2]",
+    );
     check(&text(&[&ws, OBJECTS, GOAL])).unwrap();
-    let no_ws = HEADER.replace("[workspace]\nsize = [0.40, 0.40]\nout_of_bounds = 0.05\n", "");
-    assert_mentions(&error_of(&text(&[&no_ws, OBJECTS, GOAL])), &["test.toml", "missing field `workspace`"]);
+    let no_ws = HEADER.replace(
+        "[workspace]\nsize = [0.40, 0.40]\nout_of_bounds = 0.05\n",
+        "",
+    );
+    assert_mentions(
+        &error_of(&text(&[&no_ws, OBJECTS, GOAL])),
+        &["test.toml", "missing field `workspace`"],
+    );
     let ws = HEADER.replace("out_of_bounds = 0.05", "out_of_bounds = 0.2");
-    assert_field(&text(&[&ws, OBJECTS, GOAL]), "workspace.out_of_bounds", &["non-empty inner rectangle"]);
+    assert_field(
+        &text(&[&ws, OBJECTS, GOAL]),
+        "workspace.out_of_bounds",
+        &["non-empty inner rectangle"],
+    );
 }
 
 #[test]
 fn other_field_errors() {
     let cls = HEADER.replace("name = \"blue\"", "name = \"red\"");
-    assert_field(&text(&[&cls, OBJECTS, GOAL]), "classes[1].name", &["declared twice"]);
+    assert_field(
+        &text(&[&cls, OBJECTS, GOAL]),
+        "classes[1].name",
+        &["declared twice"],
+    );
     let cls = HEADER.replace("name = \"blue\"", "name = \"blue\"\ncolor = \"blue\"");
-    assert_field(&text(&[&cls, OBJECTS, GOAL]), "classes[1].color", &["#rrggbb"]);
+    assert_field(
+        &text(&[&cls, OBJECTS, GOAL]),
+        "classes[1].color",
+        &["#rrggbb"],
+    );
     let obstacle = "\n[[obstacles]]\npolygon = [[0.0, 0.1], [0.05, 0.1]]\n";
-    assert_field(&text(&[HEADER, obstacle, OBJECTS, GOAL]), "obstacles[0].polygon", &["convex polygon"]);
+    assert_field(
+        &text(&[HEADER, obstacle, OBJECTS, GOAL]),
+        "obstacles[0].polygon",
+        &["convex polygon"],
+    );
     let goal = "\n[[goal.regions]]\nclass = \"red\"\npolygons = [[[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.05, 0.02], [0.0, 0.1]]]\n";
-    assert_field(&text(&[HEADER, OBJECTS, goal]), "goal.regions[0].polygons[0]", &["convex"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, goal]),
+        "goal.regions[0].polygons[0]",
+        &["convex"],
+    );
     let pusher = "\n[pusher]\ntype = \"disk\"\nradius = -0.01\n";
-    assert_field(&text(&[HEADER, OBJECTS, GOAL, pusher]), "pusher", &["positive"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, GOAL, pusher]),
+        "pusher",
+        &["positive"],
+    );
     let clusters = "\n[goal.clusters]\nepsilon = 0.0\n";
-    assert_field(&text(&[HEADER, OBJECTS, clusters]), "goal.clusters.epsilon", &["positive"]);
+    assert_field(
+        &text(&[HEADER, OBJECTS, clusters]),
+        "goal.clusters.epsilon",
+        &["positive"],
+    );
     let one_class = HEADER.replace("\n[[classes]]\nname = \"blue\"\n", "");
     let objs = OBJECTS.replace("class = \"blue\"", "class = \"red\"");
-    assert_field(&text(&[&one_class, &objs, clusters.replace("0.0", "0.02").as_str()]), "goal.clusters", &["at least two classes"]);
+    assert_field(
+        &text(&[&one_class, &objs, clusters.replace("0.0", "0.02").as_str()]),
+        "goal.clusters",
+        &["at least two classes"],
+    );
 }
 
 fn temp_file(name: &str, contents: &str) -> std::path::PathBuf {
@@ -331,7 +590,14 @@ fn task_load_names_the_file() {
     assert!(msg.starts_with(&format!("{p}: objects[1].pose: ")), "{msg}");
     assert_mentions(&msg, &["object 2 overlaps object 1"]);
 
-    let path = temp_file("parse.toml", &text(&[HEADER, &OBJECTS.replace("type = \"circle\"", "type = \"hexagon\""), GOAL]));
+    let path = temp_file(
+        "parse.toml",
+        &text(&[
+            HEADER,
+            &OBJECTS.replace("type = \"circle\"", "type = \"hexagon\""),
+            GOAL,
+        ]),
+    );
     let p = path.to_str().unwrap();
     let msg = Task::load(p, None).unwrap_err().to_string();
     std::fs::remove_file(&path).ok();
@@ -349,7 +615,10 @@ fn catalog_errors_name_the_catalog_entry_and_unknown_names_list_the_catalog() {
     let err = Task::load("ocp/sort-goals-25", None).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, TaskError::NotFound { .. }));
-    assert_mentions(&msg, &["`ocp/sort-goals-25` is neither a task file nor a catalog name"]);
+    assert_mentions(
+        &msg,
+        &["`ocp/sort-goals-25` is neither a task file nor a catalog name"],
+    );
     for (name, _) in CATALOG {
         assert_mentions(&msg, &[name]);
     }
@@ -362,13 +631,25 @@ fn assert_same_instance(a: &Task, b: &Task, what: &str) {
     assert_eq!(a.len(), b.len(), "{what}: object count");
     for (i, (oa, ob)) in a.objects.iter().zip(&b.objects).enumerate() {
         assert_eq!(oa.id, ob.id, "{what}: object {i} id");
-        assert_eq!(a.classes[oa.class.0 as usize].name, b.classes[ob.class.0 as usize].name, "{what}: object {i} class");
+        assert_eq!(
+            a.classes[oa.class.0 as usize].name, b.classes[ob.class.0 as usize].name,
+            "{what}: object {i} class"
+        );
         assert_eq!(oa.shape.parts, ob.shape.parts, "{what}: object {i} shape");
-        assert_eq!(oa.shape.symmetry, ob.shape.symmetry, "{what}: object {i} symmetry");
-        assert_eq!((oa.mass, oa.friction), (ob.mass, ob.friction), "{what}: object {i} mass/friction");
+        assert_eq!(
+            oa.shape.symmetry, ob.shape.symmetry,
+            "{what}: object {i} symmetry"
+        );
+        assert_eq!(
+            (oa.mass, oa.friction),
+            (ob.mass, ob.friction),
+            "{what}: object {i} mass/friction"
+        );
         let (pa, pb) = (a.initial.poses[i], b.initial.poses[i]);
         assert!(
-            (pa.x - pb.x).abs() <= 1e-6 && (pa.y - pb.y).abs() <= 1e-6 && (pa.theta - pb.theta).abs() <= 1e-6,
+            (pa.x - pb.x).abs() <= 1e-6
+                && (pa.y - pb.y).abs() <= 1e-6
+                && (pa.theta - pb.theta).abs() <= 1e-6,
             "{what}: object {i} pose {pa:?} vs {pb:?}"
         );
     }
@@ -384,17 +665,28 @@ fn catalog_validates_and_round_trips() {
         let spec = TaskSpec::from_toml(src, name).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(spec.name, *name, "catalog name and `name` field differ");
         for seed in 0..5 {
-            let t = spec.validate(Some(seed)).unwrap_or_else(|e| panic!("{name} seed {seed}: {e}"));
+            let t = spec
+                .validate(Some(seed))
+                .unwrap_or_else(|e| panic!("{name} seed {seed}: {e}"));
             assert_eq!(t.seed, seed);
-            assert!(t.valid(&t.initial), "{name} seed {seed}: initial state leaves the workspace");
+            assert!(
+                t.valid(&t.initial),
+                "{name} seed {seed}: initial state leaves the workspace"
+            );
             let inst = t.instance_spec();
             assert!(inst.generate.is_empty() && inst.seed.is_none());
             let toml = inst.to_toml();
-            let back = TaskSpec::from_toml(&toml, "instance.toml").unwrap_or_else(|e| panic!("{name} seed {seed}: {e}\n{toml}"));
-            assert_eq!(back, inst, "{name} seed {seed}: to_toml/from_toml changed the spec");
+            let back = TaskSpec::from_toml(&toml, "instance.toml")
+                .unwrap_or_else(|e| panic!("{name} seed {seed}: {e}\n{toml}"));
+            assert_eq!(
+                back, inst,
+                "{name} seed {seed}: to_toml/from_toml changed the spec"
+            );
             // the instance does not depend on the seed any more
             for s2 in [None, Some(seed + 17)] {
-                let t2 = back.validate(s2).unwrap_or_else(|e| panic!("{name} seed {seed}: instance does not validate: {e}"));
+                let t2 = back.validate(s2).unwrap_or_else(|e| {
+                    panic!("{name} seed {seed}: instance does not validate: {e}")
+                });
                 assert_same_instance(&t, &t2, &format!("{name} seed {seed}"));
             }
         }
@@ -402,13 +694,20 @@ fn catalog_validates_and_round_trips() {
         let a = spec.validate(Some(3)).unwrap();
         let b = spec.validate(Some(3)).unwrap();
         assert_eq!(a.initial, b.initial, "{name}: seed 3 is not reproducible");
-        assert_eq!(spec.validate(None).unwrap().initial, spec.validate(Some(spec.seed.unwrap_or(0))).unwrap().initial);
+        assert_eq!(
+            spec.validate(None).unwrap().initial,
+            spec.validate(Some(spec.seed.unwrap_or(0))).unwrap().initial
+        );
     }
 }
 
 #[test]
 fn seeds_change_generated_instances() {
-    let spec = TaskSpec::from_toml(corral_core::catalog::source("ocp/sort-goals-24").unwrap(), "x").unwrap();
+    let spec = TaskSpec::from_toml(
+        corral_core::catalog::source("ocp/sort-goals-24").unwrap(),
+        "x",
+    )
+    .unwrap();
     let a = spec.validate(Some(0)).unwrap();
     let b = spec.validate(Some(1)).unwrap();
     assert_ne!(a.initial, b.initial);
@@ -420,8 +719,13 @@ fn seeds_change_generated_instances() {
 const DOC: &str = include_str!("../../../docs/task-format.md");
 
 fn first_toml_block(md: &str) -> &str {
-    let start = md.find("```toml\n").expect("docs/task-format.md has no ```toml block") + "```toml\n".len();
-    let len = md[start..].find("\n```").expect("unterminated ```toml block");
+    let start = md
+        .find("```toml\n")
+        .expect("docs/task-format.md has no ```toml block")
+        + "```toml\n".len();
+    let len = md[start..]
+        .find("\n```")
+        .expect("unterminated ```toml block");
     &md[start..start + len + 1]
 }
 
@@ -431,20 +735,64 @@ fn documented_example_validates_and_uses_every_feature() {
     use corral_core::scene::Pusher;
     let src = first_toml_block(DOC);
     let spec = TaskSpec::from_toml(src, "docs/task-format.md").unwrap_or_else(|e| panic!("{e}"));
-    let t = spec.validate(None).unwrap_or_else(|e| panic!("docs/task-format.md: {e}"));
-    assert!(spec.classes.len() >= 2 && !spec.obstacles.is_empty() && !spec.objects.is_empty() && !spec.generate.is_empty());
-    assert!(spec.objects.iter().any(|o| matches!(o.shape, corral_core::task::ShapeSpec::Compound { .. })), "a compound shape");
-    assert!(t.objects.iter().any(|o| o.shape.parts.len() >= 2), "a non-convex compound object");
-    let modes: Vec<RegionMode> = t.goal.terms.iter().filter_map(|g| if let GoalTerm::Regions(r) = g { Some(r.mode) } else { None }).collect();
-    assert!(modes.contains(&RegionMode::Any) && modes.contains(&RegionMode::Assign), "both region modes");
-    assert!(t.goal.terms.iter().any(|g| matches!(g, GoalTerm::Poses { .. })), "a pose goal");
-    assert!(matches!(t.pusher, Pusher::Fence { .. } | Pusher::Disk { .. }) && spec.pusher.is_some(), "a pusher");
+    let t = spec
+        .validate(None)
+        .unwrap_or_else(|e| panic!("docs/task-format.md: {e}"));
+    assert!(
+        spec.classes.len() >= 2
+            && !spec.obstacles.is_empty()
+            && !spec.objects.is_empty()
+            && !spec.generate.is_empty()
+    );
+    assert!(
+        spec.objects
+            .iter()
+            .any(|o| matches!(o.shape, corral_core::task::ShapeSpec::Compound { .. })),
+        "a compound shape"
+    );
+    assert!(
+        t.objects.iter().any(|o| o.shape.parts.len() >= 2),
+        "a non-convex compound object"
+    );
+    let modes: Vec<RegionMode> = t
+        .goal
+        .terms
+        .iter()
+        .filter_map(|g| {
+            if let GoalTerm::Regions(r) = g {
+                Some(r.mode)
+            } else {
+                None
+            }
+        })
+        .collect();
+    assert!(
+        modes.contains(&RegionMode::Any) && modes.contains(&RegionMode::Assign),
+        "both region modes"
+    );
+    assert!(
+        t.goal
+            .terms
+            .iter()
+            .any(|g| matches!(g, GoalTerm::Poses { .. })),
+        "a pose goal"
+    );
+    assert!(
+        matches!(t.pusher, Pusher::Fence { .. } | Pusher::Disk { .. }) && spec.pusher.is_some(),
+        "a pusher"
+    );
     // the example's instance is reproducible and round-trips
-    let back = TaskSpec::from_toml(&t.instance_spec().to_toml(), "instance.toml").unwrap().validate(None).unwrap();
+    let back = TaskSpec::from_toml(&t.instance_spec().to_toml(), "instance.toml")
+        .unwrap()
+        .validate(None)
+        .unwrap();
     assert_same_instance(&t, &back, "doc example");
     // every catalog name is documented
     for (name, _) in CATALOG {
-        assert!(DOC.contains(name), "docs/task-format.md does not list catalog task {name}");
+        assert!(
+            DOC.contains(name),
+            "docs/task-format.md does not list catalog task {name}"
+        );
     }
 }
 
@@ -530,11 +878,19 @@ fn number_spans(s: &str) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < b.len() {
-        let starts = b[i].is_ascii_digit() || (b[i] == b'-' && i + 1 < b.len() && b[i + 1].is_ascii_digit());
-        let glued = i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.');
+        let starts =
+            b[i].is_ascii_digit() || (b[i] == b'-' && i + 1 < b.len() && b[i + 1].is_ascii_digit());
+        let glued =
+            i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.');
         if starts && !glued {
             let mut j = i + 1;
-            while j < b.len() && (b[j].is_ascii_digit() || b[j] == b'.' || b[j] == b'e' || b[j] == b'E' || ((b[j] == b'-' || b[j] == b'+') && (b[j - 1] == b'e' || b[j - 1] == b'E'))) {
+            while j < b.len()
+                && (b[j].is_ascii_digit()
+                    || b[j] == b'.'
+                    || b[j] == b'e'
+                    || b[j] == b'E'
+                    || ((b[j] == b'-' || b[j] == b'+') && (b[j - 1] == b'e' || b[j - 1] == b'E')))
+            {
                 j += 1;
             }
             out.push((i, j));
@@ -546,7 +902,22 @@ fn number_spans(s: &str) -> Vec<(usize, usize)> {
     out
 }
 
-const REPLACEMENTS: &[&str] = &["-1", "0", "1", "1e300", "-1e300", "1e308", "nan", "inf", "-inf", "-0.0", "4294967295", "0.5", "2", "1e-300"];
+const REPLACEMENTS: &[&str] = &[
+    "-1",
+    "0",
+    "1",
+    "1e300",
+    "-1e300",
+    "1e308",
+    "nan",
+    "inf",
+    "-inf",
+    "-0.0",
+    "4294967295",
+    "0.5",
+    "2",
+    "1e-300",
+];
 
 fn mutate(src: &str, rng: &mut ChaCha8Rng) -> String {
     let mut s = src.to_string();
@@ -558,7 +929,13 @@ fn mutate(src: &str, rng: &mut ChaCha8Rng) -> String {
                 let lines: Vec<&str> = s.lines().collect();
                 if !lines.is_empty() {
                     let k = rng.random_range(0..lines.len());
-                    s = lines.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, l)| *l).collect::<Vec<_>>().join("\n");
+                    s = lines
+                        .iter()
+                        .enumerate()
+                        .filter(|(i, _)| *i != k)
+                        .map(|(_, l)| *l)
+                        .collect::<Vec<_>>()
+                        .join("\n");
                 }
             }
             1 | 2 => {
@@ -603,23 +980,29 @@ fn mutate(src: &str, rng: &mut ChaCha8Rng) -> String {
 
 /// Parses, validates and, when valid, evaluates the goal on the initial arrangement.
 fn exercise(text: &str) -> Result<(), String> {
-    let r = catch_unwind(AssertUnwindSafe(|| match TaskSpec::from_toml(text, "fuzz.toml").and_then(|s| s.validate(Some(0))) {
-        Ok(t) => {
-            let report = t.goal.report(&t, &t.initial);
-            let mut grad = Vec::new();
-            let h = t.goal.heuristic_and_gradient(&t, &t.initial, &mut grad);
-            assert_eq!(report.at_goal.len(), t.len());
-            assert!(h >= 0.0 || h.is_nan());
-            true
-        }
-        Err(e) => {
-            let _ = e.to_string();
-            false
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        match TaskSpec::from_toml(text, "fuzz.toml").and_then(|s| s.validate(Some(0))) {
+            Ok(t) => {
+                let report = t.goal.report(&t, &t.initial);
+                let mut grad = Vec::new();
+                let h = t.goal.heuristic_and_gradient(&t, &t.initial, &mut grad);
+                assert_eq!(report.at_goal.len(), t.len());
+                assert!(h >= 0.0 || h.is_nan());
+                true
+            }
+            Err(e) => {
+                let _ = e.to_string();
+                false
+            }
         }
     }));
     match r {
         Ok(_) => Ok(()),
-        Err(p) => Err(p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default()),
+        Err(p) => Err(p
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default()),
     }
 }
 
@@ -656,7 +1039,13 @@ fn no_panic_on_any_task_file() {
         }
     }
     if let Some((msg, text)) = failures.first() {
-        panic!("{} of the mutated task files panicked; first: `{msg}` on\n{text}", failures.len());
+        panic!(
+            "{} of the mutated task files panicked; first: `{msg}` on\n{text}",
+            failures.len()
+        );
     }
-    assert!(valid > 20, "the mutations should leave some tasks valid ({valid})");
+    assert!(
+        valid > 20,
+        "the mutations should leave some tasks valid ({valid})"
+    );
 }

@@ -10,7 +10,7 @@
 use corral_core::math::Pose2;
 use corral_core::planner::Budget;
 use corral_core::task::Task;
-use corral_plan::{plan_in_model, OcpPlanner, OcpParams};
+use corral_plan::{plan_in_model, OcpParams, OcpPlanner};
 use corral_sim::{ObjectCentricModel, PhysicsParams, RapierObjectModel};
 use std::time::Instant;
 
@@ -44,9 +44,21 @@ fn rollouts() {
         let p = task.initial.position(i);
         let dir = (-p).normalized();
         let end = p + dir * 0.10;
-        let r = model.simulate(&task.initial, i, &[Pose2::from_parts(end, task.initial.poses[i].theta)], None);
+        let r = model.simulate(
+            &task.initial,
+            i,
+            &[Pose2::from_parts(end, task.initial.poses[i].theta)],
+            None,
+        );
         steps += r.steps as u64;
-        if r.state.max_displacement(&task.initial) > 0.1 + 1e-6 || r.state.poses.iter().zip(&task.initial.poses).enumerate().any(|(j, (a, b))| j != i && (a.x - b.x).abs() + (a.y - b.y).abs() > 1e-6) {
+        if r.state.max_displacement(&task.initial) > 0.1 + 1e-6
+            || r.state
+                .poses
+                .iter()
+                .zip(&task.initial.poses)
+                .enumerate()
+                .any(|(j, (a, b))| j != i && (a.x - b.x).abs() + (a.y - b.y).abs() > 1e-6)
+        {
             contacts += 1;
         }
     }
@@ -65,7 +77,14 @@ fn ocp(task_name: &str, seeds: u64, budget_s: f64) {
     for seed in 0..seeds {
         let task = Task::load(task_name, Some(seed)).expect("catalog task");
         let mut planner = OcpPlanner::new(&task, OcpParams::default());
-        let run = plan_in_model(&mut planner, &task, &task.initial, seed, &Budget::seconds(budget_s), &mut ());
+        let run = plan_in_model(
+            &mut planner,
+            &task,
+            &task.initial,
+            seed,
+            &Budget::seconds(budget_s),
+            &mut (),
+        );
         println!(
             "  seed {seed:>3}: {:<8} goal {} motions {:>4} time {:>7.3} s cycles {:>3} nodes {:>6} rollouts {:>6}",
             run.status.as_str(), run.goal_reached, run.plan.motions(), run.planning_time_s, run.cycles, run.counters.nodes, run.counters.rollouts
@@ -89,16 +108,30 @@ fn ocp(task_name: &str, seeds: u64, budget_s: f64) {
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
-    let get = |flag: &str| args.iter().position(|a| a == flag).and_then(|k| args.get(k + 1)).cloned();
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
+    let get = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|k| args.get(k + 1))
+            .cloned()
+    };
     let seeds: u64 = get("--seeds").and_then(|s| s.parse().ok()).unwrap_or(20);
     let task = get("--task").unwrap_or_else(|| "ocp/sort-goals-24".to_string());
-    let which = args.iter().find(|a| *a == "rollouts" || *a == "ocp").cloned();
+    let which = args
+        .iter()
+        .find(|a| *a == "rollouts" || *a == "ocp")
+        .cloned();
     if which.as_deref() != Some("ocp") {
         rollouts();
     }
     if which.as_deref() != Some("rollouts") {
-        let budget = Task::load(&task, Some(0)).ok().and_then(|t| t.budget_s).unwrap_or(30.0);
+        let budget = Task::load(&task, Some(0))
+            .ok()
+            .and_then(|t| t.budget_s)
+            .unwrap_or(30.0);
         ocp(&task, seeds, budget);
     }
 }

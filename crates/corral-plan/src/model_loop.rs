@@ -37,7 +37,14 @@ pub struct ModelRun {
 pub const MAX_EMPTY_CYCLES: u64 = 25;
 
 /// Runs Alg. 1 in the planning model.
-pub fn plan_in_model(planner: &mut dyn Planner, task: &Task, start: &State, seed: u64, budget: &Budget, observer: &mut dyn PlanObserver) -> ModelRun {
+pub fn plan_in_model(
+    planner: &mut dyn Planner,
+    task: &Task,
+    start: &State,
+    seed: u64,
+    budget: &Budget,
+    observer: &mut dyn PlanObserver,
+) -> ModelRun {
     let t0 = Instant::now();
     let mut state = start.clone();
     let mut plan = Plan::default();
@@ -46,17 +53,44 @@ pub fn plan_in_model(planner: &mut dyn Planner, task: &Task, start: &State, seed
     let mut empty = 0u64;
     let done = |status, goal_reached, plan, state: State, counters, cycle, message| {
         let heuristic = task.goal.heuristic(task, &state);
-        ModelRun { status, goal_reached, plan, final_state: state, heuristic, cycles: cycle, counters, planning_time_s: t0.elapsed().as_secs_f64(), message }
+        ModelRun {
+            status,
+            goal_reached,
+            plan,
+            final_state: state,
+            heuristic,
+            cycles: cycle,
+            counters,
+            planning_time_s: t0.elapsed().as_secs_f64(),
+            message,
+        }
     };
     loop {
         if task.goal.satisfied(task, &state) {
             return done(PlanStatus::Exact, true, plan, state, counters, cycle, None);
         }
         if budget.time_up() {
-            let status = if budget.aborted() { PlanStatus::Aborted } else { PlanStatus::Timeout };
-            return done(status, false, plan, state, counters, cycle, Some("planning budget exhausted".into()));
+            let status = if budget.aborted() {
+                PlanStatus::Aborted
+            } else {
+                PlanStatus::Timeout
+            };
+            return done(
+                status,
+                false,
+                plan,
+                state,
+                counters,
+                cycle,
+                Some("planning budget exhausted".into()),
+            );
         }
-        let problem = Problem { task, start: &state, seed, cycle };
+        let problem = Problem {
+            task,
+            start: &state,
+            seed,
+            cycle,
+        };
         let out = planner.solve(&problem, budget, observer);
         observer.cycle_finished(cycle, &out);
         counters.add(&out.counters);
@@ -73,15 +107,33 @@ pub fn plan_in_model(planner: &mut dyn Planner, task: &Task, start: &State, seed
         if out.plan.is_empty() {
             empty += 1;
             if empty >= MAX_EMPTY_CYCLES && !budget.time_up() {
-                let msg = format!("{empty} planning cycles in a row found no motion that lowers the heuristic");
-                return done(PlanStatus::Infeasible, false, plan, state, counters, cycle, Some(msg));
+                let msg = format!(
+                    "{empty} planning cycles in a row found no motion that lowers the heuristic"
+                );
+                return done(
+                    PlanStatus::Infeasible,
+                    false,
+                    plan,
+                    state,
+                    counters,
+                    cycle,
+                    Some(msg),
+                );
             }
         } else {
             empty = 0;
         }
         plan.extend(out.plan);
         if out.status == PlanStatus::Aborted {
-            return done(PlanStatus::Aborted, false, plan, state, counters, cycle, out.message);
+            return done(
+                PlanStatus::Aborted,
+                false,
+                plan,
+                state,
+                counters,
+                cycle,
+                out.message,
+            );
         }
     }
 }

@@ -10,7 +10,9 @@ use crate::soft_astar::{Grid, GridParams};
 use corral_core::goal::PoseGrad;
 use corral_core::math::{wrap_angle, Pose2, Vec2};
 use corral_core::plan::{MotionMode, ObjectMotion, Plan, PlanStep, PlannedStep};
-use corral_core::planner::{Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem};
+use corral_core::planner::{
+    Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
+};
 use corral_core::rng::{stream_with, Rng, Stream};
 use corral_core::scene::State;
 use corral_core::task::Task;
@@ -56,7 +58,12 @@ pub fn node_weight(depth: usize, children: usize, d_max: usize) -> f64 {
 /// Activation probabilities P(i) of Eq. 5: a mixture of Gaussians centred on the objects,
 /// weighted by the stretched gradient magnitudes f(|∇_{s^i} h|) = |∇_{s^i} h|^k.
 /// Falls back to uniform when every gradient vanishes.
-pub fn activation_probabilities(positions: &[Vec2], grad: &[PoseGrad], k: f64, sigma: f64) -> Vec<f64> {
+pub fn activation_probabilities(
+    positions: &[Vec2],
+    grad: &[PoseGrad],
+    k: f64,
+    sigma: f64,
+) -> Vec<f64> {
     let n = positions.len();
     let f: Vec<f64> = grad.iter().map(|g| g.norm().powf(k)).collect();
     let inv = 1.0 / (2.0 * sigma * sigma);
@@ -81,7 +88,8 @@ pub fn activation_probabilities(positions: &[Vec2], grad: &[PoseGrad], k: f64, s
 fn sample_cdf(cdf: &[f64], rng: &mut Rng) -> usize {
     let total = *cdf.last().unwrap_or(&0.0);
     let u = rng.random::<f64>() * total;
-    cdf.partition_point(|&c| c <= u).min(cdf.len().saturating_sub(1))
+    cdf.partition_point(|&c| c <= u)
+        .min(cdf.len().saturating_sub(1))
 }
 
 /// The OCP planner over an object-centric model `M` (Π on rapier2d by default).
@@ -112,7 +120,12 @@ enum Expansion {
 impl<M: ObjectCentricModel> OcpPlanner<M> {
     /// OCP over a given model.
     pub fn with_model(model: M, params: OcpParams) -> Self {
-        Self { params, push: PushParams::default(), model, tree: Vec::new() }
+        Self {
+            params,
+            push: PushParams::default(),
+            model,
+            tree: Vec::new(),
+        }
     }
 
     /// The model.
@@ -120,10 +133,27 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
         &self.model
     }
 
-    fn new_node(&self, task: &Task, state: State, parent: Option<usize>, motion: Option<ObjectMotion>, depth: usize) -> Node {
+    fn new_node(
+        &self,
+        task: &Task,
+        state: State,
+        parent: Option<usize>,
+        motion: Option<ObjectMotion>,
+        depth: usize,
+    ) -> Node {
         let h = task.goal.heuristic(task, &state);
         let n = state.len();
-        Node { state, parent, motion, depth, children: 0, h, mode2_done: vec![false; n], activation_cdf: None, grad: None }
+        Node {
+            state,
+            parent,
+            motion,
+            depth,
+            children: 0,
+            h,
+            mode2_done: vec![false; n],
+            activation_cdf: None,
+            grad: None,
+        }
     }
 
     /// SAMPLENODE (Sec. V-A): a node drawn with probability w(n)/Σw.
@@ -166,7 +196,15 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
     }
 
     /// Mode I (Sec. V-C 1): ε-greedy straight line with rotation.
-    fn mode1(&self, task: &Task, s: &State, i: usize, grad: &PoseGrad, scale: f64, rng: &mut Rng) -> Vec<Pose2> {
+    fn mode1(
+        &self,
+        task: &Task,
+        s: &State,
+        i: usize,
+        grad: &PoseGrad,
+        scale: f64,
+        rng: &mut Rng,
+    ) -> Vec<Pose2> {
         let p = &self.params;
         let g = grad.position();
         let gamma = if rng.random::<f64>() < p.epsilon || g.norm() < 1e-12 {
@@ -175,15 +213,26 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
             // descent direction −∇h (the paper writes the gradient; the motion must lower h)
             (-g).angle() + rng.random_range(-FRAC_PI_4..=FRAC_PI_4)
         };
-        let len = if p.l_max > p.l_min { rng.random_range(p.l_min..=p.l_max) } else { p.l_min } * scale;
-        let dth = if p.max_rotation > 0.0 { rng.random_range(-p.max_rotation..=p.max_rotation) } else { 0.0 };
+        let len = if p.l_max > p.l_min {
+            rng.random_range(p.l_min..=p.l_max)
+        } else {
+            p.l_min
+        } * scale;
+        let dth = if p.max_rotation > 0.0 {
+            rng.random_range(-p.max_rotation..=p.max_rotation)
+        } else {
+            0.0
+        };
         let start = s.poses[i];
         let dir = Vec2::from_angle(gamma);
         // keep the end point on the table (shortening the line, never turning it)
         let (lo, hi) = task.workspace.inner();
         let m = task.objects[i].shape.size() / 2.0;
         let mut t = len;
-        for (c, d, a, b) in [(start.x, dir.x, lo.x + m, hi.x - m), (start.y, dir.y, lo.y + m, hi.y - m)] {
+        for (c, d, a, b) in [
+            (start.x, dir.x, lo.x + m, hi.x - m),
+            (start.y, dir.y, lo.y + m, hi.y - m),
+        ] {
             if d > 1e-12 {
                 t = t.min(((b - c) / d).max(0.0));
             } else if d < -1e-12 {
@@ -197,14 +246,24 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
     /// Mode II (Sec. V-D): Soft-A* to the optimal cell g*.
     fn mode2(&self, task: &Task, s: &State, i: usize, scale: f64) -> Option<Vec<Pose2>> {
         let p = &self.params;
-        let gp = GridParams { cell: p.grid * scale, c_min: p.c_min * scale, c_max: p.c_max * scale };
+        let gp = GridParams {
+            cell: p.grid * scale,
+            c_min: p.c_min * scale,
+            c_max: p.c_max * scale,
+        };
         let grid = Grid::build(task, s, i, &gp);
         let mut scratch = s.clone();
         let theta = s.poses[i].theta;
         let attractor = task.goal.attractor(task, s, i);
         let extra = task.goal.candidate_positions(i);
         let value_at = |c: Vec2| {
-            let d = s.poses.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, q)| c.dist(q.position())).fold(f64::INFINITY, f64::min);
+            let d = s
+                .poses
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, q)| c.dist(q.position()))
+                .fold(f64::INFINITY, f64::min);
             crate::soft_astar::cell_value(d, gp.c_min, gp.c_max)
         };
         let target = grid.optimal_position(
@@ -220,7 +279,8 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
         let goal_cell = grid.cell_of(target);
         if start_cell == goal_cell {
             // already in g*'s cell: move onto g* if that is a real move
-            return (target.dist(s.position(i)) > 0.1 * gp.cell).then(|| vec![Pose2::from_parts(target, theta)]);
+            return (target.dist(s.position(i)) > 0.1 * gp.cell)
+                .then(|| vec![Pose2::from_parts(target, theta)]);
         }
         let (path, _cost) = grid.soft_astar(start_cell, goal_cell)?;
         let mut wps = grid.waypoints(&path, theta);
@@ -236,7 +296,10 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
         while let Some(parent) = self.tree[node].parent {
             let n = &self.tree[node];
             if let Some(m) = &n.motion {
-                steps.push(PlannedStep { step: PlanStep::Motion(m.clone()), predicted: Some(n.state.clone()) });
+                steps.push(PlannedStep {
+                    step: PlanStep::Motion(m.clone()),
+                    predicted: Some(n.state.clone()),
+                });
             }
             node = parent;
         }
@@ -245,7 +308,15 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
     }
 
     /// EXPANDTREE (Alg. 3) from `node` with activated object `i`.
-    fn expand(&mut self, task: &Task, node: usize, i: usize, scale: f64, rng: &mut Rng, c: &mut Counters) -> Expansion {
+    fn expand(
+        &mut self,
+        task: &Task,
+        node: usize,
+        i: usize,
+        scale: f64,
+        rng: &mut Rng,
+        c: &mut Counters,
+    ) -> Expansion {
         let s = self.tree[node].state.clone();
         let use_mode2 = rng.random::<f64>() <= self.params.p_astar && self.params.p_astar > 0.0;
         let (waypoints, mode) = if !use_mode2 || self.tree[node].mode2_done[i] {
@@ -253,8 +324,15 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
                 c.mode2_repeats += 1;
             }
             c.mode1 += 1;
-            let g = self.tree[node].grad.as_ref().map(|g| g[i]).unwrap_or_default();
-            (self.mode1(task, &s, i, &g, scale, rng), MotionMode::StraightLine)
+            let g = self.tree[node]
+                .grad
+                .as_ref()
+                .map(|g| g[i])
+                .unwrap_or_default();
+            (
+                self.mode1(task, &s, i, &g, scale, rng),
+                MotionMode::StraightLine,
+            )
         } else {
             c.mode2 += 1;
             let t = self.mode2(task, &s, i, scale);
@@ -279,7 +357,11 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
             c.invalid_rollouts += 1;
             return Expansion::Failed;
         }
-        let motion = ObjectMotion { object: task.objects[i].id, waypoints, mode };
+        let motion = ObjectMotion {
+            object: task.objects[i].id,
+            waypoints,
+            mode,
+        };
         let depth = self.tree[node].depth + 1;
         let child = self.new_node(task, r.state, Some(node), Some(motion), depth);
         self.tree[node].children += 1;
@@ -294,10 +376,18 @@ impl<M: ObjectCentricModel> Planner for OcpPlanner<M> {
         "ocp"
     }
 
-    fn solve(&mut self, problem: &Problem<'_>, budget: &Budget, observer: &mut dyn PlanObserver) -> PlanOutcome {
+    fn solve(
+        &mut self,
+        problem: &Problem<'_>,
+        budget: &Budget,
+        observer: &mut dyn PlanObserver,
+    ) -> PlanOutcome {
         let t0 = Instant::now();
         let task = problem.task;
-        let mut c = Counters { cycles: 1, ..Counters::default() };
+        let mut c = Counters {
+            cycles: 1,
+            ..Counters::default()
+        };
         let finish = |status, plan: Plan, h, c: Counters, msg: Option<String>| PlanOutcome {
             status,
             plan,
@@ -308,12 +398,33 @@ impl<M: ObjectCentricModel> Planner for OcpPlanner<M> {
         };
         self.tree.clear();
         if problem.start.len() != task.objects.len() {
-            let msg = format!("the arrangement has {} poses but the task has {} objects", problem.start.len(), task.objects.len());
-            return finish(PlanStatus::InvalidStart, Plan::default(), f64::INFINITY, c, Some(msg));
+            let msg = format!(
+                "the arrangement has {} poses but the task has {} objects",
+                problem.start.len(),
+                task.objects.len()
+            );
+            return finish(
+                PlanStatus::InvalidStart,
+                Plan::default(),
+                f64::INFINITY,
+                c,
+                Some(msg),
+            );
         }
-        if let Some(k) = problem.start.poses.iter().position(|p| !p.is_finite() || !task.workspace.contains(p.position())) {
+        if let Some(k) = problem
+            .start
+            .poses
+            .iter()
+            .position(|p| !p.is_finite() || !task.workspace.contains(p.position()))
+        {
             let msg = format!("object {} is outside the workspace", task.objects[k].id);
-            return finish(PlanStatus::InvalidStart, Plan::default(), f64::INFINITY, c, Some(msg));
+            return finish(
+                PlanStatus::InvalidStart,
+                Plan::default(),
+                f64::INFINITY,
+                c,
+                Some(msg),
+            );
         }
         let root = self.new_node(task, problem.start.clone(), None, None, 0);
         let root_h = root.h;
@@ -341,7 +452,9 @@ impl<M: ObjectCentricModel> Planner for OcpPlanner<M> {
             }
             attempts += 1;
             c.expansions += 1;
-            let Some(n) = self.sample_node(&weights, total, &mut rng) else { break };
+            let Some(n) = self.sample_node(&weights, total, &mut rng) else {
+                break;
+            };
             let i = self.activate(task, n, scale, &mut rng);
             if let Expansion::Node(k) = self.expand(task, n, i, scale, &mut rng, &mut c) {
                 // Eq. 4 weights change for the parent and the new node
@@ -369,7 +482,13 @@ impl<M: ObjectCentricModel> Planner for OcpPlanner<M> {
             return finish(PlanStatus::Aborted, plan, h, c, Some("aborted".into()));
         }
         if timed_out {
-            return finish(PlanStatus::Timeout, plan, h, c, Some("budget exhausted before the tree was full".into()));
+            return finish(
+                PlanStatus::Timeout,
+                plan,
+                h,
+                c,
+                Some("budget exhausted before the tree was full".into()),
+            );
         }
         if self.tree.len() == 1 {
             let msg = format!("no valid motion in {attempts} expansion attempts (all pushes infeasible or all outcomes invalid)");
@@ -404,7 +523,10 @@ mod tests {
         for _ in 0..n {
             hist[planner.sample_node(&weights, total, &mut rng).unwrap()] += 1;
         }
-        assert_eq!(hist[2], 0, "zero-weight nodes (depth D_max) are never sampled");
+        assert_eq!(
+            hist[2], 0,
+            "zero-weight nodes (depth D_max) are never sampled"
+        );
         for k in [0, 1, 3] {
             let f = hist[k] as f64 / n as f64;
             assert!((f - weights[k] / total).abs() < 0.01, "node {k}: {f}");
@@ -414,8 +536,22 @@ mod tests {
     #[test]
     fn activation_mixture_lifts_neighbours_of_a_stuck_object() {
         // Fig. 5: object 2 has a large gradient, its neighbours 1 and 3 none, object 0 is far.
-        let pos = [Vec2::new(-1.0, 0.0), Vec2::new(0.0, 0.05), Vec2::new(0.0, 0.0), Vec2::new(0.05, 0.0)];
-        let g = [PoseGrad::default(), PoseGrad::default(), PoseGrad { x: 2.0, y: 0.0, theta: 0.0 }, PoseGrad::default()];
+        let pos = [
+            Vec2::new(-1.0, 0.0),
+            Vec2::new(0.0, 0.05),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.05, 0.0),
+        ];
+        let g = [
+            PoseGrad::default(),
+            PoseGrad::default(),
+            PoseGrad {
+                x: 2.0,
+                y: 0.0,
+                theta: 0.0,
+            },
+            PoseGrad::default(),
+        ];
         let p = activation_probabilities(&pos, &g, 2.0, 0.05);
         assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         assert!(p[2] > p[1] && p[1] > 0.2 && p[3] > 0.2, "{p:?}");
@@ -425,7 +561,16 @@ mod tests {
         let expect1 = f2 * (-(0.05f64 * 0.05) / (2.0 * 0.05 * 0.05)).exp();
         assert!((p[1] / p[2] - expect1 / f2).abs() < 1e-12);
         // stretching with larger k sharpens the preference
-        let g2 = [PoseGrad { x: 1.0, ..Default::default() }, PoseGrad { x: 2.0, ..Default::default() }];
+        let g2 = [
+            PoseGrad {
+                x: 1.0,
+                ..Default::default()
+            },
+            PoseGrad {
+                x: 2.0,
+                ..Default::default()
+            },
+        ];
         let far = [Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0)];
         let pk1 = activation_probabilities(&far, &g2, 1.0, 0.05);
         let pk3 = activation_probabilities(&far, &g2, 3.0, 0.05);
@@ -438,21 +583,23 @@ mod tests {
     #[test]
     fn mode1_descends_and_stays_on_table() {
         let task = Task::load("test/sort-4", Some(0)).unwrap();
-        let mut params = OcpParams::default();
-        params.epsilon = 0.0;
+        let params = OcpParams {
+            epsilon: 0.0,
+            ..OcpParams::default()
+        };
         let planner = OcpPlanner::new(&task, params);
         let s = &task.initial;
         let mut g = Vec::new();
         task.goal.heuristic_and_gradient(&task, s, &mut g);
         let mut rng = Rng::seed_from_u64(3);
-        for i in 0..s.len() {
+        for (i, gi) in g.iter().enumerate() {
             for _ in 0..50 {
-                let w = planner.mode1(&task, s, i, &g[i], task.object_scale(), &mut rng);
+                let w = planner.mode1(&task, s, i, gi, task.object_scale(), &mut rng);
                 let d = w[0].position() - s.position(i);
                 assert!(task.workspace.contains(w[0].position()));
-                if d.norm() > 1e-9 && g[i].position().norm() > 0.0 {
+                if d.norm() > 1e-9 && gi.position().norm() > 0.0 {
                     // within ±π/4 of −∇h
-                    let cos = d.normalized().dot(-g[i].position().normalized());
+                    let cos = d.normalized().dot(-gi.position().normalized());
                     assert!(cos >= (FRAC_PI_4).cos() - 1e-9, "cos {cos}");
                 }
             }
@@ -472,7 +619,10 @@ mod tests {
             if let Some(w) = planner.mode2(&task, s, i, task.object_scale()) {
                 let mut moved = s.clone();
                 moved.poses[i] = *w.last().unwrap();
-                assert!(task.goal.report(&task, &moved).at_goal[i], "object {i} should end inside its region");
+                assert!(
+                    task.goal.report(&task, &moved).at_goal[i],
+                    "object {i} should end inside its region"
+                );
             }
         }
     }

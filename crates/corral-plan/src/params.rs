@@ -6,7 +6,12 @@ use corral_sim::PhysicsParams;
 use serde::{Deserialize, Serialize};
 
 /// Parses and range-checks one value.
-fn parse_in<T: std::str::FromStr + PartialOrd + Copy + std::fmt::Display>(name: &str, value: &str, lo: T, hi: T) -> Result<T, ParamError> {
+fn parse_in<T: std::str::FromStr + PartialOrd + Copy + std::fmt::Display>(
+    name: &str,
+    value: &str,
+    lo: T,
+    hi: T,
+) -> Result<T, ParamError> {
     let v: T = value.parse().map_err(|_| ParamError::BadValue {
         name: name.to_string(),
         value: value.to_string(),
@@ -14,7 +19,11 @@ fn parse_in<T: std::str::FromStr + PartialOrd + Copy + std::fmt::Display>(name: 
     })?;
     // NaN fails both comparisons and is rejected here as well
     if !(v >= lo && v <= hi) {
-        return Err(ParamError::BadValue { name: name.to_string(), value: value.to_string(), reason: format!("must lie in [{lo}, {hi}]") });
+        return Err(ParamError::BadValue {
+            name: name.to_string(),
+            value: value.to_string(),
+            reason: format!("must lie in [{lo}, {hi}]"),
+        });
     }
     Ok(v)
 }
@@ -107,7 +116,7 @@ define_params! {
         /// l_max of Mode I.
         l_max: f64 = 3.0, [0.0, 100.0], "× object size", "l_max, longest Mode I straight line (Sec. V-C)", "chosen 3 object sizes";
         /// Largest |Δθ| of Mode I.
-        max_rotation: f64 = std::f64::consts::PI, [0.0, 3.141592653589793], "rad", "bound of the Mode I rotation Δθ ∈ [−max, max] (Sec. V-C)", "paper 002 Sec. V-C: Δθ ∈ [−π, π]";
+        max_rotation: f64 = std::f64::consts::PI, [0.0, std::f64::consts::PI], "rad", "bound of the Mode I rotation Δθ ∈ [−max, max] (Sec. V-C)", "paper 002 Sec. V-C: Δθ ∈ [−π, π]";
         /// Δ: Soft-A* cell size.
         grid: f64 = 1.0, [0.1, 20.0], "× object size", "Δ, Soft-A* grid cell size (Sec. V-D)", "paper 002 Sec. V-D: a cell similar to the object size works well";
         /// C_min of Eq. 6a.
@@ -133,7 +142,10 @@ fn physics_describe(p: &PhysicsParams) -> Vec<ParamInfo> {
 }
 
 fn physics_values(p: &PhysicsParams) -> Vec<(String, String)> {
-    physics_describe(p).into_iter().map(|i| (i.name.to_string(), i.default)).collect()
+    physics_describe(p)
+        .into_iter()
+        .map(|i| (i.name.to_string(), i.default))
+        .collect()
 }
 
 fn physics_set(p: &mut PhysicsParams, name: &str, value: &str) -> Result<(), ParamError> {
@@ -150,7 +162,10 @@ fn physics_set(p: &mut PhysicsParams, name: &str, value: &str) -> Result<(), Par
             return Err(ParamError::Unknown {
                 planner: "physics".to_string(),
                 name: full,
-                known: physics_describe(p).iter().map(|i| i.name.to_string()).collect(),
+                known: physics_describe(p)
+                    .iter()
+                    .map(|i| i.name.to_string())
+                    .collect(),
             })
         }
     }
@@ -160,10 +175,18 @@ fn physics_set(p: &mut PhysicsParams, name: &str, value: &str) -> Result<(), Par
 impl OcpParams {
     fn check(&self) -> Result<(), ParamError> {
         if self.l_min > self.l_max {
-            return Err(ParamError::BadValue { name: "l_min".into(), value: self.l_min.to_string(), reason: format!("l_min must not exceed l_max = {}", self.l_max) });
+            return Err(ParamError::BadValue {
+                name: "l_min".into(),
+                value: self.l_min.to_string(),
+                reason: format!("l_min must not exceed l_max = {}", self.l_max),
+            });
         }
         if self.c_min > self.c_max {
-            return Err(ParamError::BadValue { name: "c_min".into(), value: self.c_min.to_string(), reason: format!("c_min must not exceed c_max = {}", self.c_max) });
+            return Err(ParamError::BadValue {
+                name: "c_min".into(),
+                value: self.c_min.to_string(),
+                reason: format!("c_min must not exceed c_max = {}", self.c_max),
+            });
         }
         Ok(())
     }
@@ -180,11 +203,26 @@ mod tests {
         assert_eq!(p.s_max, 200);
         p.set("physics.dt", "0.01").unwrap();
         assert_eq!(p.physics.dt, 0.01);
-        assert!(matches!(p.set("s_max", "x"), Err(ParamError::BadValue { .. })));
-        assert!(matches!(p.set("p_astar", "1.5"), Err(ParamError::BadValue { .. })));
-        assert!(matches!(p.set("p_astar", "NaN"), Err(ParamError::BadValue { .. })));
-        assert!(matches!(p.set("nope", "1"), Err(ParamError::Unknown { .. })));
-        assert!(matches!(p.set("l_min", "50"), Err(ParamError::BadValue { .. })));
+        assert!(matches!(
+            p.set("s_max", "x"),
+            Err(ParamError::BadValue { .. })
+        ));
+        assert!(matches!(
+            p.set("p_astar", "1.5"),
+            Err(ParamError::BadValue { .. })
+        ));
+        assert!(matches!(
+            p.set("p_astar", "NaN"),
+            Err(ParamError::BadValue { .. })
+        ));
+        assert!(matches!(
+            p.set("nope", "1"),
+            Err(ParamError::Unknown { .. })
+        ));
+        assert!(matches!(
+            p.set("l_min", "50"),
+            Err(ParamError::BadValue { .. })
+        ));
         let names: Vec<_> = OcpParams::describe().iter().map(|d| d.name).collect();
         assert!(names.contains(&"s_max") && names.contains(&"physics.table_friction"));
     }

@@ -54,7 +54,11 @@ pub enum RegistryError {
 /// assert_eq!(p.name(), "ocp");
 /// assert!(corral_plan::registry::create("nope", &task, &[]).is_err());
 /// ```
-pub fn create(name: &str, task: &Task, overrides: &[String]) -> Result<Box<dyn Planner>, RegistryError> {
+pub fn create(
+    name: &str,
+    task: &Task,
+    overrides: &[String],
+) -> Result<Box<dyn Planner>, RegistryError> {
     match name {
         "ocp" => {
             let mut p = OcpParams::default();
@@ -64,12 +68,18 @@ pub fn create(name: &str, task: &Task, overrides: &[String]) -> Result<Box<dyn P
             }
             Ok(Box::new(OcpPlanner::new(task, p)))
         }
-        _ => Err(RegistryError::UnknownPlanner { name: name.to_string(), known: planners().iter().map(|p| p.name.to_string()).collect() }),
+        _ => Err(RegistryError::UnknownPlanner {
+            name: name.to_string(),
+            known: planners().iter().map(|p| p.name.to_string()).collect(),
+        }),
     }
 }
 
 /// Resolved parameter values of planner `name` after overrides (for records and `--json`).
-pub fn resolved_params(name: &str, overrides: &[String]) -> Result<Vec<(String, String)>, RegistryError> {
+pub fn resolved_params(
+    name: &str,
+    overrides: &[String],
+) -> Result<Vec<(String, String)>, RegistryError> {
     match name {
         "ocp" => {
             let mut p = OcpParams::default();
@@ -79,6 +89,9 @@ pub fn resolved_params(name: &str, overrides: &[String]) -> Result<Vec<(String, 
             }
             Ok(p.values())
         }
-        _ => Err(RegistryError::UnknownPlanner { name: name.to_string(), known: planners().iter().map(|p| p.name.to_string()).collect() }),
+        _ => Err(RegistryError::UnknownPlanner {
+            name: name.to_string(),
+            known: planners().iter().map(|p| p.name.to_string()).collect(),
+        }),
     }
 }

@@ -58,7 +58,14 @@ impl Grid {
         let ny = (((hi.y - lo.y) / p.cell).round() as usize).max(1);
         let dx = (hi.x - lo.x) / nx as f64;
         let dy = (hi.y - lo.y) / ny as f64;
-        let mut g = Grid { nx, ny, dx, dy, origin: lo, values: vec![0.0; nx * ny] };
+        let mut g = Grid {
+            nx,
+            ny,
+            dx,
+            dy,
+            origin: lo,
+            values: vec![0.0; nx * ny],
+        };
         let half = task.objects[i].shape.size() / 2.0;
         for cy in 0..ny {
             for cx in 0..nx {
@@ -71,7 +78,9 @@ impl Grid {
                 }
                 let mut v = cell_value(d, p.c_min, p.c_max);
                 for ob in &task.obstacles {
-                    if polygon_contains(&ob.polygon, c) || corral_core::geometry::polygon_boundary_distance(&ob.polygon, c) < half {
+                    if polygon_contains(&ob.polygon, c)
+                        || corral_core::geometry::polygon_boundary_distance(&ob.polygon, c) < half
+                    {
                         v = 1.0;
                     }
                 }
@@ -84,13 +93,20 @@ impl Grid {
     /// Centre of cell `(cx, cy)`.
     #[inline]
     pub fn center(&self, cx: usize, cy: usize) -> Vec2 {
-        Vec2::new(self.origin.x + (cx as f64 + 0.5) * self.dx, self.origin.y + (cy as f64 + 0.5) * self.dy)
+        Vec2::new(
+            self.origin.x + (cx as f64 + 0.5) * self.dx,
+            self.origin.y + (cy as f64 + 0.5) * self.dy,
+        )
     }
 
     /// Cell containing a point (clamped to the grid).
     pub fn cell_of(&self, p: Vec2) -> (usize, usize) {
-        let cx = ((p.x - self.origin.x) / self.dx).floor().clamp(0.0, (self.nx - 1) as f64) as usize;
-        let cy = ((p.y - self.origin.y) / self.dy).floor().clamp(0.0, (self.ny - 1) as f64) as usize;
+        let cx = ((p.x - self.origin.x) / self.dx)
+            .floor()
+            .clamp(0.0, (self.nx - 1) as f64) as usize;
+        let cy = ((p.y - self.origin.y) / self.dy)
+            .floor()
+            .clamp(0.0, (self.ny - 1) as f64) as usize;
         (cx, cy)
     }
 
@@ -144,7 +160,11 @@ impl Grid {
             if self.contains(p) {
                 let (cx, cy) = self.cell_of(p);
                 // a point inside a blocked cell is blocked as well: A* cannot enter it
-                let v = if self.value(cx, cy) >= 1.0 { 1.0 } else { value_at(p) };
+                let v = if self.value(cx, cy) >= 1.0 {
+                    1.0
+                } else {
+                    value_at(p)
+                };
                 consider(p, v, &mut best);
             }
         }
@@ -153,14 +173,21 @@ impl Grid {
 
     /// Whether a point lies on the grid.
     pub fn contains(&self, p: Vec2) -> bool {
-        p.x >= self.origin.x && p.y >= self.origin.y && p.x <= self.origin.x + self.nx as f64 * self.dx && p.y <= self.origin.y + self.ny as f64 * self.dy
+        p.x >= self.origin.x
+            && p.y >= self.origin.y
+            && p.x <= self.origin.x + self.nx as f64 * self.dx
+            && p.y <= self.origin.y + self.ny as f64 * self.dy
     }
 
     /// A* from `start` to `goal` with the cost of Eq. 7:
     /// c(g, g') = |g − g'| + Δ·g'.v, infinite when g'.v = 1; the A* heuristic is the
     /// straight-line distance (admissible). Returns the cells of the path (start first) and
     /// its total cost, or `None` when every path has infinite cost.
-    pub fn soft_astar(&self, start: (usize, usize), goal: (usize, usize)) -> Option<(Vec<(usize, usize)>, f64)> {
+    pub fn soft_astar(
+        &self,
+        start: (usize, usize),
+        goal: (usize, usize),
+    ) -> Option<(Vec<(usize, usize)>, f64)> {
         #[derive(PartialEq)]
         struct Item {
             f: f64,
@@ -171,7 +198,9 @@ impl Grid {
         impl Ord for Item {
             fn cmp(&self, o: &Self) -> Ordering {
                 // min-heap on f, then prefer larger g (deeper) for determinism on ties
-                o.f.total_cmp(&self.f).then(self.g.total_cmp(&o.g)).then(o.cell.cmp(&self.cell))
+                o.f.total_cmp(&self.f)
+                    .then(self.g.total_cmp(&o.g))
+                    .then(o.cell.cmp(&self.cell))
             }
         }
         impl PartialOrd for Item {
@@ -190,7 +219,11 @@ impl Grid {
         let t = idx(goal);
         gcost[s] = 0.0;
         let mut heap = BinaryHeap::new();
-        heap.push(Item { f: self.center(start.0, start.1).dist(goal_p), g: 0.0, cell: s });
+        heap.push(Item {
+            f: self.center(start.0, start.1).dist(goal_p),
+            g: 0.0,
+            cell: s,
+        });
         while let Some(Item { g, cell, .. }) = heap.pop() {
             if closed[cell] {
                 continue;
@@ -204,11 +237,25 @@ impl Grid {
                     path.push(c);
                 }
                 path.reverse();
-                return Some((path.into_iter().map(|k| (k % self.nx, k / self.nx)).collect(), g));
+                return Some((
+                    path.into_iter()
+                        .map(|k| (k % self.nx, k / self.nx))
+                        .collect(),
+                    g,
+                ));
             }
             let (cx, cy) = ((cell % self.nx) as i64, (cell / self.nx) as i64);
             let pc = self.center(cx as usize, cy as usize);
-            for (ox, oy) in [(-1i64, -1i64), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+            for (ox, oy) in [
+                (-1i64, -1i64),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
                 let (nx_, ny_) = (cx + ox, cy + oy);
                 if nx_ < 0 || ny_ < 0 || nx_ >= self.nx as i64 || ny_ >= self.ny as i64 {
                     continue;
@@ -226,7 +273,11 @@ impl Grid {
                 if ng < gcost[nb] {
                     gcost[nb] = ng;
                     came[nb] = cell;
-                    heap.push(Item { f: ng + pn.dist(goal_p), g: ng, cell: nb });
+                    heap.push(Item {
+                        f: ng + pn.dist(goal_p),
+                        g: ng,
+                        cell: nb,
+                    });
                 }
             }
         }
@@ -257,7 +308,14 @@ mod tests {
     use super::*;
 
     fn open_grid(nx: usize, ny: usize) -> Grid {
-        Grid { nx, ny, dx: 1.0, dy: 1.0, origin: Vec2::ZERO, values: vec![0.0; nx * ny] }
+        Grid {
+            nx,
+            ny,
+            dx: 1.0,
+            dy: 1.0,
+            origin: Vec2::ZERO,
+            values: vec![0.0; nx * ny],
+        }
     }
 
     #[test]
@@ -305,16 +363,24 @@ mod tests {
         g.values[0] = 1.0;
         // h is 0 everywhere: the tie goes to the freest cell, then nearest to the attractor
         g.values[1] = 0.5;
-        let c = g.optimal_position(|_| 0.0, &[], |_| 0.0, Some(Vec2::new(0.0, 0.5))).unwrap();
+        let c = g
+            .optimal_position(|_| 0.0, &[], |_| 0.0, Some(Vec2::new(0.0, 0.5)))
+            .unwrap();
         assert_eq!(c, g.center(2, 0));
         // a strictly better h wins regardless of value
-        let c = g.optimal_position(|p| (p.x - 1.5).abs(), &[], |_| 0.0, None).unwrap();
+        let c = g
+            .optimal_position(|p| (p.x - 1.5).abs(), &[], |_| 0.0, None)
+            .unwrap();
         assert_eq!(c, g.center(1, 0));
         // an analytic optimum off the cell centres beats every centre
-        let c = g.optimal_position(|p| (p.x - 2.2).abs(), &[Vec2::new(2.2, 0.5)], |_| 0.0, None).unwrap();
+        let c = g
+            .optimal_position(|p| (p.x - 2.2).abs(), &[Vec2::new(2.2, 0.5)], |_| 0.0, None)
+            .unwrap();
         assert_eq!(c, Vec2::new(2.2, 0.5));
         // unless it lies in a blocked cell
-        let c = g.optimal_position(|p| (p.x - 0.2).abs(), &[Vec2::new(0.2, 0.5)], |_| 0.0, None).unwrap();
+        let c = g
+            .optimal_position(|p| (p.x - 0.2).abs(), &[Vec2::new(0.2, 0.5)], |_| 0.0, None)
+            .unwrap();
         assert_eq!(c, g.center(1, 0));
     }
 }

@@ -15,11 +15,26 @@ fn every_planner_solves_a_tiny_task() {
     let task = tiny();
     for info in registry::planners() {
         let mut p = registry::create(info.name, &task, &[]).unwrap();
-        let run = corral_plan::plan_in_model(p.as_mut(), &task, &task.initial, 1, &Budget::seconds(60.0), &mut ());
-        assert!(run.goal_reached, "{}: {:?} {:?}", info.name, run.status, run.message);
+        let run = corral_plan::plan_in_model(
+            p.as_mut(),
+            &task,
+            &task.initial,
+            1,
+            &Budget::seconds(60.0),
+            &mut (),
+        );
+        assert!(
+            run.goal_reached,
+            "{}: {:?} {:?}",
+            info.name, run.status, run.message
+        );
         assert_eq!(run.status, PlanStatus::Exact);
         assert!(task.goal.satisfied(&task, &run.final_state));
-        assert!(run.plan.motions() + run.plan.pushes() > 0, "{}: the tiny task does not start solved", info.name);
+        assert!(
+            run.plan.motions() + run.plan.pushes() > 0,
+            "{}: the tiny task does not start solved",
+            info.name
+        );
         // the plan's predictions chain: the last one is the final state
         assert_eq!(run.plan.final_prediction(), Some(&run.final_state));
     }
@@ -31,14 +46,35 @@ fn every_planner_stops_within_its_budget() {
     for info in registry::planners() {
         // a deterministic cap: a handful of expansions, far too few to solve the task
         let mut p = registry::create(info.name, &task, &[]).unwrap();
-        let problem = Problem { task: &task, start: &task.initial, seed: 0, cycle: 0 };
-        let out = p.solve(&problem, &Budget::unlimited().with_max_expansions(5), &mut ());
-        assert!(out.counters.expansions <= 5, "{}: {} expansions", info.name, out.counters.expansions);
+        let problem = Problem {
+            task: &task,
+            start: &task.initial,
+            seed: 0,
+            cycle: 0,
+        };
+        let out = p.solve(
+            &problem,
+            &Budget::unlimited().with_max_expansions(5),
+            &mut (),
+        );
+        assert!(
+            out.counters.expansions <= 5,
+            "{}: {} expansions",
+            info.name,
+            out.counters.expansions
+        );
         assert_eq!(out.status, PlanStatus::Timeout, "{}", info.name);
         // a wall-clock budget: generous slack so a loaded CI machine cannot fail it, but a
         // planner that ignores its budget (30 s to solve this task) would
         let t = Instant::now();
-        let run = corral_plan::plan_in_model(p.as_mut(), &task, &task.initial, 0, &Budget::seconds(0.05), &mut ());
+        let run = corral_plan::plan_in_model(
+            p.as_mut(),
+            &task,
+            &task.initial,
+            0,
+            &Budget::seconds(0.05),
+            &mut (),
+        );
         let dt = t.elapsed().as_secs_f64();
         assert!(dt < 1.5, "{}: ran {dt:.3} s on a 0.05 s budget", info.name);
         assert!(!run.goal_reached);
@@ -57,7 +93,12 @@ fn same_seed_gives_the_same_plan() {
             let mut all = Vec::new();
             let mut counters = Counters::default();
             for cycle in 0..3 {
-                let problem = Problem { task: &task, start: &state, seed, cycle };
+                let problem = Problem {
+                    task: &task,
+                    start: &state,
+                    seed,
+                    cycle,
+                };
                 let out = p.solve(&problem, &Budget::unlimited(), &mut ());
                 counters.add(&out.counters);
                 if let Some(s) = out.plan.final_prediction() {
@@ -84,12 +125,30 @@ fn invalid_start_is_reported_not_panicked() {
         let mut p = registry::create(info.name, &task, &[]).unwrap();
         let mut bad = task.initial.clone();
         bad.poses[0].x = 10.0;
-        let out = p.solve(&Problem { task: &task, start: &bad, seed: 0, cycle: 0 }, &Budget::seconds(1.0), &mut ());
+        let out = p.solve(
+            &Problem {
+                task: &task,
+                start: &bad,
+                seed: 0,
+                cycle: 0,
+            },
+            &Budget::seconds(1.0),
+            &mut (),
+        );
         assert_eq!(out.status, PlanStatus::InvalidStart, "{}", info.name);
         assert!(out.message.unwrap_or_default().contains("outside"));
         let mut short = task.initial.clone();
         short.poses.pop();
-        let out = p.solve(&Problem { task: &task, start: &short, seed: 0, cycle: 0 }, &Budget::seconds(1.0), &mut ());
+        let out = p.solve(
+            &Problem {
+                task: &task,
+                start: &short,
+                seed: 0,
+                cycle: 0,
+            },
+            &Budget::seconds(1.0),
+            &mut (),
+        );
         assert_eq!(out.status, PlanStatus::InvalidStart, "{}", info.name);
     }
 }

@@ -40,7 +40,11 @@ pub struct PushParams {
 
 impl Default for PushParams {
     fn default() -> Self {
-        Self { clearance: 0.005, rotation_gain: 0.5, max_offset: FRAC_PI_4 }
+        Self {
+            clearance: 0.005,
+            rotation_gain: 0.5,
+            max_offset: FRAC_PI_4,
+        }
     }
 }
 
@@ -70,9 +74,17 @@ pub enum Infeasible {
 impl std::fmt::Display for Infeasible {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Infeasible::OffTable { start } => write!(f, "the pusher start ({:.3}, {:.3}) is off the table", start.x, start.y),
-            Infeasible::Occluded { by } => write!(f, "the pusher start is occluded by object index {by}"),
-            Infeasible::Obstacle { index } => write!(f, "the pusher start is inside obstacle {index}"),
+            Infeasible::OffTable { start } => write!(
+                f,
+                "the pusher start ({:.3}, {:.3}) is off the table",
+                start.x, start.y
+            ),
+            Infeasible::Occluded { by } => {
+                write!(f, "the pusher start is occluded by object index {by}")
+            }
+            Infeasible::Obstacle { index } => {
+                write!(f, "the pusher start is inside obstacle {index}")
+            }
             Infeasible::NoContact => write!(f, "no contact point on the object at that angle"),
         }
     }
@@ -90,7 +102,13 @@ pub fn contact_point(shape: &Shape, pose: &Pose2, alpha: f64) -> Option<Vec2> {
 
 /// Pusher pose at the start of push `u`: behind the contact point along −β by the pusher's
 /// depth plus the clearance, facing β.
-pub fn start_pose(shape: &Shape, pose: &Pose2, u: PushAction, pusher: &Pusher, params: &PushParams) -> Option<Pose2> {
+pub fn start_pose(
+    shape: &Shape,
+    pose: &Pose2,
+    u: PushAction,
+    pusher: &Pusher,
+    params: &PushParams,
+) -> Option<Pose2> {
     let p = contact_point(shape, pose, u.alpha)?;
     let b = pose.theta + u.beta;
     let back = Vec2::from_angle(b) * (pusher.depth() + params.clearance);
@@ -109,27 +127,45 @@ pub fn quasi_static_push(pose: &Pose2, target: &Pose2, params: &PushParams) -> P
     if d.norm() < 1e-6 {
         // pure rotation: push tangentially at the +x face
         let s = if dth >= 0.0 { 1.0 } else { -1.0 };
-        return PushAction { alpha: 0.0, beta: s * std::f64::consts::FRAC_PI_2 };
+        return PushAction {
+            alpha: 0.0,
+            beta: s * std::f64::consts::FRAC_PI_2,
+        };
     }
     let beta = wrap_angle(d.angle() - pose.theta);
     let delta = (params.rotation_gain * dth).clamp(-params.max_offset, params.max_offset);
-    PushAction { alpha: wrap_angle(beta + std::f64::consts::PI + delta), beta }
+    PushAction {
+        alpha: wrap_angle(beta + std::f64::consts::PI + delta),
+        beta,
+    }
 }
 
 /// FEASIBLE(u₀): whether the pusher can be lowered at the start of push `u` on object
 /// `object` in arrangement `s` — on the table, not overlapping any other object or obstacle.
 /// Returns the start pose when feasible.
-pub fn check_start(task: &Task, s: &State, object: usize, u: PushAction, params: &PushParams) -> Result<Pose2, Infeasible> {
+pub fn check_start(
+    task: &Task,
+    s: &State,
+    object: usize,
+    u: PushAction,
+    params: &PushParams,
+) -> Result<Pose2, Infeasible> {
     let obj = &task.objects[object];
-    let start = start_pose(&obj.shape, &s.poses[object], u, &task.pusher, params).ok_or(Infeasible::NoContact)?;
+    let start = start_pose(&obj.shape, &s.poses[object], u, &task.pusher, params)
+        .ok_or(Infeasible::NoContact)?;
     let foot = task.pusher.convex(&start);
     let (lo, hi) = foot.aabb();
     if !task.workspace.contains_outer(lo) || !task.workspace.contains_outer(hi) {
-        return Err(Infeasible::OffTable { start: start.position() });
+        return Err(Infeasible::OffTable {
+            start: start.position(),
+        });
     }
     let reach = match foot {
         Convex::Circle { radius, .. } => radius,
-        Convex::Polygon(ref v) => v.iter().map(|p| p.dist(start.position())).fold(0.0, f64::max),
+        Convex::Polygon(ref v) => v
+            .iter()
+            .map(|p| p.dist(start.position()))
+            .fold(0.0, f64::max),
     };
     for (j, (o, p)) in task.objects.iter().zip(&s.poses).enumerate() {
         if j == object || p.position().dist(start.position()) > o.shape.bounding_radius() + reach {
@@ -149,7 +185,13 @@ pub fn check_start(task: &Task, s: &State, object: usize, u: PushAction, params:
 
 /// FEASIBLE(u₀) for the first waypoint of a trajectory: the quasi-static prior's push toward
 /// `first_waypoint`, checked with [`check_start`].
-pub fn first_push_feasible(task: &Task, s: &State, object: usize, first_waypoint: &Pose2, params: &PushParams) -> Result<(PushAction, Pose2), Infeasible> {
+pub fn first_push_feasible(
+    task: &Task,
+    s: &State,
+    object: usize,
+    first_waypoint: &Pose2,
+    params: &PushParams,
+) -> Result<(PushAction, Pose2), Infeasible> {
     let u = quasi_static_push(&s.poses[object], first_waypoint, params);
     check_start(task, s, object, u, params).map(|p| (u, p))
 }
@@ -182,16 +224,30 @@ mod tests {
             "#,
             second[0], second[1], second[2]
         );
-        TaskSpec::from_toml(&toml, "inline").unwrap().validate(None).unwrap()
+        TaskSpec::from_toml(&toml, "inline")
+            .unwrap()
+            .validate(None)
+            .unwrap()
     }
 
     #[test]
     fn prior_pushes_from_behind() {
-        let u = quasi_static_push(&Pose2::new(0.0, 0.0, 0.0), &Pose2::new(0.1, 0.0, 0.0), &PushParams::default());
+        let u = quasi_static_push(
+            &Pose2::new(0.0, 0.0, 0.0),
+            &Pose2::new(0.1, 0.0, 0.0),
+            &PushParams::default(),
+        );
         assert!(u.beta.abs() < 1e-12);
         assert!((wrap_angle(u.alpha - std::f64::consts::PI)).abs() < 1e-12);
         let t = task([0.15, 0.15, 0.0]);
-        let p = start_pose(&t.objects[0].shape, &t.initial.poses[0], u, &t.pusher, &PushParams::default()).unwrap();
+        let p = start_pose(
+            &t.objects[0].shape,
+            &t.initial.poses[0],
+            u,
+            &t.pusher,
+            &PushParams::default(),
+        )
+        .unwrap();
         // contact at x = −0.02, pusher radius 0.01 + clearance 0.005 behind it
         assert!((p.x + 0.035).abs() < 1e-9 && p.y.abs() < 1e-9);
     }
@@ -199,7 +255,11 @@ mod tests {
     #[test]
     fn prior_in_body_frame_of_rotated_object() {
         let pose = Pose2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
-        let u = quasi_static_push(&pose, &Pose2::new(0.1, 0.0, std::f64::consts::FRAC_PI_2), &PushParams::default());
+        let u = quasi_static_push(
+            &pose,
+            &Pose2::new(0.1, 0.0, std::f64::consts::FRAC_PI_2),
+            &PushParams::default(),
+        );
         // world direction +x is body direction −π/2
         assert!((u.beta + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     }
@@ -208,10 +268,23 @@ mod tests {
     fn occluded_start_is_infeasible() {
         // a cube right behind object 0 (on the −x side) blocks a push toward +x
         let t = task([-0.045, 0.0, 0.0]);
-        let r = first_push_feasible(&t, &t.initial, 0, &Pose2::new(0.1, 0.0, 0.0), &PushParams::default());
+        let r = first_push_feasible(
+            &t,
+            &t.initial,
+            0,
+            &Pose2::new(0.1, 0.0, 0.0),
+            &PushParams::default(),
+        );
         assert_eq!(r.unwrap_err(), Infeasible::Occluded { by: 1 });
         // pushing toward −x starts on the free +x side
-        assert!(first_push_feasible(&t, &t.initial, 0, &Pose2::new(-0.0, 0.1, 0.0), &PushParams::default()).is_ok());
+        assert!(first_push_feasible(
+            &t,
+            &t.initial,
+            0,
+            &Pose2::new(-0.0, 0.1, 0.0),
+            &PushParams::default()
+        )
+        .is_ok());
     }
 
     #[test]
@@ -219,7 +292,13 @@ mod tests {
         let t = task([0.15, 0.15, 0.0]);
         let mut s = t.initial.clone();
         s.poses[0] = Pose2::new(-0.18, 0.0, 0.0);
-        let r = first_push_feasible(&t, &s, 0, &Pose2::new(0.0, 0.0, 0.0), &PushParams::default());
+        let r = first_push_feasible(
+            &t,
+            &s,
+            0,
+            &Pose2::new(0.0, 0.0, 0.0),
+            &PushParams::default(),
+        );
         assert!(matches!(r, Err(Infeasible::OffTable { .. })));
     }
 }

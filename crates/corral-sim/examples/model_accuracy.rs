@@ -7,10 +7,28 @@ use corral_sim::{ObjectCentricModel, PhysicsParams, RapierObjectModel};
 use std::time::Instant;
 fn main() {
     let task = Task::load("ocp/sort-goals-24", Some(0)).unwrap();
-    let reference = PhysicsParams { dt: 1.0 / 120.0, drive_speed: 0.05, ..PhysicsParams::default() };
+    let reference = PhysicsParams {
+        dt: 1.0 / 120.0,
+        drive_speed: 0.05,
+        ..PhysicsParams::default()
+    };
     let refm = RapierObjectModel::new(&task, reference);
-    for (dt, v, it) in [(1.0 / 60.0, 0.15, 4), (1.0 / 40.0, 0.2, 4), (1.0 / 30.0, 0.25, 4), (1.0 / 30.0, 0.25, 2), (1.0 / 40.0, 0.2, 2)] {
-        let m = RapierObjectModel::new(&task, PhysicsParams { dt, drive_speed: v, solver_iterations: it, ..PhysicsParams::default() });
+    for (dt, v, it) in [
+        (1.0 / 60.0, 0.15, 4),
+        (1.0 / 40.0, 0.2, 4),
+        (1.0 / 30.0, 0.25, 4),
+        (1.0 / 30.0, 0.25, 2),
+        (1.0 / 40.0, 0.2, 2),
+    ] {
+        let m = RapierObjectModel::new(
+            &task,
+            PhysicsParams {
+                dt,
+                drive_speed: v,
+                solver_iterations: it,
+                ..PhysicsParams::default()
+            },
+        );
         let mut err = 0.0;
         let mut n = 0;
         let t = Instant::now();

@@ -17,5 +17,6 @@
 mod world;
 
 pub use world::{
-    ObjectCentricModel, PhysicsParams, RapierObjectModel, Recording, Rollout, RolloutEnd, TABLE_GRAVITY,
+    ObjectCentricModel, PhysicsParams, RapierObjectModel, Recording, Rollout, RolloutEnd,
+    TABLE_GRAVITY,
 };

@@ -83,7 +83,13 @@ pub struct Recording {
 /// The object-centric transition function Π (paper 002, Eq. 2).
 pub trait ObjectCentricModel: Send + Sync {
     /// Simulates object `object` following `waypoints` from arrangement `start`.
-    fn simulate(&self, start: &State, object: usize, waypoints: &[Pose2], record: Option<&mut Recording>) -> Rollout;
+    fn simulate(
+        &self,
+        start: &State,
+        object: usize,
+        waypoints: &[Pose2],
+        record: Option<&mut Recording>,
+    ) -> Rollout;
 }
 
 struct BodyTemplate {
@@ -106,10 +112,16 @@ pub struct RapierObjectModel {
 
 pub(crate) fn shared_shape(p: &Primitive) -> Option<SharedShape> {
     match p {
-        Primitive::Box { size } => Some(SharedShape::cuboid(size[0] as f32 / 2.0, size[1] as f32 / 2.0)),
+        Primitive::Box { size } => Some(SharedShape::cuboid(
+            size[0] as f32 / 2.0,
+            size[1] as f32 / 2.0,
+        )),
         Primitive::Circle { radius } => Some(SharedShape::ball(*radius as f32)),
         Primitive::Polygon { points } => {
-            let pts: Vec<Vector> = points.iter().map(|p| Vector::new(p[0] as f32, p[1] as f32)).collect();
+            let pts: Vec<Vector> = points
+                .iter()
+                .map(|p| Vector::new(p[0] as f32, p[1] as f32))
+                .collect();
             SharedShape::convex_hull(&pts)
         }
     }
@@ -130,7 +142,9 @@ impl RapierObjectModel {
                     .shape
                     .parts
                     .iter()
-                    .filter_map(|part| shared_shape(&part.primitive).map(|s| (to_pose(&part.offset), s)))
+                    .filter_map(|part| {
+                        shared_shape(&part.primitive).map(|s| (to_pose(&part.offset), s))
+                    })
                     .collect();
                 let area = o.shape.area().max(1e-9);
                 BodyTemplate {
@@ -146,7 +160,11 @@ impl RapierObjectModel {
             .obstacles
             .iter()
             .filter_map(|ob| {
-                let pts: Vec<Vector> = ob.polygon.iter().map(|p| Vector::new(p.x as f32, p.y as f32)).collect();
+                let pts: Vec<Vector> = ob
+                    .polygon
+                    .iter()
+                    .map(|p| Vector::new(p.x as f32, p.y as f32))
+                    .collect();
                 SharedShape::convex_hull(&pts)
             })
             .collect();
@@ -167,7 +185,10 @@ impl RapierObjectModel {
     }
 
     fn inside(&self, x: f64, y: f64) -> bool {
-        x >= self.inner_min[0] && x <= self.inner_max[0] && y >= self.inner_min[1] && y <= self.inner_max[1]
+        x >= self.inner_min[0]
+            && x <= self.inner_max[0]
+            && y >= self.inner_min[1]
+            && y <= self.inner_max[1]
     }
 
     fn build(&self, start: &State, active: usize) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
@@ -181,7 +202,10 @@ impl RapierObjectModel {
             let builder = if i == active {
                 RigidBodyBuilder::kinematic_position_based()
             } else {
-                RigidBodyBuilder::dynamic().sleeping(true).linear_damping(0.0).angular_damping(0.0)
+                RigidBodyBuilder::dynamic()
+                    .sleeping(true)
+                    .linear_damping(0.0)
+                    .angular_damping(0.0)
             };
             let h = world.insert_body(builder.pose(to_pose(p)));
             for (off, s) in &t.parts {
@@ -207,16 +231,26 @@ impl RapierObjectModel {
             if i == active {
                 continue;
             }
-            let Some(b) = world.bodies.get_mut(*h) else { continue };
+            let Some(b) = world.bodies.get_mut(*h) else {
+                continue;
+            };
             if b.is_sleeping() {
                 continue;
             }
             let v = b.linvel();
             let speed = (v.x as f64).hypot(v.y as f64);
-            let nv = if speed <= dv { Vector::ZERO } else { v * ((speed - dv) / speed) as f32 };
+            let nv = if speed <= dv {
+                Vector::ZERO
+            } else {
+                v * ((speed - dv) / speed) as f32
+            };
             let w = b.angvel() as f64;
             let dw = dv * self.templates[i].spin_factor;
-            let nw = if w.abs() <= dw { 0.0 } else { w - dw * w.signum() };
+            let nw = if w.abs() <= dw {
+                0.0
+            } else {
+                w - dw * w.signum()
+            };
             b.set_linvel(nv, false);
             b.set_angvel(nw as f32, false);
         }
@@ -229,7 +263,11 @@ impl RapierObjectModel {
                 Some(b) => {
                     let t = b.translation();
                     let r: &Rotation = b.rotation();
-                    poses.push(Pose2::new(t.x as f64, t.y as f64, wrap_angle(r.angle() as f64)));
+                    poses.push(Pose2::new(
+                        t.x as f64,
+                        t.y as f64,
+                        wrap_angle(r.angle() as f64),
+                    ));
                 }
                 None => poses.push(start.poses[k]),
             }
@@ -239,7 +277,13 @@ impl RapierObjectModel {
 }
 
 impl ObjectCentricModel for RapierObjectModel {
-    fn simulate(&self, start: &State, object: usize, waypoints: &[Pose2], mut record: Option<&mut Recording>) -> Rollout {
+    fn simulate(
+        &self,
+        start: &State,
+        object: usize,
+        waypoints: &[Pose2],
+        mut record: Option<&mut Recording>,
+    ) -> Rollout {
         let (mut world, handles) = self.build(start, object);
         let p = &self.params;
         let mut steps: u32 = 0;
@@ -253,7 +297,7 @@ impl ObjectCentricModel for RapierObjectModel {
         };
         let rec = |world: &PhysicsWorld, steps: u32, record: &mut Option<&mut Recording>| {
             if let Some(r) = record.as_deref_mut() {
-                if r.every > 0 && steps % r.every == 0 {
+                if r.every > 0 && steps.is_multiple_of(r.every) {
                     r.frames.push(Self::read_state(world, &handles, start));
                 }
             }
@@ -276,7 +320,12 @@ impl ObjectCentricModel for RapierObjectModel {
                 steps += 1;
                 rec(&world, steps, &mut record);
                 if let Some(k) = check(&world, &handles) {
-                    return Rollout { state: Self::read_state(&world, &handles, start), end: RolloutEnd::OutOfBounds, steps, out_of_bounds: Some(k) };
+                    return Rollout {
+                        state: Self::read_state(&world, &handles, start),
+                        end: RolloutEnd::OutOfBounds,
+                        steps,
+                        out_of_bounds: Some(k),
+                    };
                 }
             }
             current = Pose2::from_parts(wp.position(), current.theta + dth);
@@ -285,7 +334,11 @@ impl ObjectCentricModel for RapierObjectModel {
         let rest2 = (p.rest_speed * p.rest_speed) as f32;
         for _ in 0..p.max_settle_steps {
             let moving = handles.iter().enumerate().any(|(k, h)| {
-                k != object && world.bodies.get(*h).is_some_and(|b| !b.is_sleeping() && b.linvel().length_squared() > rest2)
+                k != object
+                    && world
+                        .bodies
+                        .get(*h)
+                        .is_some_and(|b| !b.is_sleeping() && b.linvel().length_squared() > rest2)
             });
             if !moving {
                 break;
@@ -295,10 +348,15 @@ impl ObjectCentricModel for RapierObjectModel {
             steps += 1;
             rec(&world, steps, &mut record);
             if let Some(k) = check(&world, &handles) {
-                return Rollout { state: Self::read_state(&world, &handles, start), end: RolloutEnd::OutOfBounds, steps, out_of_bounds: Some(k) };
+                return Rollout {
+                    state: Self::read_state(&world, &handles, start),
+                    end: RolloutEnd::OutOfBounds,
+                    steps,
+                    out_of_bounds: Some(k),
+                };
             }
         }
-        if let Some(r) = record.as_deref_mut() {
+        if let Some(r) = record {
             if r.every > 0 {
                 r.frames.push(Self::read_state(&world, &handles, start));
             }
@@ -306,7 +364,12 @@ impl ObjectCentricModel for RapierObjectModel {
         let mut state = Self::read_state(&world, &handles, start);
         // The actuated object ends exactly where it was driven.
         state.poses[object] = Pose2::from_parts(current.position(), wrap_angle(current.theta));
-        Rollout { state, end: RolloutEnd::Completed, steps, out_of_bounds: None }
+        Rollout {
+            state,
+            end: RolloutEnd::Completed,
+            steps,
+            out_of_bounds: None,
+        }
     }
 }
 
@@ -336,7 +399,10 @@ mod tests {
             class = "a"
             circles = [{ center = [0.15, 0.0], radius = 0.05 }]
         "#;
-        TaskSpec::from_toml(toml, "inline").unwrap().validate(None).unwrap()
+        TaskSpec::from_toml(toml, "inline")
+            .unwrap()
+            .validate(None)
+            .unwrap()
     }
 
     #[test]
@@ -357,7 +423,12 @@ mod tests {
         let m = RapierObjectModel::new(&task, PhysicsParams::default());
         let r = m.simulate(&task.initial, 0, &[Pose2::new(-0.1, 0.15, 0.5)], None);
         assert!(r.valid());
-        assert!(r.state.poses[1].position().dist(task.initial.poses[1].position()) < 1e-6);
+        assert!(
+            r.state.poses[1]
+                .position()
+                .dist(task.initial.poses[1].position())
+                < 1e-6
+        );
         assert!((r.state.poses[0].theta - 0.5).abs() < 1e-6);
     }
 
@@ -375,7 +446,10 @@ mod tests {
         let task = corral_core::task::Task::load("ocp/sort-goals-24", Some(5)).unwrap();
         let m = RapierObjectModel::new(&task, PhysicsParams::default());
         let c = task.initial.position(3);
-        let wps = [Pose2::new(c.x + 0.08, c.y + 0.02, 1.0), Pose2::new(c.x + 0.02, c.y - 0.06, 0.0)];
+        let wps = [
+            Pose2::new(c.x + 0.08, c.y + 0.02, 1.0),
+            Pose2::new(c.x + 0.02, c.y - 0.06, 0.0),
+        ];
         let a = m.simulate(&task.initial, 3, &wps, None);
         // an unrelated rollout in between must not influence the next one
         let _ = m.simulate(&task.initial, 7, &[Pose2::new(0.0, 0.0, 0.0)], None);

@@ -13,7 +13,12 @@ fn chain(model: &RapierObjectModel, task: &Task) -> Vec<State> {
         let i = (k * 5) % task.len();
         let p = s.position(i);
         let target = p + (-p).normalized() * 0.08;
-        let r = model.simulate(&s, i, &[Pose2::from_parts(target, s.poses[i].theta + 0.3)], None);
+        let r = model.simulate(
+            &s,
+            i,
+            &[Pose2::from_parts(target, s.poses[i].theta + 0.3)],
+            None,
+        );
         if r.valid() {
             s = r.state;
         }
@@ -23,7 +28,10 @@ fn chain(model: &RapierObjectModel, task: &Task) -> Vec<State> {
 }
 
 fn bits(s: &State) -> Vec<u64> {
-    s.poses.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]).collect()
+    s.poses
+        .iter()
+        .flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()])
+        .collect()
 }
 
 #[test]
@@ -45,7 +53,10 @@ fn branching_is_exact_across_instances_and_histories() {
     let mid = &ra[3];
     let i = 2;
     let w = [Pose2::new(0.05, 0.05, 0.0)];
-    assert_eq!(bits(&a.simulate(mid, i, &w, None).state), bits(&b.simulate(mid, i, &w, None).state));
+    assert_eq!(
+        bits(&a.simulate(mid, i, &w, None).state),
+        bits(&b.simulate(mid, i, &w, None).state)
+    );
 }
 
 #[test]
