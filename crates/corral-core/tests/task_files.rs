@@ -1021,10 +1021,10 @@ fn no_panic_on_any_task_file() {
     // the hand-written task is itself valid
     check(EVERYTHING).unwrap();
 
-    let mut rng = ChaCha8Rng::seed_from_u64(2024);
+    let mut rng = ChaCha8Rng::seed_from_u64(std::env::var("FZ").map(|v| v.parse().unwrap()).unwrap_or(2024));
     let mut failures = Vec::new();
     let mut valid = 0;
-    let per_source = 400 / sources.len() + 1;
+    let per_source = 40000 / sources.len() + 1;
     for s in &sources {
         for _ in 0..per_source {
             let m = mutate(s, &mut rng);
