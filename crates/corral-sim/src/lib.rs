@@ -7,6 +7,8 @@
 //!   kinematic body (the virtual actuator of Sec. IV-A); the other objects react through
 //!   contacts and come to rest under table friction (quasi-static).
 //! * [`RapierObjectModel`] — the rapier2d implementation.
+//! * [`ExecutionWorld`] — the execution world Γ: a pusher moved by velocity commands, with
+//!   per-episode randomised friction and mass and noisy observations.
 //!
 //! Branching is exact: every rollout builds a fresh rapier world from the stored
 //! [`State`](corral_core::State) (poses only; objects are at rest between motions), so no
@@ -14,7 +16,10 @@
 //! gives a bit-identical output.
 #![warn(missing_docs)]
 
+mod execution;
 mod world;
+
+pub use execution::{DrawnMaterial, ExecutionWorld, LowerError, Span, WorldParams, WorldTotals};
 
 pub use world::{
     ObjectCentricModel, PhysicsParams, RapierObjectModel, Recording, Rollout, RolloutEnd,

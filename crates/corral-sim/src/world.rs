@@ -92,12 +92,104 @@ pub trait ObjectCentricModel: Send + Sync {
     ) -> Rollout;
 }
 
-struct BodyTemplate {
-    parts: Vec<(Pose, SharedShape)>,
-    density: f32,
-    friction: f32,
+pub(crate) struct BodyTemplate {
+    pub(crate) parts: Vec<(Pose, SharedShape)>,
+    pub(crate) density: f32,
+    pub(crate) friction: f32,
     /// Angular deceleration per unit of linear deceleration (1/m).
-    spin_factor: f64,
+    pub(crate) spin_factor: f64,
+}
+
+/// Rapier shapes and material of every object of a task.
+pub(crate) fn object_templates(task: &Task) -> Vec<BodyTemplate> {
+    task.objects
+        .iter()
+        .map(|o| {
+            let parts: Vec<(Pose, SharedShape)> = o
+                .shape
+                .parts
+                .iter()
+                .filter_map(|part| shared_shape(&part.primitive).map(|s| (to_pose(&part.offset), s)))
+                .collect();
+            let area = o.shape.area().max(1e-9);
+            BodyTemplate {
+                parts,
+                density: (o.mass / area) as f32,
+                friction: o.friction as f32,
+                // uniform pressure on a square of side a: α/a_lin ≈ 2.3/a
+                spin_factor: 2.3 / o.shape.size().max(1e-3),
+            }
+        })
+        .collect()
+}
+
+/// Static obstacle shapes of a task.
+pub(crate) fn obstacle_shapes(task: &Task) -> Vec<SharedShape> {
+    task.obstacles
+        .iter()
+        .filter_map(|ob| {
+            let pts: Vec<Vector> = ob.polygon.iter().map(|p| Vector::new(p.x as f32, p.y as f32)).collect();
+            SharedShape::convex_hull(&pts)
+        })
+        .collect()
+}
+
+/// A world with zero gravity (top view) and the given step.
+pub(crate) fn empty_world(dt: f64, length_unit: f32, solver_iterations: usize) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    world.integration_parameters.dt = dt as f32;
+    world.integration_parameters.length_unit = length_unit;
+    world.integration_parameters.num_solver_iterations = solver_iterations.max(1);
+    world
+}
+
+/// Inserts an object body with its colliders; `density_scale` and `friction` let the
+/// execution world randomise the material.
+pub(crate) fn insert_object(world: &mut PhysicsWorld, t: &BodyTemplate, pose: &Pose2, kinematic: bool, density_scale: f32, friction: f32) -> RigidBodyHandle {
+    let builder = if kinematic {
+        RigidBodyBuilder::kinematic_position_based()
+    } else {
+        RigidBodyBuilder::dynamic().sleeping(true).linear_damping(0.0).angular_damping(0.0)
+    };
+    let h = world.insert_body(builder.pose(to_pose(pose)));
+    for (off, s) in &t.parts {
+        let c = ColliderBuilder::new(s.clone()).position(*off).density(t.density * density_scale).friction(friction).restitution(0.0);
+        world.insert_collider(c, Some(h));
+    }
+    h
+}
+
+/// Coulomb table friction on one body: the linear speed drops by `dv`, the angular speed by
+/// `dv · spin_factor`, never below zero.
+pub(crate) fn apply_table_friction(b: &mut RigidBody, dv: f64, spin_factor: f64) {
+    if b.is_sleeping() {
+        return;
+    }
+    let v = b.linvel();
+    let speed = (v.x as f64).hypot(v.y as f64);
+    let nv = if speed <= dv { Vector::ZERO } else { v * ((speed - dv) / speed) as f32 };
+    let w = b.angvel() as f64;
+    let dw = dv * spin_factor;
+    let nw = if w.abs() <= dw { 0.0 } else { w - dw * w.signum() };
+    b.set_linvel(nv, false);
+    b.set_angvel(nw as f32, false);
+}
+
+/// Reads body poses (falls back to `fallback` for missing bodies).
+pub(crate) fn read_poses(world: &PhysicsWorld, handles: &[RigidBodyHandle], fallback: &State) -> State {
+    let mut poses = Vec::with_capacity(handles.len());
+    for (k, h) in handles.iter().enumerate() {
+        match world.bodies.get(*h) {
+            Some(b) => {
+                let t = b.translation();
+                let r: &Rotation = b.rotation();
+                poses.push(Pose2::new(t.x as f64, t.y as f64, wrap_angle(r.angle() as f64)));
+            }
+            None => poses.push(fallback.poses[k]),
+        }
+    }
+    State::new(poses)
 }
 
 /// Π on rapier2d.
@@ -134,45 +226,11 @@ pub(crate) fn to_pose(p: &Pose2) -> Pose {
 impl RapierObjectModel {
     /// Builds the model for a task.
     pub fn new(task: &Task, params: PhysicsParams) -> Self {
-        let templates = task
-            .objects
-            .iter()
-            .map(|o| {
-                let parts: Vec<(Pose, SharedShape)> = o
-                    .shape
-                    .parts
-                    .iter()
-                    .filter_map(|part| {
-                        shared_shape(&part.primitive).map(|s| (to_pose(&part.offset), s))
-                    })
-                    .collect();
-                let area = o.shape.area().max(1e-9);
-                BodyTemplate {
-                    parts,
-                    density: (o.mass / area) as f32,
-                    friction: o.friction as f32,
-                    // uniform pressure on a square of side a: α/a_lin ≈ 2.3/a
-                    spin_factor: 2.3 / o.shape.size().max(1e-3),
-                }
-            })
-            .collect();
-        let obstacles = task
-            .obstacles
-            .iter()
-            .filter_map(|ob| {
-                let pts: Vec<Vector> = ob
-                    .polygon
-                    .iter()
-                    .map(|p| Vector::new(p.x as f32, p.y as f32))
-                    .collect();
-                SharedShape::convex_hull(&pts)
-            })
-            .collect();
         let (lo, hi) = task.workspace.inner();
         Self {
             params,
-            templates,
-            obstacles,
+            templates: object_templates(task),
+            obstacles: obstacle_shapes(task),
             inner_min: [lo.x, lo.y],
             inner_max: [hi.x, hi.y],
             length_unit: task.object_scale().max(1e-3) as f32,
@@ -192,32 +250,14 @@ impl RapierObjectModel {
     }
 
     fn build(&self, start: &State, active: usize) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = self.params.dt as f32;
-        world.integration_parameters.length_unit = self.length_unit;
-        world.integration_parameters.num_solver_iterations = self.params.solver_iterations.max(1);
-        let mut handles = Vec::with_capacity(start.len());
-        for (i, (t, p)) in self.templates.iter().zip(&start.poses).enumerate() {
-            let builder = if i == active {
-                RigidBodyBuilder::kinematic_position_based()
-            } else {
-                RigidBodyBuilder::dynamic()
-                    .sleeping(true)
-                    .linear_damping(0.0)
-                    .angular_damping(0.0)
-            };
-            let h = world.insert_body(builder.pose(to_pose(p)));
-            for (off, s) in &t.parts {
-                let c = ColliderBuilder::new(s.clone())
-                    .position(*off)
-                    .density(t.density)
-                    .friction(t.friction)
-                    .restitution(0.0);
-                world.insert_collider(c, Some(h));
-            }
-            handles.push(h);
-        }
+        let mut world = empty_world(self.params.dt, self.length_unit, self.params.solver_iterations);
+        let handles = self
+            .templates
+            .iter()
+            .zip(&start.poses)
+            .enumerate()
+            .map(|(i, (t, p))| insert_object(&mut world, t, p, i == active, 1.0, t.friction))
+            .collect();
         for s in &self.obstacles {
             world.insert_collider(ColliderBuilder::new(s.clone()).friction(0.5), None);
         }
@@ -231,48 +271,14 @@ impl RapierObjectModel {
             if i == active {
                 continue;
             }
-            let Some(b) = world.bodies.get_mut(*h) else {
-                continue;
-            };
-            if b.is_sleeping() {
-                continue;
+            if let Some(b) = world.bodies.get_mut(*h) {
+                apply_table_friction(b, dv, self.templates[i].spin_factor);
             }
-            let v = b.linvel();
-            let speed = (v.x as f64).hypot(v.y as f64);
-            let nv = if speed <= dv {
-                Vector::ZERO
-            } else {
-                v * ((speed - dv) / speed) as f32
-            };
-            let w = b.angvel() as f64;
-            let dw = dv * self.templates[i].spin_factor;
-            let nw = if w.abs() <= dw {
-                0.0
-            } else {
-                w - dw * w.signum()
-            };
-            b.set_linvel(nv, false);
-            b.set_angvel(nw as f32, false);
         }
     }
 
     fn read_state(world: &PhysicsWorld, handles: &[RigidBodyHandle], start: &State) -> State {
-        let mut poses = Vec::with_capacity(handles.len());
-        for (k, h) in handles.iter().enumerate() {
-            match world.bodies.get(*h) {
-                Some(b) => {
-                    let t = b.translation();
-                    let r: &Rotation = b.rotation();
-                    poses.push(Pose2::new(
-                        t.x as f64,
-                        t.y as f64,
-                        wrap_angle(r.angle() as f64),
-                    ));
-                }
-                None => poses.push(start.poses[k]),
-            }
-        }
-        State::new(poses)
+        read_poses(world, handles, start)
     }
 }
 

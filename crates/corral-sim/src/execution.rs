@@ -1,0 +1,407 @@
+//! The execution world Γ: the objects plus a pusher moved by velocity commands, with physics
+//! that differs from Π on purpose — per-episode randomised table friction, contact friction
+//! and mass, and noisy pose observations, all seeded (DESIGN "Two worlds").
+//!
+//! The pusher lifts above the table between pushes (then it cannot touch anything), moves in
+//! a straight line, and lowers only where its footprint is free; while down it is a kinematic
+//! body that pushes objects through contact and cannot pass through them.
+
+use crate::world::{apply_table_friction, empty_world, insert_object, object_templates, obstacle_shapes, read_poses, to_pose, BodyTemplate};
+use crate::TABLE_GRAVITY;
+use corral_core::math::{wrap_angle, Pose2, Vec2};
+use corral_core::rng::{stream, Rng, Stream};
+use corral_core::scene::{Pusher, State};
+use corral_core::task::Task;
+use rand::Rng as _;
+use rand_distr::{Distribution, Normal};
+use rapier2d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// A closed range `[lo, hi]` sampled uniformly once per episode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Span {
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound.
+    pub hi: f64,
+}
+
+impl Span {
+    /// A span.
+    pub const fn new(lo: f64, hi: f64) -> Self {
+        Self { lo, hi }
+    }
+    fn sample(&self, rng: &mut Rng) -> f64 {
+        if self.hi > self.lo {
+            rng.random_range(self.lo..=self.hi)
+        } else {
+            self.lo
+        }
+    }
+}
+
+/// Parameters of Γ. The defaults make Γ honestly different from Π (whose table friction is
+/// 0.35, contact friction and mass as in the task file, and observations exact).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorldParams {
+    /// Integration step (s).
+    pub dt: f64,
+    /// Per-object table friction coefficient, drawn once per episode.
+    pub table_friction: Span,
+    /// Per-object factor on the task's contact friction.
+    pub contact_friction_scale: Span,
+    /// Per-object factor on the task's mass.
+    pub mass_scale: Span,
+    /// Friction coefficient pusher–object.
+    pub pusher_friction: f64,
+    /// Standard deviation of observed positions (m).
+    pub observation_sigma_position: f64,
+    /// Standard deviation of observed orientations (rad).
+    pub observation_sigma_angle: f64,
+    /// Pusher speed while pushing (m/s).
+    pub push_speed: f64,
+    /// Pusher speed above the table between pushes (m/s).
+    pub transit_speed: f64,
+    /// Time to lift or to lower the pusher (s, each).
+    pub lift_time: f64,
+    /// Steps after a push for the pushed objects to come to rest (at most).
+    pub max_settle_steps: u32,
+}
+
+impl Default for WorldParams {
+    fn default() -> Self {
+        Self {
+            dt: 1.0 / 60.0,
+            table_friction: Span::new(0.25, 0.5),
+            contact_friction_scale: Span::new(0.7, 1.3),
+            mass_scale: Span::new(0.7, 1.3),
+            pusher_friction: 0.3,
+            observation_sigma_position: 0.002,
+            observation_sigma_angle: 1.0f64.to_radians(),
+            push_speed: 0.05,
+            transit_speed: 0.2,
+            lift_time: 0.4,
+            max_settle_steps: 90,
+        }
+    }
+}
+
+/// The material Γ drew for one object this episode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DrawnMaterial {
+    /// Table friction coefficient.
+    pub table_friction: f64,
+    /// Contact friction coefficient.
+    pub contact_friction: f64,
+    /// Mass (kg).
+    pub mass: f64,
+}
+
+/// Why the pusher could not be lowered.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum LowerError {
+    /// An object (index) is under the pusher's footprint.
+    Occupied(usize),
+    /// A static obstacle is under the footprint.
+    Obstacle(usize),
+    /// The footprint is off the table.
+    OffTable,
+}
+
+/// Running totals of an episode.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct WorldTotals {
+    /// Simulated robot time (s): pushing, transits, lifting and lowering.
+    pub time_s: f64,
+    /// Pusher path length while pushing (m).
+    pub push_travel_m: f64,
+    /// Pusher path length above the table between pushes (m).
+    pub transit_travel_m: f64,
+    /// Pushes executed.
+    pub pushes: u64,
+    /// Physics steps.
+    pub steps: u64,
+}
+
+/// The execution world Γ.
+pub struct ExecutionWorld {
+    params: WorldParams,
+    world: PhysicsWorld,
+    handles: Vec<RigidBodyHandle>,
+    templates: Vec<BodyTemplate>,
+    materials: Vec<DrawnMaterial>,
+    pusher: Pusher,
+    pusher_body: RigidBodyHandle,
+    pusher_collider: ColliderHandle,
+    pusher_pose: Pose2,
+    lifted: bool,
+    obs_rng: Rng,
+    totals: WorldTotals,
+    initial: State,
+    task: Task,
+    /// Record the true arrangement and pusher every this many steps (0 = off).
+    pub record_every: u32,
+    /// Recorded (arrangement, pusher pose, lifted) frames.
+    pub frames: Vec<(State, Pose2, bool)>,
+}
+
+impl ExecutionWorld {
+    /// An episode of Γ for `task` from arrangement `start`; `seed` draws the materials and the
+    /// observation noise.
+    pub fn new(task: &Task, start: &State, params: WorldParams, seed: u64) -> Self {
+        let mut mrng = stream(seed, Stream::WorldParameters);
+        let templates = object_templates(task);
+        let mut world = empty_world(params.dt, task.object_scale().max(1e-3) as f32, 4);
+        let mut materials = Vec::with_capacity(task.len());
+        let mut handles = Vec::with_capacity(task.len());
+        for (k, (t, p)) in templates.iter().zip(&start.poses).enumerate() {
+            let m = DrawnMaterial {
+                table_friction: params.table_friction.sample(&mut mrng),
+                contact_friction: task.objects[k].friction * params.contact_friction_scale.sample(&mut mrng),
+                mass: task.objects[k].mass * params.mass_scale.sample(&mut mrng),
+            };
+            let scale = (m.mass / task.objects[k].mass) as f32;
+            handles.push(insert_object(&mut world, t, p, false, scale, m.contact_friction as f32));
+            materials.push(m);
+        }
+        for s in obstacle_shapes(task) {
+            world.insert_collider(ColliderBuilder::new(s).friction(0.5), None);
+        }
+        // The pusher starts lifted, parked above the table's lower-left corner.
+        let park = Pose2::new(task.workspace.min.x, task.workspace.min.y, 0.0);
+        let pusher_body = world.insert_body(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&park)));
+        let shape = match task.pusher {
+            Pusher::Disk { radius } => SharedShape::ball(radius as f32),
+            Pusher::Fence { width, thickness } => SharedShape::cuboid(thickness as f32 / 2.0, width as f32 / 2.0),
+        };
+        let pusher_collider = world.insert_collider(ColliderBuilder::new(shape).friction(params.pusher_friction as f32).enabled(false), Some(pusher_body));
+        Self {
+            obs_rng: stream(seed, Stream::Observation),
+            params,
+            world,
+            handles,
+            templates,
+            materials,
+            pusher: task.pusher,
+            pusher_body,
+            pusher_collider,
+            pusher_pose: park,
+            lifted: true,
+            totals: WorldTotals::default(),
+            initial: start.clone(),
+            task: task.clone(),
+            record_every: 0,
+            frames: Vec::new(),
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &WorldParams {
+        &self.params
+    }
+    /// The materials drawn for this episode.
+    pub fn materials(&self) -> &[DrawnMaterial] {
+        &self.materials
+    }
+    /// Totals so far.
+    pub fn totals(&self) -> WorldTotals {
+        self.totals
+    }
+    /// The pusher's pose.
+    pub fn pusher_pose(&self) -> Pose2 {
+        self.pusher_pose
+    }
+    /// Whether the pusher is above the table.
+    pub fn is_lifted(&self) -> bool {
+        self.lifted
+    }
+    /// The pusher.
+    pub fn pusher(&self) -> Pusher {
+        self.pusher
+    }
+
+    /// The true arrangement (for metrics and tests; a robot only sees [`Self::observe`]).
+    pub fn true_state(&self) -> State {
+        read_poses(&self.world, &self.handles, &self.initial)
+    }
+
+    /// A noisy observation of the arrangement (Gaussian noise on x, y and θ).
+    pub fn observe(&mut self) -> State {
+        let mut s = self.true_state();
+        let np = Normal::new(0.0, self.params.observation_sigma_position.max(0.0)).ok();
+        let na = Normal::new(0.0, self.params.observation_sigma_angle.max(0.0)).ok();
+        for p in &mut s.poses {
+            if let (Some(np), Some(na)) = (&np, &na) {
+                p.x += np.sample(&mut self.obs_rng);
+                p.y += np.sample(&mut self.obs_rng);
+                p.theta = wrap_angle(p.theta + na.sample(&mut self.obs_rng));
+            }
+        }
+        s
+    }
+
+    fn record(&mut self) {
+        if self.record_every > 0 && self.totals.steps.is_multiple_of(self.record_every as u64) {
+            self.frames.push((self.true_state(), self.pusher_pose, self.lifted));
+        }
+    }
+
+    /// Lifts the pusher (if down) and moves it above the table in a straight line to `pose`.
+    /// Returns the transit length (m).
+    pub fn transit_to(&mut self, pose: Pose2) -> f64 {
+        if !self.lifted {
+            self.lifted = true;
+            if let Some(c) = self.world.colliders.get_mut(self.pusher_collider) {
+                c.set_enabled(false);
+            }
+            self.totals.time_s += self.params.lift_time;
+        }
+        let d = self.pusher_pose.position().dist(pose.position());
+        self.totals.transit_travel_m += d;
+        self.totals.time_s += d / self.params.transit_speed;
+        self.pusher_pose = pose;
+        if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
+            b.set_position(to_pose(&pose), true);
+        }
+        if self.record_every > 0 {
+            self.frames.push((self.true_state(), self.pusher_pose, true));
+        }
+        d
+    }
+
+    /// Lowers the pusher at its current pose if its footprint is free and on the table.
+    pub fn lower(&mut self) -> Result<(), LowerError> {
+        if !self.lifted {
+            return Ok(());
+        }
+        let foot = self.pusher.convex(&self.pusher_pose);
+        let (lo, hi) = foot.aabb();
+        if !self.task.workspace.contains_outer(lo) || !self.task.workspace.contains_outer(hi) {
+            return Err(LowerError::OffTable);
+        }
+        let s = self.true_state();
+        for (j, (o, p)) in self.task.objects.iter().zip(&s.poses).enumerate() {
+            if o.shape.overlaps_convex(p, &foot, 0.0) {
+                return Err(LowerError::Occupied(j));
+            }
+        }
+        for (k, ob) in self.task.obstacles.iter().enumerate() {
+            if ob.convex().overlaps(&foot, 0.0) {
+                return Err(LowerError::Obstacle(k));
+            }
+        }
+        self.lifted = false;
+        if let Some(c) = self.world.colliders.get_mut(self.pusher_collider) {
+            c.set_enabled(true);
+        }
+        self.totals.time_s += self.params.lift_time;
+        Ok(())
+    }
+
+    fn step(&mut self) {
+        self.world.step();
+        let dv = TABLE_GRAVITY * self.params.dt;
+        for (i, h) in self.handles.iter().enumerate() {
+            if let Some(b) = self.world.bodies.get_mut(*h) {
+                apply_table_friction(b, dv * self.materials[i].table_friction, self.templates[i].spin_factor);
+            }
+        }
+        self.totals.steps += 1;
+        self.record();
+    }
+
+    /// Commands the (lowered) pusher with a planar velocity `v` (m/s) and angular velocity
+    /// `omega` (rad/s) for `duration` seconds, then lets the pushed objects come to rest.
+    /// Returns the path length travelled. Does nothing while lifted.
+    pub fn command_velocity(&mut self, v: Vec2, omega: f64, duration: f64) -> f64 {
+        if self.lifted || !(duration > 0.0) || !v.is_finite() || !omega.is_finite() {
+            return 0.0;
+        }
+        let n = ((duration / self.params.dt).ceil() as u64).max(1);
+        let dt = duration / n as f64;
+        for _ in 0..n {
+            let next = Pose2::from_parts(self.pusher_pose.position() + v * dt, wrap_angle(self.pusher_pose.theta + omega * dt));
+            if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
+                b.set_next_kinematic_position(to_pose(&next));
+            }
+            self.pusher_pose = next;
+            self.step();
+        }
+        let len = v.norm() * duration;
+        self.totals.push_travel_m += len;
+        self.totals.time_s += duration;
+        self.settle();
+        len
+    }
+
+    /// A straight push: the lowered pusher moves `distance` along world direction `angle` at
+    /// the push speed. Counts one push.
+    pub fn push(&mut self, angle: f64, distance: f64) -> f64 {
+        if self.lifted {
+            return 0.0;
+        }
+        self.totals.pushes += 1;
+        let v = Vec2::from_angle(angle) * self.params.push_speed;
+        self.command_velocity(v, 0.0, distance.max(0.0) / self.params.push_speed)
+    }
+
+    /// Steps until every object is (nearly) at rest, at most `max_settle_steps`.
+    pub fn settle(&mut self) {
+        for _ in 0..self.params.max_settle_steps {
+            let moving = self.handles.iter().any(|h| self.world.bodies.get(*h).is_some_and(|b| !b.is_sleeping() && b.linvel().length_squared() > 1e-6));
+            if !moving {
+                break;
+            }
+            self.step();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_push_moves_the_object_ahead_of_the_pusher() {
+        let task = Task::load("test/sort-4", Some(0)).unwrap();
+        let mut w = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 1);
+        let p = task.initial.poses[0];
+        // pusher clear of the (rotated) cube on its left, pushing +x by 5 cm
+        w.transit_to(Pose2::new(p.x - 0.045, p.y, 0.0));
+        w.lower().unwrap();
+        w.push(0.0, 0.05);
+        let after = w.true_state().poses[0];
+        assert!(after.x - p.x > 0.01, "moved {}", after.x - p.x);
+        assert!((after.y - p.y).abs() < 0.015);
+        let t = w.totals();
+        assert_eq!(t.pushes, 1);
+        assert!((t.push_travel_m - 0.05).abs() < 1e-9);
+        assert!(t.time_s > 0.05 / 0.05);
+    }
+
+    #[test]
+    fn cannot_lower_onto_an_object_and_lifted_pusher_touches_nothing() {
+        let task = Task::load("test/sort-4", Some(0)).unwrap();
+        let mut w = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 2);
+        let p = task.initial.poses[1];
+        w.transit_to(p);
+        assert_eq!(w.lower(), Err(LowerError::Occupied(1)));
+        // moving above an object leaves it where it is
+        w.transit_to(Pose2::new(p.x + 0.1, p.y, 0.0));
+        assert!(w.true_state().poses[1].position().dist(p.position()) < 1e-6);
+    }
+
+    #[test]
+    fn episodes_are_seeded() {
+        let task = Task::load("test/sort-4", Some(0)).unwrap();
+        let mut a = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 5);
+        let mut b = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 5);
+        let c = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 6);
+        assert_eq!(a.materials(), b.materials());
+        assert_ne!(a.materials(), c.materials());
+        assert_eq!(a.observe(), b.observe());
+        let o = a.observe();
+        let err = o.poses[0].position().dist(task.initial.poses[0].position());
+        assert!(err > 0.0 && err < 0.02, "noise {err}");
+    }
+}
