@@ -2,6 +2,7 @@
 
 mod commands;
 mod render;
+mod run;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -21,6 +22,11 @@ enum Command {
     Tasks(commands::TasksCommand),
     /// Plan in the physics model Π (Alg. 1 with Π as the world) and report the plan.
     Plan(commands::PlanArgs),
+    /// Plan and execute closed loop: a pusher executes each planned motion in the execution
+    /// world Γ (friction, mass and sensing differ from Π), the planner replans from what it sees.
+    Run(run::RunArgs),
+    /// Run a bundled task closed loop, print the summary and write an animation.
+    Demo(run::DemoArgs),
     /// Render a task's initial arrangement or a saved plan (SVG, PNG or GIF).
     Render(commands::RenderArgs),
     /// List the registered planners and their parameters.
@@ -33,6 +39,8 @@ fn main() {
         Command::Tasks(c) => commands::tasks(c),
         Command::Plan(a) => commands::plan(a),
         Command::Render(a) => commands::render(a),
+        Command::Run(a) => run::run(a),
+        Command::Demo(a) => run::demo(a),
         Command::Planners(a) => commands::planners(a),
     };
     if let Err(e) = result {

@@ -48,6 +48,11 @@ impl Vec2 {
     pub fn norm2(self) -> f64 {
         self.x * self.x + self.y * self.y
     }
+    /// Squared distance to another point.
+    #[inline]
+    pub fn dist2(self, o: Vec2) -> f64 {
+        (self - o).norm2()
+    }
     /// Distance to another point.
     #[inline]
     pub fn dist(self, o: Vec2) -> f64 {

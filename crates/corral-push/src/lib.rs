@@ -8,8 +8,13 @@
 //! This crate holds the parameterisation, the start position, the analytic quasi-static
 //! prior used to pick the first push toward a waypoint ([`quasi_static_push`]) and the
 //! lazy feasibility check FEASIBLE(u₀) / OCCLUDED(P₀) that OCP runs while planning
-//! (Alg. 3 line 11, Alg. 4 line 3).
+//! (Alg. 3 line 11, Alg. 4 line 3), and the closed-loop strategy [`ClosedLoopPusher`] that
+//! turns object waypoints into pushes during execution.
 #![warn(missing_docs)]
+
+pub mod strategy;
+
+pub use strategy::{ClosedLoopPusher, ObjectPushModel, PushCommand, StrategyParams};
 
 use corral_core::geometry::Convex;
 use corral_core::math::{wrap_angle, Pose2, Vec2};

@@ -1,0 +1,502 @@
+//! # corral-exec
+//!
+//! Closed-loop execution (paper 002 Alg. 1 and Alg. 4, Sec. III-B, VI): a planner plans at
+//! most D_max object motions from the observed arrangement, a pusher executes each motion in
+//! the execution world Γ with the closed-loop pushing strategy, the arrangement is observed
+//! again, and the planner replans — until the goal criterion holds on the observation or a
+//! budget ends. A boundary guard pushes objects that drift toward the out-of-bounds band back
+//! toward the centre (Sec. VI).
+//!
+//! ```no_run
+//! use corral_core::task::Task;
+//! use corral_exec::{run_closed_loop, RunParams};
+//! let task = Task::load("ocp/sort-goals-24", Some(0)).unwrap();
+//! let mut planner = corral_plan::registry::create("ocp", &task, &[]).unwrap();
+//! let run = run_closed_loop(planner.as_mut(), &task, 0, 30.0, &RunParams::default(), &mut ());
+//! println!("success {} in {} motions, {} pushes", run.report.success, run.report.motions, run.report.pushes);
+//! ```
+#![warn(missing_docs)]
+
+use corral_core::math::{symmetric_angle_diff, Pose2};
+use corral_core::plan::{MotionMode, ObjectMotion, PlanStep};
+use corral_core::planner::{Budget, PlanOutcome, PlanStatus, Planner, Problem};
+use corral_core::scene::State;
+use corral_core::task::Task;
+use corral_push::{ClosedLoopPusher, PushCommand, PushParams, StrategyParams};
+use corral_sim::{ExecutionWorld, ObjectCentricModel, PhysicsParams, RapierObjectModel, WorldParams};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Execution parameters (Alg. 4 and the loop around it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExecParams {
+    /// Distance at which the last waypoint of a motion counts as reached (m).
+    pub final_tolerance: f64,
+    /// Distance at which an intermediate waypoint counts as reached (m).
+    pub waypoint_tolerance: f64,
+    /// Orientation tolerance for the last waypoint, when orientation is tracked (rad).
+    pub angle_tolerance: f64,
+    /// Track the waypoints' orientation (default: only for tasks with goal poses).
+    pub track_orientation: Option<bool>,
+    /// Most pushes spent on one waypoint.
+    pub max_pushes_per_waypoint: u32,
+    /// Pushes in a row without `min_progress` after which a waypoint is given up.
+    pub stall_pushes: u32,
+    /// Progress that resets the stall count (m).
+    pub min_progress: f64,
+    /// The boundary guard acts on objects closer than this to the inner boundary (× object size).
+    pub guard_margin: f64,
+    /// How far the guard pushes such an object toward the centre (× object size).
+    pub guard_distance: f64,
+    /// No transit when the pusher is already this close to the next start, heading alike (m).
+    pub continuation_tolerance: f64,
+    /// Simulated execution time after which the run stops (s).
+    pub max_execution_s: f64,
+    /// Executed motions after which the run stops.
+    pub max_motions: u64,
+    /// Planning cycles in a row that change nothing (no motion or every push blocked) after
+    /// which the run stops.
+    pub max_idle_cycles: u32,
+}
+
+impl Default for ExecParams {
+    fn default() -> Self {
+        Self {
+            final_tolerance: 0.01,
+            waypoint_tolerance: 0.02,
+            angle_tolerance: 10f64.to_radians(),
+            track_orientation: None,
+            max_pushes_per_waypoint: 12,
+            stall_pushes: 4,
+            min_progress: 0.002,
+            guard_margin: 0.5,
+            guard_distance: 1.5,
+            continuation_tolerance: 0.004,
+            max_execution_s: 3600.0,
+            max_motions: 2000,
+            max_idle_cycles: 25,
+        }
+    }
+}
+
+/// Everything a closed-loop run is configured by.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunParams {
+    /// The execution world Γ.
+    pub world: WorldParams,
+    /// The pushing strategy.
+    pub strategy: StrategyParams,
+    /// Push parameterisation.
+    pub push: PushParams,
+    /// Execution.
+    pub exec: ExecParams,
+    /// Π used to measure the model gap (should match the planner's).
+    pub model: PhysicsParams,
+}
+
+/// One push as executed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PushRecord {
+    /// Pusher start pose.
+    pub start: [f64; 3],
+    /// World direction (rad).
+    pub direction: f64,
+    /// Distance (m).
+    pub distance: f64,
+    /// Whether the pusher had to transit (lift, move, lower) to the start.
+    pub transit: bool,
+}
+
+/// How a motion ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MotionEnd {
+    /// Every waypoint reached.
+    Reached,
+    /// Alg. 4 line 3: the first push's start was occluded; skipped to the next object.
+    Occluded,
+    /// A waypoint was given up (no progress, push limit, or every push blocked).
+    GaveUp,
+}
+
+/// One executed object motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotionRecord {
+    /// Planning cycle.
+    pub cycle: u64,
+    /// The motion.
+    pub motion: ObjectMotion,
+    /// Whether the boundary guard issued it.
+    pub guard: bool,
+    /// How it ended.
+    pub end: MotionEnd,
+    /// Pushes.
+    pub pushes: Vec<PushRecord>,
+    /// Observed arrangement before.
+    pub before: State,
+    /// Π's prediction of the arrangement after, from `before`.
+    pub predicted: State,
+    /// True arrangement of Γ after.
+    pub actual: State,
+    /// Mean distance between predicted and actual positions over the objects that moved (m).
+    pub model_gap_m: f64,
+    /// Simulated time at the end (s).
+    pub time_s: f64,
+    /// Objects at goal after (observed).
+    pub objects_at_goal: usize,
+}
+
+/// One planning cycle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleRecord {
+    /// Planner status.
+    pub status: PlanStatus,
+    /// Motions planned.
+    pub motions: usize,
+    /// Planner wall time (s).
+    pub planning_time_s: f64,
+    /// h of the observed arrangement the cycle planned from.
+    pub start_heuristic: f64,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// The goal criterion held on the observed arrangement.
+    Goal,
+    /// The planning budget was used up.
+    PlanningBudget,
+    /// The simulated execution time limit was reached.
+    ExecutionLimit,
+    /// The motion limit was reached.
+    MotionLimit,
+    /// Cycles in a row changed nothing.
+    Stuck,
+    /// The planner reported an invalid start or an unsupported task.
+    PlannerError,
+}
+
+/// The summary of a closed-loop run (`corral run --json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    /// Goal criterion on the true final arrangement.
+    pub success: bool,
+    /// Goal criterion on the last observation (what the robot believed).
+    pub observed_success: bool,
+    /// Why the run stopped.
+    pub stop: StopReason,
+    /// Object-centric actions executed (trajectories, including guard motions).
+    pub motions: u64,
+    /// Motions issued by the boundary guard.
+    pub guard_motions: u64,
+    /// Motions skipped because the first push was occluded.
+    pub skipped_motions: u64,
+    /// Robot pushes.
+    pub pushes: u64,
+    /// Total planner wall time (s).
+    pub planning_time_s: f64,
+    /// Planner wall time per executed motion (s).
+    pub planning_time_per_motion_s: f64,
+    /// Simulated robot time (s).
+    pub execution_time_s: f64,
+    /// Pusher path length, pushes plus transits (m).
+    pub travel_m: f64,
+    /// Pusher path length while pushing (m).
+    pub push_travel_m: f64,
+    /// Transit length above the table (m).
+    pub transit_m: f64,
+    /// Objects at their goal at the end (true arrangement).
+    pub objects_at_goal: usize,
+    /// Objects in the task.
+    pub objects: usize,
+    /// Mean Π-vs-Γ end-position error per motion (m).
+    pub model_gap_m: f64,
+    /// Planning cycles.
+    pub cycles: u64,
+    /// h of the true final arrangement.
+    pub final_heuristic: f64,
+    /// (execution time s, share of objects at goal) after each motion.
+    pub at_goal_over_time: Vec<(f64, f64)>,
+}
+
+/// A complete run: summary, per-cycle and per-motion records, and recorded frames.
+#[derive(Debug, Clone, Serialize)]
+pub struct Run {
+    /// Summary.
+    pub report: RunReport,
+    /// Cycles.
+    pub cycles: Vec<CycleRecord>,
+    /// Motions.
+    pub motions: Vec<MotionRecord>,
+    /// Recorded frames (true arrangement, pusher pose, lifted), when requested.
+    #[serde(skip)]
+    pub frames: Vec<(State, Pose2, bool)>,
+}
+
+/// Observer hooks of a run (no-op defaults; `()` observes nothing).
+pub trait RunObserver {
+    /// A planning cycle returned.
+    fn cycle_planned(&mut self, _cycle: u64, _outcome: &PlanOutcome) {}
+    /// A motion was executed.
+    fn motion_executed(&mut self, _record: &MotionRecord, _task: &Task) {}
+}
+
+impl RunObserver for () {}
+
+/// Executes object motions in Γ with the closed-loop strategy (Alg. 4).
+pub struct Executor<'a> {
+    /// The task.
+    pub task: &'a Task,
+    /// The world.
+    pub world: ExecutionWorld,
+    /// The strategy (keeps each object's push history).
+    pub strategy: ClosedLoopPusher,
+    /// Parameters.
+    pub params: ExecParams,
+    model: RapierObjectModel,
+    track_orientation: bool,
+}
+
+impl<'a> Executor<'a> {
+    /// An executor for an episode of Γ seeded by `seed`.
+    pub fn new(task: &'a Task, params: &RunParams, seed: u64) -> Self {
+        let world = ExecutionWorld::new(task, &task.initial, params.world.clone(), seed);
+        let has_poses = task.goal.terms.iter().any(|t| matches!(t, corral_core::goal::GoalTerm::Poses { .. }));
+        let mut strategy = ClosedLoopPusher::new(params.strategy.clone(), params.push);
+        let track_orientation = params.exec.track_orientation.unwrap_or(has_poses);
+        if track_orientation && strategy.params.orientation_weight == 0.0 {
+            strategy.params.orientation_weight = 1.0;
+        }
+        Self { task, world, strategy, params: params.exec.clone(), model: RapierObjectModel::new(task, params.model.clone()), track_orientation }
+    }
+
+    fn reached(&self, pose: &Pose2, wp: &Pose2, last: bool, symmetry: u32) -> bool {
+        let tol = if last { self.params.final_tolerance } else { self.params.waypoint_tolerance };
+        let ok = pose.position().dist(wp.position()) <= tol;
+        if ok && last && self.track_orientation {
+            symmetric_angle_diff(pose.theta, wp.theta, symmetry).abs() <= self.params.angle_tolerance
+        } else {
+            ok
+        }
+    }
+
+    fn do_push(&mut self, cmd: &PushCommand) -> Option<PushRecord> {
+        let here = self.world.pusher_pose();
+        let cont = !self.world.is_lifted()
+            && here.position().dist(cmd.start.position()) <= self.params.continuation_tolerance
+            && corral_core::math::wrap_angle(here.theta - cmd.start.theta).abs() < 0.2;
+        if !cont {
+            self.world.transit_to(cmd.start);
+            if self.world.lower().is_err() {
+                return None;
+            }
+        }
+        self.world.push(cmd.direction, cmd.distance);
+        Some(PushRecord { start: cmd.start.to_array(), direction: cmd.direction, distance: cmd.distance, transit: !cont })
+    }
+
+    /// Executes one motion from observation `obs` (updated in place) and returns its record.
+    pub fn execute(&mut self, cycle: u64, motion: &ObjectMotion, guard: bool, obs: &mut State) -> MotionRecord {
+        let task = self.task;
+        let i = task.index_of(motion.object).unwrap_or(0);
+        let symmetry = task.objects[i].shape.symmetry;
+        let before = obs.clone();
+        let predicted = self.model.simulate(&before, i, &motion.waypoints, None).state;
+        let mut pushes = Vec::new();
+        let mut end = MotionEnd::Reached;
+        // Alg. 4 lines 1–5: skip the object when the first push cannot start
+        if motion.waypoints.is_empty() || self.strategy.next_push(task, obs, i, &motion.waypoints[0]).is_err() {
+            end = MotionEnd::Occluded;
+        } else {
+            'waypoints: for (k, wp) in motion.waypoints.iter().enumerate() {
+                let last = k + 1 == motion.waypoints.len();
+                let mut best = obs.poses[i].position().dist(wp.position());
+                let (mut n, mut stall) = (0u32, 0u32);
+                while !self.reached(&obs.poses[i], wp, last, symmetry) {
+                    if n >= self.params.max_pushes_per_waypoint || stall >= self.params.stall_pushes {
+                        end = MotionEnd::GaveUp;
+                        break 'waypoints;
+                    }
+                    let Ok(cmd) = self.strategy.next_push(task, obs, i, wp) else {
+                        end = MotionEnd::GaveUp;
+                        break 'waypoints;
+                    };
+                    let Some(rec) = self.do_push(&cmd) else {
+                        end = MotionEnd::GaveUp;
+                        break 'waypoints;
+                    };
+                    pushes.push(rec);
+                    let new_obs = self.world.observe();
+                    self.strategy.record(task, i, &cmd, &obs.poses[i], &new_obs.poses[i]);
+                    *obs = new_obs;
+                    n += 1;
+                    let d = obs.poses[i].position().dist(wp.position());
+                    if d < best - self.params.min_progress {
+                        best = d;
+                        stall = 0;
+                    } else {
+                        stall += 1;
+                    }
+                }
+            }
+        }
+        let actual = self.world.true_state();
+        let mut gap = 0.0;
+        let mut moved = 0usize;
+        for j in 0..actual.len() {
+            let b = before.position(j);
+            if predicted.position(j).dist(b) > 0.002 || actual.position(j).dist(b) > 0.002 {
+                gap += predicted.position(j).dist(actual.position(j));
+                moved += 1;
+            }
+        }
+        let objects_at_goal = task.goal.report(task, obs).objects_at_goal();
+        MotionRecord {
+            cycle,
+            motion: motion.clone(),
+            guard,
+            end,
+            pushes,
+            before,
+            predicted,
+            actual,
+            model_gap_m: if moved > 0 { gap / moved as f64 } else { 0.0 },
+            time_s: self.world.totals().time_s,
+            objects_at_goal,
+        }
+    }
+
+    /// Boundary guard (Sec. VI): motions that push objects near the out-of-bounds band back
+    /// toward the workspace centre.
+    pub fn guard_motions(&self, obs: &State) -> Vec<ObjectMotion> {
+        let task = self.task;
+        let scale = task.object_scale();
+        let c = task.workspace.center();
+        let mut out = Vec::new();
+        for (j, p) in obs.poses.iter().enumerate() {
+            if task.workspace.inner_margin(p.position()) < self.params.guard_margin * scale {
+                let dir = (c - p.position()).normalized();
+                let target = p.position() + dir * (self.params.guard_distance * scale);
+                out.push(ObjectMotion { object: task.objects[j].id, waypoints: vec![Pose2::from_parts(target, p.theta)], mode: MotionMode::Other });
+            }
+        }
+        out
+    }
+}
+
+/// Runs Alg. 1 closed loop: plan from the observation, execute every planned motion in Γ,
+/// observe, replan, until the goal holds on the observation or a budget ends.
+/// `planning_budget_s` limits the planner's total wall time; `record_every` > 0 records
+/// frames every that many physics steps (for animations).
+pub fn run_closed_loop(planner: &mut dyn Planner, task: &Task, seed: u64, planning_budget_s: f64, params: &RunParams, observer: &mut dyn RunObserver) -> Run {
+    run_closed_loop_recorded(planner, task, seed, planning_budget_s, params, observer, 0)
+}
+
+/// [`run_closed_loop`] with frame recording.
+pub fn run_closed_loop_recorded(
+    planner: &mut dyn Planner,
+    task: &Task,
+    seed: u64,
+    planning_budget_s: f64,
+    params: &RunParams,
+    observer: &mut dyn RunObserver,
+    record_every: u32,
+) -> Run {
+    let mut ex = Executor::new(task, params, seed);
+    ex.world.record_every = record_every;
+    if record_every > 0 {
+        ex.world.frames.push((ex.world.true_state(), ex.world.pusher_pose(), true));
+    }
+    let mut obs = ex.world.observe();
+    let mut cycles = Vec::new();
+    let mut motions: Vec<MotionRecord> = Vec::new();
+    let mut planning = 0.0f64;
+    let mut idle = 0u32;
+    let mut cycle = 0u64;
+    let mut over_time = Vec::new();
+    let stop;
+    loop {
+        if task.goal.satisfied(task, &obs) {
+            stop = StopReason::Goal;
+            break;
+        }
+        if planning >= planning_budget_s {
+            stop = StopReason::PlanningBudget;
+            break;
+        }
+        if ex.world.totals().time_s >= ex.params.max_execution_s {
+            stop = StopReason::ExecutionLimit;
+            break;
+        }
+        if motions.len() as u64 >= ex.params.max_motions {
+            stop = StopReason::MotionLimit;
+            break;
+        }
+        if idle >= ex.params.max_idle_cycles {
+            stop = StopReason::Stuck;
+            break;
+        }
+        // the boundary guard first, then plan from what is observed
+        let mut changed = false;
+        for m in ex.guard_motions(&obs) {
+            let rec = ex.execute(cycle, &m, true, &mut obs);
+            changed |= !rec.pushes.is_empty();
+            observer.motion_executed(&rec, task);
+            over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
+            motions.push(rec);
+        }
+        let t0 = Instant::now();
+        let budget = Budget::seconds((planning_budget_s - planning).max(0.0));
+        let out = planner.solve(&Problem { task, start: &obs, seed, cycle }, &budget, &mut ());
+        planning += t0.elapsed().as_secs_f64();
+        observer.cycle_planned(cycle, &out);
+        cycles.push(CycleRecord { status: out.status, motions: out.plan.motions(), planning_time_s: out.planning_time_s, start_heuristic: task.goal.heuristic(task, &obs) });
+        if matches!(out.status, PlanStatus::InvalidStart | PlanStatus::UnsupportedTask) {
+            stop = StopReason::PlannerError;
+            break;
+        }
+        for step in &out.plan.steps {
+            let PlanStep::Motion(m) = &step.step else { continue };
+            let rec = ex.execute(cycle, m, false, &mut obs);
+            changed |= !rec.pushes.is_empty();
+            observer.motion_executed(&rec, task);
+            over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
+            motions.push(rec);
+            if ex.world.totals().time_s >= ex.params.max_execution_s {
+                break;
+            }
+        }
+        idle = if changed { 0 } else { idle + 1 };
+        cycle += 1;
+    }
+    let truth = ex.world.true_state();
+    let report_true = task.goal.report(task, &truth);
+    let totals = ex.world.totals();
+    let executed: Vec<&MotionRecord> = motions.iter().filter(|m| m.end != MotionEnd::Occluded).collect();
+    let n = executed.len() as u64;
+    let gap = if executed.is_empty() { 0.0 } else { executed.iter().map(|m| m.model_gap_m).sum::<f64>() / executed.len() as f64 };
+    let report = RunReport {
+        success: report_true.satisfied,
+        observed_success: task.goal.satisfied(task, &obs),
+        stop,
+        motions: n,
+        guard_motions: executed.iter().filter(|m| m.guard).count() as u64,
+        skipped_motions: motions.len() as u64 - n,
+        pushes: totals.pushes,
+        planning_time_s: planning,
+        planning_time_per_motion_s: if n > 0 { planning / n as f64 } else { planning },
+        execution_time_s: totals.time_s,
+        travel_m: totals.push_travel_m + totals.transit_travel_m,
+        push_travel_m: totals.push_travel_m,
+        transit_m: totals.transit_travel_m,
+        objects_at_goal: report_true.objects_at_goal(),
+        objects: task.len(),
+        model_gap_m: gap,
+        cycles: cycle,
+        final_heuristic: report_true.heuristic,
+        at_goal_over_time: over_time,
+    };
+    let frames = std::mem::take(&mut ex.world.frames);
+    Run { report, cycles, motions, frames }
+}
