@@ -280,6 +280,18 @@ impl Goal {
         out
     }
 
+    /// The goal regions object `i` may end in (empty when its goal has no regions).
+    pub fn regions_for(&self, i: usize) -> Vec<&Region> {
+        self.terms
+            .iter()
+            .filter_map(|t| match t {
+                GoalTerm::Regions(g) if g.objects.contains(&i) => Some(g.regions.iter()),
+                _ => None,
+            })
+            .flatten()
+            .collect()
+    }
+
     /// Whether the goal fixes where objects go (regions or poses) rather than only their
     /// relative arrangement (clusters).
     pub fn has_explicit_targets(&self) -> bool {

@@ -41,7 +41,9 @@ impl Vec2 {
     /// Euclidean length.
     #[inline]
     pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
+        // sqrt of the squared norm: several times faster than `hypot`, and lengths in corral
+        // (metres on a table) are far from overflow
+        (self.x * self.x + self.y * self.y).sqrt()
     }
     /// Squared length.
     #[inline]

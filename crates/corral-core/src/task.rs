@@ -104,7 +104,7 @@ pub struct ObstacleSpec {
 
 /// A shape in a task file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "kebab-case")]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum ShapeSpec {
     /// Rectangle `size = [w, h]`.
     Box {
@@ -136,6 +136,7 @@ pub enum ShapeSpec {
 
 /// One part of a compound shape.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "PartRepr")]
 pub struct PartSpec {
     /// The convex primitive (`type = "box" | "circle" | "polygon"`).
     #[serde(flatten)]
@@ -143,6 +144,39 @@ pub struct PartSpec {
     /// Offset `[x, y, theta]` in the shape frame.
     #[serde(default)]
     pub offset: [f64; 3],
+}
+
+/// How a [`PartSpec`] is read: `#[serde(flatten)]` cannot deny unknown fields, so a typo
+/// such as `ofset` would be ignored silently; this tagged form rejects it.
+#[derive(Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+enum PartRepr {
+    Box {
+        size: [f64; 2],
+        #[serde(default)]
+        offset: [f64; 3],
+    },
+    Circle {
+        radius: f64,
+        #[serde(default)]
+        offset: [f64; 3],
+    },
+    Polygon {
+        points: Vec<[f64; 2]>,
+        #[serde(default)]
+        offset: [f64; 3],
+    },
+}
+
+impl From<PartRepr> for PartSpec {
+    fn from(p: PartRepr) -> Self {
+        let (primitive, offset) = match p {
+            PartRepr::Box { size, offset } => (Primitive::Box { size }, offset),
+            PartRepr::Circle { radius, offset } => (Primitive::Circle { radius }, offset),
+            PartRepr::Polygon { points, offset } => (Primitive::Polygon { points }, offset),
+        };
+        PartSpec { primitive, offset }
+    }
 }
 
 /// `[[objects]]`.
@@ -574,8 +608,8 @@ impl TaskSpec {
                 return Err(invalid(
                     format!("{f}.pose"),
                     format!(
-                        "object {} at ({:.3}, {:.3}) is off the table: positions must lie in [{:.3}, {:.3}] × [{:.3}, {:.3}] (inside the out-of-bounds band)",
-                        o.id, pose.x, pose.y, lo.x, hi.x, lo.y, hi.y
+                        "object {} at ({:.3}, {:.3}) is off the table: positions must lie in [{:.3}, {:.3}] × [{:.3}, {:.3}], the table without its {:.3} m out-of-bounds band; move it inwards",
+                        o.id, pose.x, pose.y, lo.x, hi.x, lo.y, hi.y, workspace.band
                     ),
                 ));
             }

@@ -54,6 +54,9 @@ pub struct ExecParams {
     pub max_execution_s: f64,
     /// Executed motions after which the run stops.
     pub max_motions: u64,
+    /// Observations averaged before each planning cycle and goal check (a perception
+    /// filter; single observations are used between pushes).
+    pub observation_frames: usize,
     /// Planning cycles in a row that change nothing (no motion or every push blocked) after
     /// which the run stops.
     pub max_idle_cycles: u32,
@@ -69,12 +72,13 @@ impl Default for ExecParams {
             max_pushes_per_waypoint: 12,
             stall_pushes: 4,
             min_progress: 0.002,
-            guard_margin: 0.5,
-            guard_distance: 1.5,
+            guard_margin: 0.1,
+            guard_distance: 1.0,
             continuation_tolerance: 0.004,
             max_execution_s: 3600.0,
             max_motions: 2000,
             max_idle_cycles: 25,
+            observation_frames: 4,
         }
     }
 }
@@ -305,6 +309,7 @@ impl<'a> Executor<'a> {
         let predicted = self.model.simulate(&before, i, &motion.waypoints, None).state;
         let mut pushes = Vec::new();
         let mut end = MotionEnd::Reached;
+        let before_near = self.near_boundary(obs);
         // Alg. 4 lines 1–5: skip the object when the first push cannot start
         if motion.waypoints.is_empty() || self.strategy.next_push(task, obs, i, &motion.waypoints[0]).is_err() {
             end = MotionEnd::Occluded;
@@ -331,6 +336,12 @@ impl<'a> Executor<'a> {
                     self.strategy.record(task, i, &cmd, &obs.poses[i], &new_obs.poses[i]);
                     *obs = new_obs;
                     n += 1;
+                    // boundary monitor (Sec. VI): stop this motion as soon as an object that
+                    // was inside comes near the edge; the guard then pushes it back
+                    if self.near_boundary(obs).iter().any(|j| !before_near.contains(j)) {
+                        end = MotionEnd::GaveUp;
+                        break 'waypoints;
+                    }
                     let d = obs.poses[i].position().dist(wp.position());
                     if d < best - self.params.min_progress {
                         best = d;
@@ -365,6 +376,12 @@ impl<'a> Executor<'a> {
             time_s: self.world.totals().time_s,
             objects_at_goal,
         }
+    }
+
+    /// Indices of the objects closer to the workspace boundary than the guard margin.
+    pub fn near_boundary(&self, obs: &State) -> Vec<usize> {
+        let m = self.params.guard_margin * self.task.object_scale();
+        (0..obs.len()).filter(|&j| self.task.workspace.inner_margin(obs.position(j)) < m).collect()
     }
 
     /// Boundary guard (Sec. VI): motions that push objects near the out-of-bounds band back
@@ -408,7 +425,8 @@ pub fn run_closed_loop_recorded(
     if record_every > 0 {
         ex.world.frames.push((ex.world.true_state(), ex.world.pusher_pose(), true));
     }
-    let mut obs = ex.world.observe();
+    let frames_per_look = ex.params.observation_frames;
+    let mut obs = ex.world.observe_filtered(frames_per_look);
     let mut cycles = Vec::new();
     let mut motions: Vec<MotionRecord> = Vec::new();
     let mut planning = 0.0f64;
@@ -446,16 +464,21 @@ pub fn run_closed_loop_recorded(
             over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
             motions.push(rec);
         }
+        if changed {
+            obs = ex.world.observe_filtered(frames_per_look);
+        }
         let t0 = Instant::now();
         let budget = Budget::seconds((planning_budget_s - planning).max(0.0));
         let out = planner.solve(&Problem { task, start: &obs, seed, cycle }, &budget, &mut ());
         planning += t0.elapsed().as_secs_f64();
         observer.cycle_planned(cycle, &out);
         cycles.push(CycleRecord { status: out.status, motions: out.plan.motions(), planning_time_s: out.planning_time_s, start_heuristic: task.goal.heuristic(task, &obs) });
-        if matches!(out.status, PlanStatus::InvalidStart | PlanStatus::UnsupportedTask) {
+        if out.status == PlanStatus::UnsupportedTask {
             stop = StopReason::PlannerError;
             break;
         }
+        // InvalidStart: an object is observed outside the workspace; the boundary guard
+        // brings it back before the next cycle (or the idle count ends the run).
         for step in &out.plan.steps {
             let PlanStep::Motion(m) = &step.step else { continue };
             let rec = ex.execute(cycle, m, false, &mut obs);
@@ -463,12 +486,21 @@ pub fn run_closed_loop_recorded(
             observer.motion_executed(&rec, task);
             over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
             motions.push(rec);
+            // the boundary is monitored throughout execution (Sec. VI), not only between cycles
+            for g in ex.guard_motions(&obs) {
+                let rec = ex.execute(cycle, &g, true, &mut obs);
+                changed |= !rec.pushes.is_empty();
+                observer.motion_executed(&rec, task);
+                over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
+                motions.push(rec);
+            }
             if ex.world.totals().time_s >= ex.params.max_execution_s {
                 break;
             }
         }
         idle = if changed { 0 } else { idle + 1 };
         cycle += 1;
+        obs = ex.world.observe_filtered(frames_per_look);
     }
     let truth = ex.world.true_state();
     let report_true = task.goal.report(task, &truth);

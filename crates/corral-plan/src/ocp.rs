@@ -106,7 +106,9 @@ pub struct OcpPlanner<M: ObjectCentricModel = RapierObjectModel> {
 impl OcpPlanner<RapierObjectModel> {
     /// OCP for a task, with Π built from `params.physics`.
     pub fn new(task: &Task, params: OcpParams) -> Self {
-        let model = RapierObjectModel::new(task, params.physics.clone());
+        let mut physics = params.physics.clone();
+        physics.validity_margin = physics.validity_margin.max(params.boundary_margin * task.object_scale());
+        let model = RapierObjectModel::new(task, physics);
         Self::with_model(model, params)
     }
 }
@@ -266,15 +268,24 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
                 .fold(f64::INFINITY, f64::min);
             crate::soft_astar::cell_value(d, gp.c_min, gp.c_max)
         };
-        let target = grid.optimal_position(
-            |c| {
-                scratch.poses[i] = Pose2::from_parts(c, theta);
-                task.goal.heuristic_involving(task, &scratch, i)
-            },
-            &extra,
-            value_at,
-            attractor,
-        )?;
+        // Region goals: g* lies in one of i's regions whenever such a place is free (Eq. 11
+        // is zero there and positive outside), so search the region centres and the cells
+        // inside the regions first, and the whole grid only when they are all blocked.
+        let regions = task.goal.regions_for(i);
+        let inside = |c: Vec2| regions.iter().any(|r| r.contains(c));
+        let mut h_at = |c: Vec2| {
+            scratch.poses[i] = Pose2::from_parts(c, theta);
+            task.goal.heuristic_involving(task, &scratch, i)
+        };
+        let target = if regions.is_empty() {
+            None
+        } else {
+            grid.optimal_position(&mut h_at, &extra, value_at, attractor, Some(&inside))
+        };
+        let target = match target {
+            Some(t) => t,
+            None => grid.optimal_position(&mut h_at, &extra, value_at, attractor, None)?,
+        };
         let start_cell = grid.cell_of(s.position(i));
         let goal_cell = grid.cell_of(target);
         if start_cell == goal_cell {
@@ -415,9 +426,12 @@ impl<M: ObjectCentricModel> Planner for OcpPlanner<M> {
             .start
             .poses
             .iter()
-            .position(|p| !p.is_finite() || !task.workspace.contains(p.position()))
+            .position(|p| !p.is_finite() || !task.workspace.contains_outer(p.position()))
         {
-            let msg = format!("object {} is outside the workspace", task.objects[k].id);
+            // Objects observed outside the workspace but on the table are tolerated: Π then
+            // requires that no motion moves them further out (see corral-sim); poses off the
+            // table or non-finite cannot be planned from.
+            let msg = format!("object {} is outside the workspace, off the table", task.objects[k].id);
             return finish(
                 PlanStatus::InvalidStart,
                 Plan::default(),

@@ -123,6 +123,8 @@ define_params! {
         c_min: f64 = 0.75, [0.0, 20.0], "× object size", "C_min, distance to the nearest other object below which a cell is unacceptable (Eq. 6a)", "chosen 0.75: centres closer than ¾ of a side always overlap for cubes";
         /// C_max of Eq. 6a.
         c_max: f64 = 1.5, [0.0, 40.0], "× object size", "C_max, distance above which a cell is free (Eq. 6a)", "chosen 1.5: beyond the diagonal (≈1.41) two cubes cannot touch";
+        /// Planning margin to the workspace boundary.
+        boundary_margin: f64 = 0.25, [0.0, 10.0], "× object size", "objects that start a motion at least this far inside the workspace must stay so in Π (others must stay inside, Eq. 3e)", "chosen 0.25 (1 cm for 4 cm cubes): plans keep objects off the very edge, where execution errors would push them past the band the pusher can reach behind";
         /// Cap on expansion attempts per cycle.
         max_attempts: usize = 2000, [1, 100000000], "attempts", "expansion attempts per cycle before giving up on filling the tree (Alg. 2 loops until S_max nodes)", "chosen 20 × S_max so a cycle whose expansions are all infeasible still ends without the budget";
     }
@@ -138,6 +140,7 @@ fn physics_describe(p: &PhysicsParams) -> Vec<ParamInfo> {
         ParamInfo { name: "physics.max_settle_steps", default: p.max_settle_steps.to_string(), unit: "steps", range: "[0, 10000]", doc: "steps after the motion for pushed objects to come to rest", source: "chosen 45 (1.5 s at dt = 1/30 s), far more than μg = 3.4 m/s² needs to stop 0.5 m/s" },
         ParamInfo { name: "physics.rest_speed", default: p.rest_speed.to_string(), unit: "m/s", range: "[0, 1]", doc: "speed below which an object counts as at rest", source: "chosen 2 mm/s" },
         ParamInfo { name: "physics.solver_iterations", default: p.solver_iterations.to_string(), unit: "-", range: "[1, 100]", doc: "velocity-solver iterations per step", source: "rapier's default 4" },
+        ParamInfo { name: "physics.validity_margin", default: p.validity_margin.to_string(), unit: "m", range: "[0, 1]", doc: "validity margin of Π in metres (OCP sets it from boundary_margin)", source: "0 = Eq. 3e exactly" },
     ]
 }
 
@@ -158,6 +161,7 @@ fn physics_set(p: &mut PhysicsParams, name: &str, value: &str) -> Result<(), Par
         "max_settle_steps" => p.max_settle_steps = parse_in(&full, value, 0, 10000)?,
         "rest_speed" => p.rest_speed = parse_in(&full, value, 0.0, 1.0)?,
         "solver_iterations" => p.solver_iterations = parse_in(&full, value, 1, 100)?,
+        "validity_margin" => p.validity_margin = parse_in(&full, value, 0.0, 1.0)?,
         _ => {
             return Err(ParamError::Unknown {
                 planner: "physics".to_string(),

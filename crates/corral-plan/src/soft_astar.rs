@@ -120,13 +120,15 @@ impl Grid {
     /// (`extra`, e.g. region centres that need not be cell centres) whose value g.v < 1, the
     /// one minimising `h_at(position)`; ties (equal h up to 1e-9, e.g. every cell inside a
     /// goal region scores 0 under Eq. 11) are broken by lower g.v, then by distance to
-    /// `attractor`. `value_at` gives g.v of an arbitrary point (Eq. 6).
+    /// `attractor`. `value_at` gives g.v of an arbitrary point (Eq. 6). With `restrict`, only
+    /// the cells it accepts are searched (the `extra` points always are).
     pub fn optimal_position(
         &self,
         mut h_at: impl FnMut(Vec2) -> f64,
         extra: &[Vec2],
         value_at: impl Fn(Vec2) -> f64,
         attractor: Option<Vec2>,
+        restrict: Option<&dyn Fn(Vec2) -> bool>,
     ) -> Option<Vec2> {
         let mut best: Option<(Vec2, f64, f64, f64)> = None;
         let mut consider = |c: Vec2, v: f64, best: &mut Option<(Vec2, f64, f64, f64)>| {
@@ -153,7 +155,10 @@ impl Grid {
         };
         for cy in 0..self.ny {
             for cx in 0..self.nx {
-                consider(self.center(cx, cy), self.value(cx, cy), &mut best);
+                let c = self.center(cx, cy);
+                if restrict.is_none_or(|r| r(c)) {
+                    consider(c, self.value(cx, cy), &mut best);
+                }
             }
         }
         for &p in extra {
@@ -364,23 +369,27 @@ mod tests {
         // h is 0 everywhere: the tie goes to the freest cell, then nearest to the attractor
         g.values[1] = 0.5;
         let c = g
-            .optimal_position(|_| 0.0, &[], |_| 0.0, Some(Vec2::new(0.0, 0.5)))
+            .optimal_position(|_| 0.0, &[], |_| 0.0, Some(Vec2::new(0.0, 0.5)), None)
             .unwrap();
         assert_eq!(c, g.center(2, 0));
         // a strictly better h wins regardless of value
         let c = g
-            .optimal_position(|p| (p.x - 1.5).abs(), &[], |_| 0.0, None)
+            .optimal_position(|p| (p.x - 1.5).abs(), &[], |_| 0.0, None, None)
             .unwrap();
         assert_eq!(c, g.center(1, 0));
         // an analytic optimum off the cell centres beats every centre
         let c = g
-            .optimal_position(|p| (p.x - 2.2).abs(), &[Vec2::new(2.2, 0.5)], |_| 0.0, None)
+            .optimal_position(|p| (p.x - 2.2).abs(), &[Vec2::new(2.2, 0.5)], |_| 0.0, None, None)
             .unwrap();
         assert_eq!(c, Vec2::new(2.2, 0.5));
         // unless it lies in a blocked cell
         let c = g
-            .optimal_position(|p| (p.x - 0.2).abs(), &[Vec2::new(0.2, 0.5)], |_| 0.0, None)
+            .optimal_position(|p| (p.x - 0.2).abs(), &[Vec2::new(0.2, 0.5)], |_| 0.0, None, None)
             .unwrap();
         assert_eq!(c, g.center(1, 0));
+        // a restriction limits the cells searched
+        let only_last = |p: Vec2| p.x > 3.0;
+        let c = g.optimal_position(|p| (p.x - 1.5).abs(), &[], |_| 0.0, None, Some(&only_last)).unwrap();
+        assert_eq!(c, g.center(3, 0));
     }
 }

@@ -146,8 +146,9 @@ pub fn quasi_static_push(pose: &Pose2, target: &Pose2, params: &PushParams) -> P
 }
 
 /// FEASIBLE(u₀): whether the pusher can be lowered at the start of push `u` on object
-/// `object` in arrangement `s` — on the table, not overlapping any other object or obstacle.
-/// Returns the start pose when feasible.
+/// `object` in arrangement `s` — its start position P₀ on the table (the footprint may
+/// overhang the table's edge: the pusher moves above the table's plane), its footprint not
+/// overlapping any other object or obstacle. Returns the start pose when feasible.
 pub fn check_start(
     task: &Task,
     s: &State,
@@ -296,7 +297,7 @@ mod tests {
     fn start_off_table_is_infeasible() {
         let t = task([0.15, 0.15, 0.0]);
         let mut s = t.initial.clone();
-        s.poses[0] = Pose2::new(-0.18, 0.0, 0.0);
+        s.poses[0] = Pose2::new(-0.19, 0.0, 0.0);
         let r = first_push_feasible(
             &t,
             &s,

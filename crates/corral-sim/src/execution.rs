@@ -104,7 +104,7 @@ pub enum LowerError {
     Occupied(usize),
     /// A static obstacle is under the footprint.
     Obstacle(usize),
-    /// The footprint is off the table.
+    /// The pusher's centre is off the table.
     OffTable,
 }
 
@@ -225,6 +225,27 @@ impl ExecutionWorld {
         read_poses(&self.world, &self.handles, &self.initial)
     }
 
+    /// The mean of `frames` noisy observations (a perception filter over several camera
+    /// frames; angles averaged on the circle).
+    pub fn observe_filtered(&mut self, frames: usize) -> State {
+        let frames = frames.max(1);
+        let obs: Vec<State> = (0..frames).map(|_| self.observe()).collect();
+        let mut out = obs[0].clone();
+        for (k, p) in out.poses.iter_mut().enumerate() {
+            let (mut x, mut y, mut c, mut s) = (0.0, 0.0, 0.0, 0.0);
+            for o in &obs {
+                let q = o.poses[k];
+                x += q.x;
+                y += q.y;
+                c += q.theta.cos();
+                s += q.theta.sin();
+            }
+            let n = frames as f64;
+            *p = Pose2::new(x / n, y / n, s.atan2(c));
+        }
+        out
+    }
+
     /// A noisy observation of the arrangement (Gaussian noise on x, y and θ).
     pub fn observe(&mut self) -> State {
         let mut s = self.true_state();
@@ -275,8 +296,7 @@ impl ExecutionWorld {
             return Ok(());
         }
         let foot = self.pusher.convex(&self.pusher_pose);
-        let (lo, hi) = foot.aabb();
-        if !self.task.workspace.contains_outer(lo) || !self.task.workspace.contains_outer(hi) {
+        if !self.task.workspace.contains_outer(self.pusher_pose.position()) {
             return Err(LowerError::OffTable);
         }
         let s = self.true_state();

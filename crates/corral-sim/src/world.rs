@@ -25,6 +25,10 @@ pub struct PhysicsParams {
     pub rest_speed: f64,
     /// Velocity-solver iterations per step.
     pub solver_iterations: usize,
+    /// Validity margin (m): an object that starts a rollout at least this far inside the
+    /// workspace must stay that far inside; others must stay inside the workspace (Eq. 3e).
+    /// 0 gives Eq. 3e exactly.
+    pub validity_margin: f64,
 }
 
 impl Default for PhysicsParams {
@@ -37,6 +41,7 @@ impl Default for PhysicsParams {
             max_settle_steps: 45,
             rest_speed: 2e-3,
             solver_iterations: 4,
+            validity_margin: 0.0,
         }
     }
 }
@@ -242,11 +247,9 @@ impl RapierObjectModel {
         &self.params
     }
 
-    fn inside(&self, x: f64, y: f64) -> bool {
-        x >= self.inner_min[0]
-            && x <= self.inner_max[0]
-            && y >= self.inner_min[1]
-            && y <= self.inner_max[1]
+    /// Signed distance of a position to the inner workspace boundary (positive inside).
+    fn margin(&self, x: f64, y: f64) -> f64 {
+        (x - self.inner_min[0]).min(self.inner_max[0] - x).min(y - self.inner_min[1]).min(self.inner_max[1] - y)
     }
 
     fn build(&self, start: &State, active: usize) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
@@ -294,11 +297,30 @@ impl ObjectCentricModel for RapierObjectModel {
         let p = &self.params;
         let mut steps: u32 = 0;
         let mut current = start.poses[object];
+        // Required inner margin per object: `validity_margin` for objects that start at least
+        // that far inside, the workspace itself (Eq. 3e) for the others, and — for objects
+        // observed outside already — no further out than they start (so a plan never makes a
+        // violation worse, and the rest of the scene can still be planned).
+        let vm = p.validity_margin;
+        let required: Vec<f64> = start
+            .poses
+            .iter()
+            .map(|q| {
+                let m = self.margin(q.x, q.y);
+                if vm > 0.0 && m >= vm {
+                    vm
+                } else if m >= 0.0 {
+                    0.0
+                } else {
+                    m - 0.002
+                }
+            })
+            .collect();
         let check = |world: &PhysicsWorld, handles: &[RigidBodyHandle]| -> Option<usize> {
             handles.iter().enumerate().find_map(|(k, h)| {
                 let b = world.bodies.get(*h)?;
                 let t = b.translation();
-                (!self.inside(t.x as f64, t.y as f64)).then_some(k)
+                (self.margin(t.x as f64, t.y as f64) < required[k]).then_some(k)
             })
         };
         let rec = |world: &PhysicsWorld, steps: u32, record: &mut Option<&mut Recording>| {
