@@ -41,9 +41,9 @@ pub enum TasksCommand {
     Generate {
         /// Task file or catalog name.
         task: String,
-        /// Seed for generated objects.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
+        /// Seed for generated objects (default: the file's `seed`, else 0).
+        #[arg(long)]
+        seed: Option<u64>,
         /// Output file (default: standard output).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -59,9 +59,10 @@ pub struct PlanArgs {
     /// Planner name (see `corral planners`).
     #[arg(long, default_value = "ocp")]
     planner: String,
-    /// Seed: fixes the task's generated objects and every planner choice.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// Seed: fixes the task's generated objects and every planner choice (default: the task
+    /// file's `seed`, else 0).
+    #[arg(long)]
+    seed: Option<u64>,
     /// Planning budget in seconds (default: the task's paper budget, else 30).
     #[arg(long, allow_negative_numbers = true)]
     budget: Option<f64>,
@@ -85,9 +86,9 @@ pub struct RenderArgs {
     /// Task file or catalog name.
     #[arg(long)]
     task: String,
-    /// Seed for generated objects.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// Seed for generated objects (default: the file's `seed`, else 0).
+    #[arg(long)]
+    seed: Option<u64>,
     /// A plan written by `corral plan --out` to animate (default: draw the initial state).
     #[arg(long)]
     plan: Option<PathBuf>,
@@ -224,7 +225,7 @@ pub fn tasks(cmd: TasksCommand) -> Result<()> {
                     t.len()
                 );
                 if let Some(b) = t.budget_s {
-                    println!("  budget     {b} s (the paper's)");
+                    println!("  budget     {b} s (from the task file)");
                 }
             }
             if let Some(path) = render {
@@ -233,7 +234,8 @@ pub fn tasks(cmd: TasksCommand) -> Result<()> {
             }
         }
         TasksCommand::Generate { task, seed, out } => {
-            let t = load_task(&task, Some(seed))?;
+            let t = load_task(&task, seed)?;
+            let seed = t.seed;
             let mut spec = t.instance_spec();
             spec.description = format!("{} (instance: seed {seed})", spec.description);
             let text = format!(
@@ -321,7 +323,8 @@ fn plan_json(
 }
 
 pub fn plan(a: PlanArgs) -> Result<()> {
-    let task = load_task(&a.task, Some(a.seed))?;
+    let task = load_task(&a.task, a.seed)?;
+    let seed = task.seed;
     let budget_s = a.budget.or(task.budget_s).unwrap_or(30.0);
     if !(budget_s.is_finite() && budget_s > 0.0) {
         bail!("--budget must be a positive number of seconds, got {budget_s}");
@@ -338,7 +341,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
         planner.as_mut(),
         &task,
         &task.initial,
-        a.seed,
+        seed,
         &Budget::seconds(budget_s),
         &mut progress,
     );
@@ -350,7 +353,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
         let v = plan_json(
             &task,
             &a.planner,
-            a.seed,
+            seed,
             &params,
             &task.initial,
             &run.plan,
@@ -378,7 +381,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
     }
     if a.json {
         let v = json!({
-            "task": task.name, "planner": a.planner, "seed": a.seed, "budget_s": budget_s,
+            "task": task.name, "planner": a.planner, "seed": seed, "budget_s": budget_s,
             "goal_reached": run.goal_reached, "status": run.status, "motions": run.plan.motions(),
             "planning_time_s": run.planning_time_s, "nodes": run.counters.nodes, "cycles": run.cycles,
             "rollouts": run.counters.rollouts, "heuristic": run.heuristic, "objects_at_goal": report.objects_at_goal(),
@@ -388,7 +391,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
     } else {
         println!(
             "{} with {} (seed {}), budget {budget_s} s",
-            task.name, a.planner, a.seed
+            task.name, a.planner, seed
         );
         println!(
             "  {}: {}  {} motions  {}/{} objects at goal  h {:.3}",
@@ -426,7 +429,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
 }
 
 pub fn render(a: RenderArgs) -> Result<()> {
-    let task = load_task(&a.task, Some(a.seed))?;
+    let task = load_task(&a.task, a.seed)?;
     let frames = match &a.plan {
         None => vec![corral_viz::Frame::new(task.initial.clone())],
         Some(p) => {

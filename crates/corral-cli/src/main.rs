@@ -3,6 +3,7 @@
 mod commands;
 mod render;
 mod run;
+mod serve;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -27,6 +28,8 @@ enum Command {
     Run(run::RunArgs),
     /// Run a bundled task closed loop, print the summary and write an animation.
     Demo(run::DemoArgs),
+    /// The planning service for robot stacks: JSON-RPC 2.0 over stdin/stdout (docs/protocol.md).
+    Serve(serve::ServeArgs),
     /// Render a task's initial arrangement or a saved plan (SVG, PNG or GIF).
     Render(commands::RenderArgs),
     /// List the registered planners and their parameters.
@@ -41,6 +44,7 @@ fn main() {
         Command::Render(a) => commands::render(a),
         Command::Run(a) => run::run(a),
         Command::Demo(a) => run::demo(a),
+        Command::Serve(a) => serve::serve(a),
         Command::Planners(a) => commands::planners(a),
     };
     if let Err(e) = result {

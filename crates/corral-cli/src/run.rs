@@ -23,9 +23,10 @@ pub struct RunArgs {
     /// Planner name.
     #[arg(long, default_value = "ocp")]
     pub planner: String,
-    /// Seed: the task instance, the planner, and the execution world's friction, mass and noise.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed: the task instance, the planner, and the execution world's friction, mass and
+    /// noise (default: the task file's `seed`, else 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Total planning budget in seconds (default: the task's paper budget, else 30).
     #[arg(long, allow_negative_numbers = true)]
     pub budget: Option<f64>,
@@ -110,7 +111,8 @@ fn to_frames(task: &Task, frames: &[(State, Pose2, bool)], max: usize) -> Vec<Fr
 
 /// Runs the closed loop and writes the requested outputs.
 pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
-    let task = Task::load(&a.task, Some(a.seed))?;
+    let task = Task::load(&a.task, a.seed)?;
+    let seed = task.seed;
     let budget_s = a.budget.or(task.budget_s).unwrap_or(30.0);
     if !(budget_s.is_finite() && budget_s > 0.0) {
         bail!("--budget must be a positive number of seconds, got {budget_s}");
@@ -128,13 +130,13 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
     }
     let mut progress = Progress { enabled: !quiet_progress && std::io::stderr().is_terminal(), motions: 0 };
     let record = if a.render.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("gif"))) { 4 } else { 0 };
-    let run = run_closed_loop_recorded(planner.as_mut(), &task, a.seed, budget_s, &params, &mut progress, record);
+    let run = run_closed_loop_recorded(planner.as_mut(), &task, seed, budget_s, &params, &mut progress, record);
     if progress.enabled {
         eprintln!();
     }
     if let Some(p) = &a.trace {
         let v = json!({
-            "task": task.name, "planner": a.planner, "seed": a.seed, "budget_s": budget_s,
+            "task": task.name, "planner": a.planner, "seed": seed, "budget_s": budget_s,
             "params": registry::resolved_params(&a.planner, &a.params)?.into_iter().collect::<std::collections::BTreeMap<_, _>>(),
             "run_params": params,
             "object_ids": task.objects.iter().map(|o| o.id.0).collect::<Vec<_>>(),
@@ -158,7 +160,7 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
 pub fn summary_json(a: &RunArgs, task: &Task, run: &Run, budget_s: f64) -> serde_json::Value {
     let r = &run.report;
     json!({
-        "task": task.name, "planner": a.planner, "seed": a.seed, "budget_s": budget_s,
+        "task": task.name, "planner": a.planner, "seed": task.seed, "budget_s": budget_s,
         "success": r.success, "observed_success": r.observed_success, "stop": r.stop,
         "motions": r.motions, "pushes": r.pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
         "planning_time_s": r.planning_time_s, "planning_time_per_motion_s": r.planning_time_per_motion_s,
@@ -205,16 +207,16 @@ pub fn run(a: RunArgs) -> Result<()> {
     if a.json {
         println!("{}", summary_json(&a, &task, &run, budget_s));
     } else {
-        print_summary(&task, &a.planner, a.seed, &run, budget_s, a.render.as_deref(), a.trace.as_deref());
+        print_summary(&task, &a.planner, task.seed, &run, budget_s, a.render.as_deref(), a.trace.as_deref());
     }
     Ok(())
 }
 
 pub fn demo(d: DemoArgs) -> Result<()> {
-    let a = RunArgs { task: d.task, planner: "ocp".into(), seed: d.seed, budget: None, params: vec![], render: Some(d.out.clone()), trace: None, json: false };
+    let a = RunArgs { task: d.task, planner: "ocp".into(), seed: Some(d.seed), budget: None, params: vec![], render: Some(d.out.clone()), trace: None, json: false };
     eprintln!("corral demo: OCP plans object motions in the physics model, a pusher executes them in a world with different friction and noisy sensing, and it replans until the goal holds.");
     let (task, run, budget_s) = execute(&a, false)?;
-    print_summary(&task, "ocp", a.seed, &run, budget_s, None, None);
+    print_summary(&task, "ocp", task.seed, &run, budget_s, None, None);
     let shown = std::fs::canonicalize(&d.out).unwrap_or(d.out);
     println!("  animation: {}", shown.display());
     Ok(())

@@ -344,11 +344,13 @@ pub fn is_convex(v: &[Vec2]) -> bool {
         return false;
     }
     let mut sign = 0.0f64;
+    let mut turning = 0.0f64;
     for k in 0..v.len() {
         let a = v[k];
         let b = v[(k + 1) % v.len()];
         let c = v[(k + 2) % v.len()];
         let z = (b - a).cross(c - b);
+        turning += (b - a).cross(c - b).atan2((b - a).dot(c - b));
         if z.abs() < 1e-14 {
             continue;
         }
@@ -358,7 +360,8 @@ pub fn is_convex(v: &[Vec2]) -> bool {
             return false;
         }
     }
-    sign != 0.0 && signed_area(v).abs() > 1e-12
+    // a simple convex polygon turns exactly once; a star polygon turns twice or more
+    sign != 0.0 && signed_area(v).abs() > 1e-12 && (turning.abs() - std::f64::consts::TAU).abs() < 1e-6
 }
 
 /// Distance between two convex hulls given as point sets (0 when they overlap).
@@ -428,5 +431,8 @@ mod tests {
             Vec2::new(0.0, 1.0),
         ];
         assert!(!is_convex(&l));
+        // a pentagram turns the same way at every vertex but winds twice
+        let star: Vec<Vec2> = (0..5).map(|k| Vec2::from_angle(k as f64 * 2.0 * std::f64::consts::TAU / 5.0)).collect();
+        assert!(!is_convex(&star));
     }
 }

@@ -133,14 +133,14 @@ fn gradient_matches(t: &Task, s: &State, with_theta: bool, what: &str) -> bool {
     };
     let dims = if with_theta { 3 } else { 2 };
     let mut checks = Vec::new();
-    for i in 0..t.len() {
+    for (i, g) in grad.iter().enumerate() {
         for c in 0..dims {
             let (f1, f2) = (fd(i, c, 1e-6), fd(i, c, 5e-7));
             let tol = |a: f64, b: f64| 1e-4 * a.abs().max(b.abs()).max(1.0);
             if (f1 - f2).abs() > tol(f1, f2) {
                 return false; // a kink or jump within 1e-6
             }
-            checks.push((i, c, f1, component(&grad[i], c)));
+            checks.push((i, c, f1, component(g, c)));
         }
     }
     for (i, c, f, a) in checks {

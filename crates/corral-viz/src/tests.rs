@@ -165,8 +165,9 @@ fn raster_has_class_colour_at_object_centres() {
         let want = rgb_of(class_color(&task, o.class.0 as usize));
         assert_eq!(pixel(&pm, x, y), want, "object {}", o.id);
     }
-    // The table colour in a free corner of the table.
-    let (x, y) = lay.px(task.workspace.min + Vec2::new(0.003, 0.003));
+    // The table colour in a free corner of the inner table (generated objects keep their
+    // whole footprint away from the inner edges, goal circles are far from the corners).
+    let (x, y) = lay.px(task.workspace.inner().0 + Vec2::new(0.003, 0.003));
     assert_eq!(pixel(&pm, x, y), rgb_of(colors::TABLE));
     // rgb_frame gives the same pixels without alpha.
     let (w, h, rgb) = rgb_frame(&task, &frame, &opts);
