@@ -201,6 +201,8 @@ pub(crate) fn read_poses(world: &PhysicsWorld, handles: &[RigidBodyHandle], fall
 pub struct RapierObjectModel {
     params: PhysicsParams,
     templates: Vec<BodyTemplate>,
+    /// Bounding radius of each object (m), for the contact-free fast path.
+    radii: Vec<f64>,
     obstacles: Vec<SharedShape>,
     inner_min: [f64; 2],
     inner_max: [f64; 2],
@@ -235,6 +237,7 @@ impl RapierObjectModel {
         Self {
             params,
             templates: object_templates(task),
+            radii: task.objects.iter().map(|o| o.shape.bounding_radius()).collect(),
             obstacles: obstacle_shapes(task),
             inner_min: [lo.x, lo.y],
             inner_max: [hi.x, hi.y],
@@ -280,6 +283,52 @@ impl RapierObjectModel {
         }
     }
 
+    /// Steps the drive along `waypoints` takes (the same count as the stepped rollout).
+    fn drive_steps(&self, start: &Pose2, waypoints: &[Pose2]) -> u32 {
+        let p = &self.params;
+        let mut current = *start;
+        let mut steps = 0;
+        for wp in waypoints {
+            let dpos = wp.position() - current.position();
+            let dth = wrap_angle(wp.theta - current.theta);
+            let t = (dpos.norm() / p.drive_speed).max(dth.abs() / p.drive_angular_speed);
+            steps += ((t / p.dt).ceil() as u32).max(1);
+            current = Pose2::from_parts(wp.position(), current.theta + dth);
+        }
+        steps
+    }
+
+    /// The rollout of a motion that touches nothing, or `None` if it might touch something.
+    fn contact_free(&self, start: &State, object: usize, waypoints: &[Pose2], required: &[f64]) -> Option<Rollout> {
+        const SKIN: f64 = 0.002;
+        let ri = self.radii[object];
+        let mut a = start.poses[object].position();
+        for wp in waypoints {
+            let b = wp.position();
+            for (j, q) in start.poses.iter().enumerate() {
+                if j != object && corral_core::geometry::point_segment_distance(q.position(), a, b) <= ri + self.radii[j] + SKIN {
+                    return None;
+                }
+            }
+            a = b;
+        }
+        let steps = self.drive_steps(&start.poses[object], waypoints);
+        let mut state = start.clone();
+        let mut theta = start.poses[object].theta;
+        for wp in waypoints {
+            theta += wrap_angle(wp.theta - theta);
+            // the rectangle is convex: checking the waypoints checks the straight segments
+            if self.margin(wp.x, wp.y) < required[object] {
+                state.poses[object] = Pose2::from_parts(wp.position(), wrap_angle(theta));
+                return Some(Rollout { state, end: RolloutEnd::OutOfBounds, steps, out_of_bounds: Some(object) });
+            }
+        }
+        if let Some(last) = waypoints.last() {
+            state.poses[object] = Pose2::from_parts(last.position(), wrap_angle(theta));
+        }
+        Some(Rollout { state, end: RolloutEnd::Completed, steps, out_of_bounds: None })
+    }
+
     fn read_state(world: &PhysicsWorld, handles: &[RigidBodyHandle], start: &State) -> State {
         read_poses(world, handles, start)
     }
@@ -293,10 +342,7 @@ impl ObjectCentricModel for RapierObjectModel {
         waypoints: &[Pose2],
         mut record: Option<&mut Recording>,
     ) -> Rollout {
-        let (mut world, handles) = self.build(start, object);
         let p = &self.params;
-        let mut steps: u32 = 0;
-        let mut current = start.poses[object];
         // Required inner margin per object: `validity_margin` for objects that start at least
         // that far inside, the workspace itself (Eq. 3e) for the others, and — for objects
         // observed outside already — no further out than they start (so a plan never makes a
@@ -316,6 +362,17 @@ impl ObjectCentricModel for RapierObjectModel {
                 }
             })
             .collect();
+        // Contact-free fast path: when the activated object's swept disk stays clear of every
+        // other object, nothing else can move (they are at rest and untouched), so the outcome
+        // is the kinematic motion alone — exact, without stepping a world.
+        if record.is_none() && self.obstacles.is_empty() {
+            if let Some(r) = self.contact_free(start, object, waypoints, &required) {
+                return r;
+            }
+        }
+        let (mut world, handles) = self.build(start, object);
+        let mut steps: u32 = 0;
+        let mut current = start.poses[object];
         let check = |world: &PhysicsWorld, handles: &[RigidBodyHandle]| -> Option<usize> {
             handles.iter().enumerate().find_map(|(k, h)| {
                 let b = world.bodies.get(*h)?;
@@ -458,6 +515,21 @@ mod tests {
                 < 1e-6
         );
         assert!((r.state.poses[0].theta - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn contact_free_fast_path_matches_the_stepped_rollout() {
+        let task = two_cubes();
+        let m = RapierObjectModel::new(&task, PhysicsParams::default());
+        let w = [Pose2::new(-0.1, 0.15, 0.5), Pose2::new(-0.2, 0.15, -0.3)];
+        let fast = m.simulate(&task.initial, 0, &w, None);
+        let mut rec = Recording { every: 1000, frames: Vec::new() };
+        let stepped = m.simulate(&task.initial, 0, &w, Some(&mut rec));
+        assert_eq!(fast.end, stepped.end);
+        assert_eq!(fast.steps, stepped.steps);
+        for (a, b) in fast.state.poses.iter().zip(&stepped.state.poses) {
+            assert!(a.position().dist(b.position()) < 1e-6 && wrap_angle(a.theta - b.theta).abs() < 1e-5, "{a:?} {b:?}");
+        }
     }
 
     #[test]

@@ -1,0 +1,72 @@
+//! Closed-loop benchmark of issue 3 (`cargo bench -p corral-exec --bench closed_loop`):
+//! OCP plans in Π, a pusher executes in the execution world Γ, replanning until the goal holds
+//! or the paper's planning budget ends. Prints per-task success, motions, pushes, planning
+//! time (mean per task and per motion), robot time, travel and the model gap.
+//!
+//! Arguments: `--seeds N` (default 50), `--tasks a,b,c` (default the three Fig. 11 tasks),
+//! `--param name=value` (repeatable).
+
+use corral_core::task::Task;
+use corral_exec::{run_closed_loop, RunParams};
+use std::time::Instant;
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+fn std(v: &[f64]) -> f64 {
+    let m = mean(v);
+    (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len().max(2) - 1) as f64).sqrt()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
+    let get = |flag: &str| args.iter().position(|a| a == flag).and_then(|k| args.get(k + 1)).cloned();
+    let seeds: u64 = get("--seeds").and_then(|s| s.parse().ok()).unwrap_or(50);
+    let tasks = get("--tasks").unwrap_or_else(|| "ocp/sort-goals-24,ocp/singulate-33,ocp/separate-25".into());
+    let params: Vec<String> = args.windows(2).filter(|w| w[0] == "--param").map(|w| w[1].clone()).collect();
+    println!("closed loop, {seeds} seeds per task, params {params:?}");
+    println!("| task | success | motions (mean ± sd, successes) | pushes | planning s/task (mean ± sd) | planning ms/motion | robot time s | travel m | model gap mm | wall s |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    for name in tasks.split(',') {
+        let t0 = Instant::now();
+        let (mut ok, mut motions, mut pushes, mut plan, mut per, mut exec, mut travel, mut gap) = (0, vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+        let mut failures = Vec::new();
+        for seed in 0..seeds {
+            let task = Task::load(name, Some(seed)).expect("task");
+            let budget = task.budget_s.unwrap_or(30.0);
+            let mut planner = corral_plan::registry::create("ocp", &task, &params).expect("planner");
+            let run = run_closed_loop(planner.as_mut(), &task, seed, budget, &RunParams::default(), &mut ());
+            let r = &run.report;
+            plan.push(r.planning_time_s);
+            gap.push(r.model_gap_m * 1e3);
+            if r.success {
+                ok += 1;
+                motions.push(r.motions as f64);
+                pushes.push(r.pushes as f64);
+                per.push(r.planning_time_per_motion_s * 1e3);
+                exec.push(r.execution_time_s);
+                travel.push(r.travel_m);
+            } else {
+                failures.push(format!("seed {seed}: {:?}, {}/{} at goal", r.stop, r.objects_at_goal, r.objects));
+            }
+        }
+        println!(
+            "| {name} | {:.0} % ({ok}/{seeds}) | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.1} | {:.0} | {:.1} | {:.1} | {:.0} |",
+            100.0 * ok as f64 / seeds as f64,
+            mean(&motions),
+            std(&motions),
+            mean(&pushes),
+            std(&pushes),
+            mean(&plan),
+            std(&plan),
+            mean(&per),
+            mean(&exec),
+            mean(&travel),
+            mean(&gap),
+            t0.elapsed().as_secs_f64()
+        );
+        for f in failures {
+            println!("    failed {f}");
+        }
+    }
+}
