@@ -68,6 +68,13 @@ impl Region {
             Region::Polygon { points } => polygon_contains(points, p),
         }
     }
+    /// Whether a position lies in the region at least `margin` from its boundary.
+    pub fn contains_inset(&self, p: Vec2, margin: f64) -> bool {
+        match self {
+            Region::Circle { center, radius } => center.dist(p) <= radius - margin,
+            Region::Polygon { points } => polygon_contains(points, p) && crate::geometry::polygon_boundary_distance(points, p) >= margin,
+        }
+    }
     /// Centroid p^G.
     pub fn centroid(&self) -> Vec2 {
         match self {
@@ -290,6 +297,43 @@ impl Goal {
             })
             .flatten()
             .collect()
+    }
+
+    /// The goal made stricter by `margin` (m): regions shrunk (circles by `margin`, polygons
+    /// scaled about their centroid by as much), pose tolerances reduced, cluster separation
+    /// raised. Nothing shrinks below half its size. A robot that can only estimate poses plans
+    /// and checks against the tightened goal so that the true arrangement meets the real one.
+    pub fn tightened(&self, margin: f64) -> Goal {
+        let m = margin.max(0.0);
+        let terms = self
+            .terms
+            .iter()
+            .map(|t| match t {
+                GoalTerm::Regions(g) => {
+                    let regions = g
+                        .regions
+                        .iter()
+                        .map(|r| match r {
+                            Region::Circle { center, radius } => Region::Circle { center: *center, radius: (radius - m).max(radius / 2.0) },
+                            Region::Polygon { points } => {
+                                let c = r.centroid();
+                                let k = (1.0 - m / r.size().max(1e-9)).max(0.5);
+                                Region::Polygon { points: points.iter().map(|p| c + (*p - c) * k).collect() }
+                            }
+                        })
+                        .collect();
+                    GoalTerm::Regions(RegionGroup { objects: g.objects.clone(), regions, mode: g.mode })
+                }
+                GoalTerm::Poses { targets } => GoalTerm::Poses {
+                    targets: targets
+                        .iter()
+                        .map(|t| PoseTarget { position_tolerance: (t.position_tolerance - m).max(t.position_tolerance / 2.0), ..t.clone() })
+                        .collect(),
+                },
+                GoalTerm::Clusters(c) => GoalTerm::Clusters(ClusterGoal { epsilon: c.epsilon + m, ..c.clone() }),
+            })
+            .collect();
+        Goal { terms }
     }
 
     /// Whether the goal fixes where objects go (regions or poses) rather than only their

@@ -54,6 +54,11 @@ pub struct ExecParams {
     pub max_execution_s: f64,
     /// Executed motions after which the run stops.
     pub max_motions: u64,
+    /// Safety margin of the goal the loop plans for and checks (m): regions shrunk, tolerances
+    /// tightened by it ([`corral_core::goal::Goal::tightened`]), so that an arrangement the
+    /// noisy observation shows at the goal is at the real goal too. Success is always judged
+    /// on the true arrangement against the task's own goal.
+    pub goal_margin: f64,
     /// Observations averaged before each planning cycle and goal check (a perception
     /// filter; single observations are used between pushes).
     pub observation_frames: usize,
@@ -79,6 +84,7 @@ impl Default for ExecParams {
             max_motions: 2000,
             max_idle_cycles: 25,
             observation_frames: 4,
+            goal_margin: 0.002,
         }
     }
 }
@@ -420,6 +426,10 @@ pub fn run_closed_loop_recorded(
     observer: &mut dyn RunObserver,
     record_every: u32,
 ) -> Run {
+    // the loop plans for and checks a slightly stricter goal than the task's (see goal_margin)
+    let mut strict = task.clone();
+    strict.goal = task.goal.tightened(params.exec.goal_margin);
+    let planning_task = &strict;
     let mut ex = Executor::new(task, params, seed);
     ex.world.record_every = record_every;
     if record_every > 0 {
@@ -435,9 +445,14 @@ pub fn run_closed_loop_recorded(
     let mut over_time = Vec::new();
     let stop;
     loop {
-        if task.goal.satisfied(task, &obs) {
-            stop = StopReason::Goal;
-            break;
+        if planning_task.goal.satisfied(planning_task, &obs) {
+            // confirm with a longer look before declaring success (a robot would too): a
+            // borderline object that noise put inside is re-planned
+            obs = ex.world.observe_filtered(4 * frames_per_look);
+            if planning_task.goal.satisfied(planning_task, &obs) {
+                stop = StopReason::Goal;
+                break;
+            }
         }
         if planning >= planning_budget_s {
             stop = StopReason::PlanningBudget;
@@ -469,10 +484,10 @@ pub fn run_closed_loop_recorded(
         }
         let t0 = Instant::now();
         let budget = Budget::seconds((planning_budget_s - planning).max(0.0));
-        let out = planner.solve(&Problem { task, start: &obs, seed, cycle }, &budget, &mut ());
+        let out = planner.solve(&Problem { task: planning_task, start: &obs, seed, cycle }, &budget, &mut ());
         planning += t0.elapsed().as_secs_f64();
         observer.cycle_planned(cycle, &out);
-        cycles.push(CycleRecord { status: out.status, motions: out.plan.motions(), planning_time_s: out.planning_time_s, start_heuristic: task.goal.heuristic(task, &obs) });
+        cycles.push(CycleRecord { status: out.status, motions: out.plan.motions(), planning_time_s: out.planning_time_s, start_heuristic: planning_task.goal.heuristic(planning_task, &obs) });
         if out.status == PlanStatus::UnsupportedTask {
             stop = StopReason::PlannerError;
             break;
@@ -510,7 +525,7 @@ pub fn run_closed_loop_recorded(
     let gap = if executed.is_empty() { 0.0 } else { executed.iter().map(|m| m.model_gap_m).sum::<f64>() / executed.len() as f64 };
     let report = RunReport {
         success: report_true.satisfied,
-        observed_success: task.goal.satisfied(task, &obs),
+        observed_success: planning_task.goal.satisfied(planning_task, &obs),
         stop,
         motions: n,
         guard_motions: executed.iter().filter(|m| m.guard).count() as u64,

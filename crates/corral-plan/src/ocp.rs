@@ -272,7 +272,10 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
         // is zero there and positive outside), so search the region centres and the cells
         // inside the regions first, and the whole grid only when they are all blocked.
         let regions = task.goal.regions_for(i);
-        let inside = |c: Vec2| regions.iter().any(|r| r.contains(c));
+        // (cells at least `region_inset` inside a region, so that placed objects do not sit on
+        // a region's rim where execution errors and sensing noise put them outside)
+        let inset = p.region_inset * scale;
+        let inside = |c: Vec2| regions.iter().any(|r| r.contains_inset(c, inset));
         let mut h_at = |c: Vec2| {
             scratch.poses[i] = Pose2::from_parts(c, theta);
             task.goal.heuristic_involving(task, &scratch, i)

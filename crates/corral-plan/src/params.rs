@@ -110,7 +110,7 @@ define_params! {
         /// k of the stretching function f(x) = x^k.
         k: f64 = 2.0, [1.0, 10.0], "-", "k > 1, exponent of the stretching function f(x) = x^k in the activation mixture (Eq. 5)", "chosen 2 (paper: k > 1)";
         /// σ of the activation Gaussians.
-        sigma: f64 = 1.5, [0.01, 100.0], "× object size", "σ of the Gaussian mixture for object activation (Eq. 5b)", "chosen 1.5 object sizes: a neighbour touching the object gets weight e^{-1/4.5} ≈ 0.8, one three sizes away e^{-2} ≈ 0.14";
+        sigma: f64 = 0.75, [0.01, 100.0], "× object size", "σ of the Gaussian mixture for object activation (Eq. 5b)", "chosen 0.75 object sizes: a touching neighbour gets weight e^{-0.89} ≈ 0.41, one two sizes away e^{-3.6} ≈ 0.03; in Π over 8 seeds it needs 24 % fewer motions on singulate-33 and 8–22 % fewer on sort-goals-24 and separate-25 than σ = 1.5 (sweep of 0.5–1.5)";
         /// l_min of Mode I.
         l_min: f64 = 1.0, [0.0, 100.0], "× object size", "l_min, shortest Mode I straight line (Sec. V-C)", "chosen 1 object size (paper: chosen by workspace and problem scale)";
         /// l_max of Mode I.
@@ -123,6 +123,8 @@ define_params! {
         c_min: f64 = 0.75, [0.0, 20.0], "× object size", "C_min, distance to the nearest other object below which a cell is unacceptable (Eq. 6a)", "chosen 0.75: centres closer than ¾ of a side always overlap for cubes";
         /// C_max of Eq. 6a.
         c_max: f64 = 1.5, [0.0, 40.0], "× object size", "C_max, distance above which a cell is free (Eq. 6a)", "chosen 1.5: beyond the diagonal (≈1.41) two cubes cannot touch";
+        /// Inset of the cells searched for g* inside goal regions.
+        region_inset: f64 = 0.25, [0.0, 10.0], "× object size", "Mode II searches g* first among the region centres and the cells at least this far inside a goal region", "chosen 0.25 (1 cm for 4 cm cubes): an object placed on a region's rim would leave it at the first execution error";
         /// Planning margin to the workspace boundary.
         boundary_margin: f64 = 0.25, [0.0, 10.0], "× object size", "objects that start a motion at least this far inside the workspace must stay so in Π (others must stay inside, Eq. 3e)", "chosen 0.25 (1 cm for 4 cm cubes): plans keep objects off the very edge, where execution errors would push them past the band the pusher can reach behind";
         /// Cap on expansion attempts per cycle.
