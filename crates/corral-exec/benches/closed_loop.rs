@@ -25,10 +25,11 @@ fn main() {
     let tasks = get("--tasks").unwrap_or_else(|| "ocp/sort-goals-24,ocp/singulate-33,ocp/separate-25".into());
     let params: Vec<String> = args.windows(2).filter(|w| w[0] == "--param").map(|w| w[1].clone()).collect();
     println!("closed loop, {seeds} seeds per task, params {params:?}");
-    println!("| task | success | motions (mean ± sd, successes) | pushes | planning s/task (mean ± sd) | planning ms/motion | robot time s | travel m | model gap mm | wall s |");
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| task | success | motions (mean ± sd, successes) | of which boundary guard | pushes | planning s/task (mean ± sd) | planning ms/motion | robot time s | travel m | model gap mm | wall s |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for name in tasks.split(',') {
         let t0 = Instant::now();
+        let mut guard = vec![];
         let (mut ok, mut motions, mut pushes, mut plan, mut per, mut exec, mut travel, mut gap) = (0, vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
         let mut failures = Vec::new();
         for seed in 0..seeds {
@@ -42,6 +43,7 @@ fn main() {
             if r.success {
                 ok += 1;
                 motions.push(r.motions as f64);
+                guard.push(r.guard_motions as f64);
                 pushes.push(r.pushes as f64);
                 per.push(r.planning_time_per_motion_s * 1e3);
                 exec.push(r.execution_time_s);
@@ -51,10 +53,11 @@ fn main() {
             }
         }
         println!(
-            "| {name} | {:.0} % ({ok}/{seeds}) | {:.1} ± {:.1} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.1} | {:.0} | {:.1} | {:.1} | {:.0} |",
+            "| {name} | {:.0} % ({ok}/{seeds}) | {:.1} ± {:.1} | {:.1} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.1} | {:.0} | {:.1} | {:.1} | {:.0} |",
             100.0 * ok as f64 / seeds as f64,
             mean(&motions),
             std(&motions),
+            mean(&guard),
             mean(&pushes),
             std(&pushes),
             mean(&plan),

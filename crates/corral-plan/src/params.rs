@@ -100,7 +100,7 @@ define_params! {
     /// task's mean object size, so one set of defaults works from 2.5 cm to 7 cm objects.
     OcpParams, "ocp" {
         /// S_max: maximum motion-tree size (nodes).
-        s_max: usize = 100, [2, 100000], "nodes", "S_max, maximum number of tree nodes per planning cycle (Alg. 2)", "paper 002 Sec. VII-B studies 20–500; chosen 100 as the middle of Fig. 9's range";
+        s_max: usize = 60, [2, 100000], "nodes", "S_max, maximum number of tree nodes per planning cycle (Alg. 2)", "paper 002 Sec. VII-B studies 20–500; chosen 60: in closed loop over 12 seeds sort-goals-24 and separate-25 need as few motions as with 100 (75 vs 75, 48 vs 44) at 35–45 % less planning time; singulate-33 needs more (95 vs 75)";
         /// D_max: maximum tree depth = motions per planning cycle.
         d_max: usize = 4, [1, 1000], "motions", "D_max, planning horizon: maximum depth of the tree and motions per cycle (Eq. 3b, Eq. 4)", "chosen 4: short enough that Γ's deviations stay small before replanning, long enough to clear a path then place an object (paper leaves it open)";
         /// p_A*: probability of Mode II.
@@ -126,7 +126,7 @@ define_params! {
         /// Inset of the cells searched for g* inside goal regions.
         region_inset: f64 = 0.25, [0.0, 10.0], "× object size", "Mode II searches g* first among the region centres and the cells at least this far inside a goal region", "chosen 0.25 (1 cm for 4 cm cubes): an object placed on a region's rim would leave it at the first execution error";
         /// Planning margin to the workspace boundary.
-        boundary_margin: f64 = 0.25, [0.0, 10.0], "× object size", "objects that start a motion at least this far inside the workspace must stay so in Π (others must stay inside, Eq. 3e)", "chosen 0.25 (1 cm for 4 cm cubes): plans keep objects off the very edge, where execution errors would push them past the band the pusher can reach behind";
+        boundary_margin: f64 = 0.0, [0.0, 10.0], "× object size", "objects that start a motion at least this far inside the workspace must stay so in Π (others must stay inside, Eq. 3e); 0 is Eq. 3e exactly", "paper 002 Eq. 3e (0); a margin of 0.25 made singulate-33 need 70 % more planning time in closed loop with no gain in success once the boundary monitor runs after every push";
         /// Cap on expansion attempts per cycle.
         max_attempts: usize = 2000, [1, 100000000], "attempts", "expansion attempts per cycle before giving up on filling the tree (Alg. 2 loops until S_max nodes)", "chosen 20 × S_max so a cycle whose expansions are all infeasible still ends without the budget";
     }
