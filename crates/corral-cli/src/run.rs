@@ -3,10 +3,10 @@
 use crate::render::write_picture;
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use corral_core::math::Pose2;
 use corral_core::planner::PlanOutcome;
 use corral_core::scene::{Pusher, State};
 use corral_core::task::Task;
-use corral_core::math::Pose2;
 use corral_exec::{run_closed_loop_recorded, MotionRecord, Run, RunObserver, RunParams};
 use corral_plan::registry;
 use corral_viz::{Frame, PusherDraw, PusherShape};
@@ -95,7 +95,11 @@ fn to_frames(task: &Task, frames: &[(State, Pose2, bool)], max: usize) -> Vec<Fr
         .filter(|(k, _)| k % stride == 0 || *k + 1 == frames.len())
         .map(|(_, (s, p, lifted))| {
             let mut f = Frame::new(s.clone());
-            f.pusher = Some(PusherDraw { pose: *p, shape, lifted: *lifted });
+            f.pusher = Some(PusherDraw {
+                pose: *p,
+                shape,
+                lifted: *lifted,
+            });
             let at = task.goal.report(task, s).objects_at_goal();
             f.caption = format!("{}  {at}/{} at goal", task.name, task.len());
             f
@@ -128,9 +132,28 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
         }
         params.model = op.physics;
     }
-    let mut progress = Progress { enabled: !quiet_progress && std::io::stderr().is_terminal(), motions: 0 };
-    let record = if a.render.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("gif"))) { 4 } else { 0 };
-    let run = run_closed_loop_recorded(planner.as_mut(), &task, seed, budget_s, &params, &mut progress, record);
+    let mut progress = Progress {
+        enabled: !quiet_progress && std::io::stderr().is_terminal(),
+        motions: 0,
+    };
+    let record = if a
+        .render
+        .as_ref()
+        .is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("gif")))
+    {
+        4
+    } else {
+        0
+    };
+    let run = run_closed_loop_recorded(
+        planner.as_mut(),
+        &task,
+        seed,
+        budget_s,
+        &params,
+        &mut progress,
+        record,
+    );
     if progress.enabled {
         eprintln!();
     }
@@ -142,12 +165,23 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
             "object_ids": task.objects.iter().map(|o| o.id.0).collect::<Vec<_>>(),
             "summary": run.report, "cycles": run.cycles, "motions": run.motions,
         });
-        std::fs::write(p, serde_json::to_string_pretty(&v)?).with_context(|| format!("writing {}", p.display()))?;
+        std::fs::write(p, serde_json::to_string_pretty(&v)?)
+            .with_context(|| format!("writing {}", p.display()))?;
     }
     if let Some(p) = &a.render {
         let frames = if run.frames.is_empty() {
-            let mut f = Frame::new(run.motions.last().map(|m| m.actual.clone()).unwrap_or_else(|| task.initial.clone()));
-            f.caption = format!("{}  {}/{} at goal", task.name, run.report.objects_at_goal, task.len());
+            let mut f = Frame::new(
+                run.motions
+                    .last()
+                    .map(|m| m.actual.clone())
+                    .unwrap_or_else(|| task.initial.clone()),
+            );
+            f.caption = format!(
+                "{}  {}/{} at goal",
+                task.name,
+                run.report.objects_at_goal,
+                task.len()
+            );
             vec![f]
         } else {
             to_frames(&task, &run.frames, 360)
@@ -170,7 +204,15 @@ pub fn summary_json(a: &RunArgs, task: &Task, run: &Run, budget_s: f64) -> serde
     })
 }
 
-pub fn print_summary(task: &Task, planner: &str, seed: u64, run: &Run, budget_s: f64, render: Option<&Path>, trace: Option<&Path>) {
+pub fn print_summary(
+    task: &Task,
+    planner: &str,
+    seed: u64,
+    run: &Run,
+    budget_s: f64,
+    render: Option<&Path>,
+    trace: Option<&Path>,
+) {
     let r = &run.report;
     println!("{} with {planner} (seed {seed}), closed loop in the execution world, planning budget {budget_s} s", task.name);
     println!(
@@ -193,7 +235,10 @@ pub fn print_summary(task: &Task, planner: &str, seed: u64, run: &Run, budget_s:
         r.push_travel_m,
         r.transit_m
     );
-    println!("  model gap (Π vs Γ, mean end-position error of moved objects per motion): {:.1} mm", r.model_gap_m * 1e3);
+    println!(
+        "  model gap (Π vs Γ, mean end-position error of moved objects per motion): {:.1} mm",
+        r.model_gap_m * 1e3
+    );
     if let Some(p) = render {
         println!("  animation written to {}", p.display());
     }
@@ -207,13 +252,30 @@ pub fn run(a: RunArgs) -> Result<()> {
     if a.json {
         println!("{}", summary_json(&a, &task, &run, budget_s));
     } else {
-        print_summary(&task, &a.planner, task.seed, &run, budget_s, a.render.as_deref(), a.trace.as_deref());
+        print_summary(
+            &task,
+            &a.planner,
+            task.seed,
+            &run,
+            budget_s,
+            a.render.as_deref(),
+            a.trace.as_deref(),
+        );
     }
     Ok(())
 }
 
 pub fn demo(d: DemoArgs) -> Result<()> {
-    let a = RunArgs { task: d.task, planner: "ocp".into(), seed: Some(d.seed), budget: None, params: vec![], render: Some(d.out.clone()), trace: None, json: false };
+    let a = RunArgs {
+        task: d.task,
+        planner: "ocp".into(),
+        seed: Some(d.seed),
+        budget: None,
+        params: vec![],
+        render: Some(d.out.clone()),
+        trace: None,
+        json: false,
+    };
     eprintln!("corral demo: OCP plans object motions in the physics model, a pusher executes them in a world with different friction and noisy sensing, and it replans until the goal holds.");
     let (task, run, budget_s) = execute(&a, false)?;
     print_summary(&task, "ocp", task.seed, &run, budget_s, None, None);

@@ -53,7 +53,11 @@ pub struct RpcError {
 }
 
 fn bad(field: &str, message: impl Into<String>) -> RpcError {
-    RpcError { code: code::INVALID_PARAMS, message: message.into(), field: Some(field.to_string()) }
+    RpcError {
+        code: code::INVALID_PARAMS,
+        message: message.into(),
+        field: Some(field.to_string()),
+    }
 }
 
 /// The service state: task, planner, and each object's push history.
@@ -78,8 +82,17 @@ fn num(v: &Value, field: &str) -> Result<f64, RpcError> {
 }
 
 fn pose3(v: &Value, field: &str) -> Result<Pose2, RpcError> {
-    let a = v.as_array().filter(|a| a.len() == 3).ok_or_else(|| bad(field, format!("`{field}` must be [x, y, theta] (m, m, rad)")))?;
-    Ok(Pose2::new(num(&a[0], &format!("{field}[0]"))?, num(&a[1], &format!("{field}[1]"))?, num(&a[2], &format!("{field}[2]"))?))
+    let a = v.as_array().filter(|a| a.len() == 3).ok_or_else(|| {
+        bad(
+            field,
+            format!("`{field}` must be [x, y, theta] (m, m, rad)"),
+        )
+    })?;
+    Ok(Pose2::new(
+        num(&a[0], &format!("{field}[0]"))?,
+        num(&a[1], &format!("{field}[1]"))?,
+        num(&a[2], &format!("{field}[2]"))?,
+    ))
 }
 
 fn arr(p: Pose2) -> Value {
@@ -89,29 +102,62 @@ fn arr(p: Pose2) -> Value {
 impl Service {
     /// A service for a task.
     pub fn new(task: Task, planner: Box<dyn Planner>, seed: u64) -> Self {
-        Self { task, planner, seed, cycle: 0, pusher: ClosedLoopPusher::default(), pending: HashMap::new(), stopped: false }
+        Self {
+            task,
+            planner,
+            seed,
+            cycle: 0,
+            pusher: ClosedLoopPusher::default(),
+            pending: HashMap::new(),
+            stopped: false,
+        }
     }
 
     /// Parses `params.objects` into an arrangement aligned with the task.
     fn objects(&self, params: &Value) -> Result<State, RpcError> {
-        let list = params.get("objects").ok_or_else(|| bad("objects", "missing field `objects`: give [{id, x, y, theta}, …] for every object of the task"))?;
-        let list = list.as_array().ok_or_else(|| bad("objects", "`objects` must be an array of {id, x, y, theta}"))?;
+        let list = params.get("objects").ok_or_else(|| {
+            bad(
+                "objects",
+                "missing field `objects`: give [{id, x, y, theta}, …] for every object of the task",
+            )
+        })?;
+        let list = list
+            .as_array()
+            .ok_or_else(|| bad("objects", "`objects` must be an array of {id, x, y, theta}"))?;
         let n = self.task.len();
         let mut poses: Vec<Option<Pose2>> = vec![None; n];
         for (k, o) in list.iter().enumerate() {
             let f = format!("objects[{k}]");
             if !o.is_object() {
-                return Err(bad(&f, format!("`{f}` must be an object {{id, x, y, theta}}")));
+                return Err(bad(
+                    &f,
+                    format!("`{f}` must be an object {{id, x, y, theta}}"),
+                ));
             }
-            let idv = o.get("id").ok_or_else(|| bad(&format!("{f}.id"), format!("missing field `{f}.id`")))?;
-            let id = idv.as_u64().filter(|v| *v <= u32::MAX as u64).ok_or_else(|| bad(&format!("{f}.id"), format!("`{f}.id` must be a non-negative integer object id, got {idv}")))?;
+            let idv = o
+                .get("id")
+                .ok_or_else(|| bad(&format!("{f}.id"), format!("missing field `{f}.id`")))?;
+            let id = idv
+                .as_u64()
+                .filter(|v| *v <= u32::MAX as u64)
+                .ok_or_else(|| {
+                    bad(
+                        &format!("{f}.id"),
+                        format!("`{f}.id` must be a non-negative integer object id, got {idv}"),
+                    )
+                })?;
             let i = self.task.index_of(ObjectId(id as u32)).ok_or_else(|| {
                 let ids: Vec<u32> = self.task.objects.iter().map(|o| o.id.0).collect();
-                bad(&format!("{f}.id"), format!("unknown object id {id}; the task's ids are {ids:?}"))
+                bad(
+                    &format!("{f}.id"),
+                    format!("unknown object id {id}; the task's ids are {ids:?}"),
+                )
             })?;
             let get = |name: &str| -> Result<f64, RpcError> {
                 let fld = format!("{f}.{name}");
-                let v = o.get(name).ok_or_else(|| bad(&fld, format!("missing field `{fld}`")))?;
+                let v = o
+                    .get(name)
+                    .ok_or_else(|| bad(&fld, format!("missing field `{fld}`")))?;
                 num(v, &fld)
             };
             let p = Pose2::new(get("x")?, get("y")?, get("theta")?);
@@ -127,17 +173,34 @@ impl Service {
             }
             poses[i] = Some(p);
         }
-        let missing: Vec<u32> = poses.iter().enumerate().filter(|(_, p)| p.is_none()).map(|(i, _)| self.task.objects[i].id.0).collect();
+        let missing: Vec<u32> = poses
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.is_none())
+            .map(|(i, _)| self.task.objects[i].id.0)
+            .collect();
         if !missing.is_empty() {
             return Err(bad("objects", format!("`objects` does not match the task: missing ids {missing:?} (every object of the task must be reported)")));
         }
-        Ok(State::new(poses.into_iter().map(|p| p.unwrap_or_default()).collect()))
+        Ok(State::new(
+            poses.into_iter().map(|p| p.unwrap_or_default()).collect(),
+        ))
     }
 
     fn object_index(&self, params: &Value) -> Result<usize, RpcError> {
-        let v = params.get("object").ok_or_else(|| bad("object", "missing field `object` (the id of the object to push)"))?;
-        let id = v.as_u64().filter(|x| *x <= u32::MAX as u64).ok_or_else(|| bad("object", format!("`object` must be an object id, got {v}")))?;
-        self.task.index_of(ObjectId(id as u32)).ok_or_else(|| bad("object", format!("unknown object id {id}")))
+        let v = params.get("object").ok_or_else(|| {
+            bad(
+                "object",
+                "missing field `object` (the id of the object to push)",
+            )
+        })?;
+        let id = v
+            .as_u64()
+            .filter(|x| *x <= u32::MAX as u64)
+            .ok_or_else(|| bad("object", format!("`object` must be an object id, got {v}")))?;
+        self.task
+            .index_of(ObjectId(id as u32))
+            .ok_or_else(|| bad("object", format!("unknown object id {id}")))
     }
 
     fn describe_task(&self) -> Value {
@@ -180,8 +243,16 @@ impl Service {
             "check" => {
                 let s = self.objects(params)?;
                 let r = self.task.goal.report(&self.task, &s);
-                let at: Vec<u32> = r.at_goal.iter().enumerate().filter(|(_, b)| **b).map(|(i, _)| self.task.objects[i].id.0).collect();
-                Ok(json!({"goal_reached": r.satisfied, "heuristic": r.heuristic, "objects_at_goal": r.objects_at_goal(), "at_goal": at}))
+                let at: Vec<u32> = r
+                    .at_goal
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, b)| **b)
+                    .map(|(i, _)| self.task.objects[i].id.0)
+                    .collect();
+                Ok(
+                    json!({"goal_reached": r.satisfied, "heuristic": r.heuristic, "objects_at_goal": r.objects_at_goal(), "at_goal": at}),
+                )
             }
             "plan" => {
                 let s = self.objects(params)?;
@@ -196,7 +267,16 @@ impl Service {
                     }
                 };
                 let t0 = Instant::now();
-                let out = self.planner.solve(&Problem { task: &self.task, start: &s, seed: self.seed, cycle: self.cycle }, &Budget::seconds(budget_s), &mut ());
+                let out = self.planner.solve(
+                    &Problem {
+                        task: &self.task,
+                        start: &s,
+                        seed: self.seed,
+                        cycle: self.cycle,
+                    },
+                    &Budget::seconds(budget_s),
+                    &mut (),
+                );
                 self.cycle += 1;
                 let end = out.plan.final_prediction().cloned().unwrap_or(s);
                 let motions: Vec<Value> = out
@@ -212,16 +292,27 @@ impl Service {
             "push" => {
                 let s = self.objects(params)?;
                 let i = self.object_index(params)?;
-                let target = pose3(params.get("target").ok_or_else(|| bad("target", "missing field `target` ([x, y, theta] of the waypoint)"))?, "target")?;
+                let target = pose3(
+                    params.get("target").ok_or_else(|| {
+                        bad(
+                            "target",
+                            "missing field `target` ([x, y, theta] of the waypoint)",
+                        )
+                    })?,
+                    "target",
+                )?;
                 let executed = match params.get("executed") {
                     None => true,
-                    Some(v) => v.as_bool().ok_or_else(|| bad("executed", "`executed` must be true or false"))?,
+                    Some(v) => v
+                        .as_bool()
+                        .ok_or_else(|| bad("executed", "`executed` must be true or false"))?,
                 };
                 let id = self.task.objects[i].id;
                 // learn from the previous push on this object, now that its outcome is observed
                 if let Some((cmd, before)) = self.pending.remove(&id) {
                     if executed {
-                        self.pusher.record(&self.task, i, &cmd, &before, &s.poses[i]);
+                        self.pusher
+                            .record(&self.task, i, &cmd, &before, &s.poses[i]);
                     }
                 }
                 match self.pusher.next_push(&self.task, &s, i, &target) {
@@ -240,7 +331,13 @@ impl Service {
                 self.stopped = true;
                 Ok(json!({"ok": true}))
             }
-            other => Err(RpcError { code: code::METHOD_NOT_FOUND, message: format!("unknown method `{other}`; methods are task, plan, push, check, shutdown"), field: None }),
+            other => Err(RpcError {
+                code: code::METHOD_NOT_FOUND,
+                message: format!(
+                    "unknown method `{other}`; methods are task, plan, push, check, shutdown"
+                ),
+                field: None,
+            }),
         }
     }
 
@@ -264,35 +361,76 @@ impl Service {
         let req: Value = match serde_json::from_str(line) {
             Ok(v) => v,
             Err(e) => {
-                let nonfinite = ["NaN", "Infinity", "-Infinity"].iter().any(|t| line.contains(t));
+                let nonfinite = ["NaN", "Infinity", "-Infinity"]
+                    .iter()
+                    .any(|t| line.contains(t));
                 let msg = if nonfinite {
-                    "NaN and Infinity are not valid JSON numbers; send finite numbers (m, rad)".to_string()
+                    "NaN and Infinity are not valid JSON numbers; send finite numbers (m, rad)"
+                        .to_string()
                 } else {
                     format!("invalid JSON: {e}")
                 };
-                return Some(reply(Value::Null, Err(RpcError { code: code::PARSE_ERROR, message: msg, field: None })));
+                return Some(reply(
+                    Value::Null,
+                    Err(RpcError {
+                        code: code::PARSE_ERROR,
+                        message: msg,
+                        field: None,
+                    }),
+                ));
             }
         };
         let Some(obj) = req.as_object() else {
-            return Some(reply(Value::Null, Err(RpcError { code: code::INVALID_REQUEST, message: "a request must be a JSON object".into(), field: None })));
+            return Some(reply(
+                Value::Null,
+                Err(RpcError {
+                    code: code::INVALID_REQUEST,
+                    message: "a request must be a JSON object".into(),
+                    field: None,
+                }),
+            ));
         };
         let id = obj.get("id").cloned();
         let rid = id.clone().unwrap_or(Value::Null);
         if obj.get("jsonrpc").and_then(|v| v.as_str()) != Some("2.0") {
-            return Some(reply(rid, Err(RpcError { code: code::INVALID_REQUEST, message: "`jsonrpc` must be \"2.0\"".into(), field: Some("jsonrpc".into()) })));
+            return Some(reply(
+                rid,
+                Err(RpcError {
+                    code: code::INVALID_REQUEST,
+                    message: "`jsonrpc` must be \"2.0\"".into(),
+                    field: Some("jsonrpc".into()),
+                }),
+            ));
         }
         let Some(method) = obj.get("method").and_then(|m| m.as_str()) else {
-            return Some(reply(rid, Err(RpcError { code: code::INVALID_REQUEST, message: "missing `method` (a string)".into(), field: Some("method".into()) })));
+            return Some(reply(
+                rid,
+                Err(RpcError {
+                    code: code::INVALID_REQUEST,
+                    message: "missing `method` (a string)".into(),
+                    field: Some("method".into()),
+                }),
+            ));
         };
         let empty = Value::Object(Map::new());
         let params = obj.get("params").unwrap_or(&empty);
         if !params.is_object() {
-            return Some(reply(rid, Err(RpcError { code: code::INVALID_PARAMS, message: "`params` must be an object".into(), field: Some("params".into()) })));
+            return Some(reply(
+                rid,
+                Err(RpcError {
+                    code: code::INVALID_PARAMS,
+                    message: "`params` must be an object".into(),
+                    field: Some("params".into()),
+                }),
+            ));
         }
         let t0 = Instant::now();
         let result = self.call(method, params);
         match &result {
-            Ok(_) => eprintln!("corral serve: {method} ok in {:.1} ms", t0.elapsed().as_secs_f64() * 1e3),
+            Ok(_) => eprintln!(
+                "corral serve: {method} ok in {:.1} ms",
+                t0.elapsed().as_secs_f64() * 1e3
+            ),
             Err(e) => eprintln!("corral serve: {method} error {}: {}", e.code, e.message),
         }
         id.map(|id| reply(id, result))

@@ -361,7 +361,9 @@ pub fn is_convex(v: &[Vec2]) -> bool {
         }
     }
     // a simple convex polygon turns exactly once; a star polygon turns twice or more
-    sign != 0.0 && signed_area(v).abs() > 1e-12 && (turning.abs() - std::f64::consts::TAU).abs() < 1e-6
+    sign != 0.0
+        && signed_area(v).abs() > 1e-12
+        && (turning.abs() - std::f64::consts::TAU).abs() < 1e-6
 }
 
 /// Distance between two convex hulls given as point sets (0 when they overlap).
@@ -432,7 +434,9 @@ mod tests {
         ];
         assert!(!is_convex(&l));
         // a pentagram turns the same way at every vertex but winds twice
-        let star: Vec<Vec2> = (0..5).map(|k| Vec2::from_angle(k as f64 * 2.0 * std::f64::consts::TAU / 5.0)).collect();
+        let star: Vec<Vec2> = (0..5)
+            .map(|k| Vec2::from_angle(k as f64 * 2.0 * std::f64::consts::TAU / 5.0))
+            .collect();
         assert!(!is_convex(&star));
     }
 }

@@ -72,7 +72,10 @@ impl Region {
     pub fn contains_inset(&self, p: Vec2, margin: f64) -> bool {
         match self {
             Region::Circle { center, radius } => center.dist(p) <= radius - margin,
-            Region::Polygon { points } => polygon_contains(points, p) && crate::geometry::polygon_boundary_distance(points, p) >= margin,
+            Region::Polygon { points } => {
+                polygon_contains(points, p)
+                    && crate::geometry::polygon_boundary_distance(points, p) >= margin
+            }
         }
     }
     /// Centroid p^G.
@@ -314,23 +317,39 @@ impl Goal {
                         .regions
                         .iter()
                         .map(|r| match r {
-                            Region::Circle { center, radius } => Region::Circle { center: *center, radius: (radius - m).max(radius / 2.0) },
+                            Region::Circle { center, radius } => Region::Circle {
+                                center: *center,
+                                radius: (radius - m).max(radius / 2.0),
+                            },
                             Region::Polygon { points } => {
                                 let c = r.centroid();
                                 let k = (1.0 - m / r.size().max(1e-9)).max(0.5);
-                                Region::Polygon { points: points.iter().map(|p| c + (*p - c) * k).collect() }
+                                Region::Polygon {
+                                    points: points.iter().map(|p| c + (*p - c) * k).collect(),
+                                }
                             }
                         })
                         .collect();
-                    GoalTerm::Regions(RegionGroup { objects: g.objects.clone(), regions, mode: g.mode })
+                    GoalTerm::Regions(RegionGroup {
+                        objects: g.objects.clone(),
+                        regions,
+                        mode: g.mode,
+                    })
                 }
                 GoalTerm::Poses { targets } => GoalTerm::Poses {
                     targets: targets
                         .iter()
-                        .map(|t| PoseTarget { position_tolerance: (t.position_tolerance - m).max(t.position_tolerance / 2.0), ..t.clone() })
+                        .map(|t| PoseTarget {
+                            position_tolerance: (t.position_tolerance - m)
+                                .max(t.position_tolerance / 2.0),
+                            ..t.clone()
+                        })
                         .collect(),
                 },
-                GoalTerm::Clusters(c) => GoalTerm::Clusters(ClusterGoal { epsilon: c.epsilon + m, ..c.clone() }),
+                GoalTerm::Clusters(c) => GoalTerm::Clusters(ClusterGoal {
+                    epsilon: c.epsilon + m,
+                    ..c.clone()
+                }),
             })
             .collect();
         Goal { terms }

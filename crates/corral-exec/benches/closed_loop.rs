@@ -19,24 +19,46 @@ fn std(v: &[f64]) -> f64 {
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
-    let get = |flag: &str| args.iter().position(|a| a == flag).and_then(|k| args.get(k + 1)).cloned();
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
+    let get = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|k| args.get(k + 1))
+            .cloned()
+    };
     let seeds: u64 = get("--seeds").and_then(|s| s.parse().ok()).unwrap_or(50);
-    let tasks = get("--tasks").unwrap_or_else(|| "ocp/sort-goals-24,ocp/singulate-33,ocp/separate-25".into());
-    let params: Vec<String> = args.windows(2).filter(|w| w[0] == "--param").map(|w| w[1].clone()).collect();
+    let tasks = get("--tasks")
+        .unwrap_or_else(|| "ocp/sort-goals-24,ocp/singulate-33,ocp/separate-25".into());
+    let params: Vec<String> = args
+        .windows(2)
+        .filter(|w| w[0] == "--param")
+        .map(|w| w[1].clone())
+        .collect();
     println!("closed loop, {seeds} seeds per task, params {params:?}");
     println!("| task | success | motions (mean ± sd, successes) | of which boundary guard | pushes | planning s/task (mean ± sd) | planning ms/motion | robot time s | travel m | model gap mm | wall s |");
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for name in tasks.split(',') {
         let t0 = Instant::now();
         let mut guard = vec![];
-        let (mut ok, mut motions, mut pushes, mut plan, mut per, mut exec, mut travel, mut gap) = (0, vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+        let (mut ok, mut motions, mut pushes, mut plan, mut per, mut exec, mut travel, mut gap) =
+            (0, vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
         let mut failures = Vec::new();
         for seed in 0..seeds {
             let task = Task::load(name, Some(seed)).expect("task");
             let budget = task.budget_s.unwrap_or(30.0);
-            let mut planner = corral_plan::registry::create("ocp", &task, &params).expect("planner");
-            let run = run_closed_loop(planner.as_mut(), &task, seed, budget, &RunParams::default(), &mut ());
+            let mut planner =
+                corral_plan::registry::create("ocp", &task, &params).expect("planner");
+            let run = run_closed_loop(
+                planner.as_mut(),
+                &task,
+                seed,
+                budget,
+                &RunParams::default(),
+                &mut (),
+            );
             let r = &run.report;
             plan.push(r.planning_time_s);
             gap.push(r.model_gap_m * 1e3);
@@ -49,7 +71,10 @@ fn main() {
                 exec.push(r.execution_time_s);
                 travel.push(r.travel_m);
             } else {
-                failures.push(format!("seed {seed}: {:?}, {}/{} at goal", r.stop, r.objects_at_goal, r.objects));
+                failures.push(format!(
+                    "seed {seed}: {:?}, {}/{} at goal",
+                    r.stop, r.objects_at_goal, r.objects
+                ));
             }
         }
         println!(

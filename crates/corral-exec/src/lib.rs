@@ -23,7 +23,9 @@ use corral_core::planner::{Budget, PlanOutcome, PlanStatus, Planner, Problem};
 use corral_core::scene::State;
 use corral_core::task::Task;
 use corral_push::{ClosedLoopPusher, PushCommand, PushParams, StrategyParams};
-use corral_sim::{ExecutionWorld, ObjectCentricModel, PhysicsParams, RapierObjectModel, WorldParams};
+use corral_sim::{
+    ExecutionWorld, ObjectCentricModel, PhysicsParams, RapierObjectModel, WorldParams,
+};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -272,20 +274,36 @@ impl<'a> Executor<'a> {
     /// An executor for an episode of Γ seeded by `seed`.
     pub fn new(task: &'a Task, params: &RunParams, seed: u64) -> Self {
         let world = ExecutionWorld::new(task, &task.initial, params.world.clone(), seed);
-        let has_poses = task.goal.terms.iter().any(|t| matches!(t, corral_core::goal::GoalTerm::Poses { .. }));
+        let has_poses = task
+            .goal
+            .terms
+            .iter()
+            .any(|t| matches!(t, corral_core::goal::GoalTerm::Poses { .. }));
         let mut strategy = ClosedLoopPusher::new(params.strategy.clone(), params.push);
         let track_orientation = params.exec.track_orientation.unwrap_or(has_poses);
         if track_orientation && strategy.params.orientation_weight == 0.0 {
             strategy.params.orientation_weight = 1.0;
         }
-        Self { task, world, strategy, params: params.exec.clone(), model: RapierObjectModel::new(task, params.model.clone()), track_orientation }
+        Self {
+            task,
+            world,
+            strategy,
+            params: params.exec.clone(),
+            model: RapierObjectModel::new(task, params.model.clone()),
+            track_orientation,
+        }
     }
 
     fn reached(&self, pose: &Pose2, wp: &Pose2, last: bool, symmetry: u32) -> bool {
-        let tol = if last { self.params.final_tolerance } else { self.params.waypoint_tolerance };
+        let tol = if last {
+            self.params.final_tolerance
+        } else {
+            self.params.waypoint_tolerance
+        };
         let ok = pose.position().dist(wp.position()) <= tol;
         if ok && last && self.track_orientation {
-            symmetric_angle_diff(pose.theta, wp.theta, symmetry).abs() <= self.params.angle_tolerance
+            symmetric_angle_diff(pose.theta, wp.theta, symmetry).abs()
+                <= self.params.angle_tolerance
         } else {
             ok
         }
@@ -303,21 +321,40 @@ impl<'a> Executor<'a> {
             }
         }
         self.world.push(cmd.direction, cmd.distance);
-        Some(PushRecord { start: cmd.start.to_array(), direction: cmd.direction, distance: cmd.distance, transit: !cont })
+        Some(PushRecord {
+            start: cmd.start.to_array(),
+            direction: cmd.direction,
+            distance: cmd.distance,
+            transit: !cont,
+        })
     }
 
     /// Executes one motion from observation `obs` (updated in place) and returns its record.
-    pub fn execute(&mut self, cycle: u64, motion: &ObjectMotion, guard: bool, obs: &mut State) -> MotionRecord {
+    pub fn execute(
+        &mut self,
+        cycle: u64,
+        motion: &ObjectMotion,
+        guard: bool,
+        obs: &mut State,
+    ) -> MotionRecord {
         let task = self.task;
         let i = task.index_of(motion.object).unwrap_or(0);
         let symmetry = task.objects[i].shape.symmetry;
         let before = obs.clone();
-        let predicted = self.model.simulate(&before, i, &motion.waypoints, None).state;
+        let predicted = self
+            .model
+            .simulate(&before, i, &motion.waypoints, None)
+            .state;
         let mut pushes = Vec::new();
         let mut end = MotionEnd::Reached;
         let before_near = self.near_boundary(obs);
         // Alg. 4 lines 1–5: skip the object when the first push cannot start
-        if motion.waypoints.is_empty() || self.strategy.next_push(task, obs, i, &motion.waypoints[0]).is_err() {
+        if motion.waypoints.is_empty()
+            || self
+                .strategy
+                .next_push(task, obs, i, &motion.waypoints[0])
+                .is_err()
+        {
             end = MotionEnd::Occluded;
         } else {
             'waypoints: for (k, wp) in motion.waypoints.iter().enumerate() {
@@ -325,7 +362,8 @@ impl<'a> Executor<'a> {
                 let mut best = obs.poses[i].position().dist(wp.position());
                 let (mut n, mut stall) = (0u32, 0u32);
                 while !self.reached(&obs.poses[i], wp, last, symmetry) {
-                    if n >= self.params.max_pushes_per_waypoint || stall >= self.params.stall_pushes {
+                    if n >= self.params.max_pushes_per_waypoint || stall >= self.params.stall_pushes
+                    {
                         end = MotionEnd::GaveUp;
                         break 'waypoints;
                     }
@@ -339,12 +377,17 @@ impl<'a> Executor<'a> {
                     };
                     pushes.push(rec);
                     let new_obs = self.world.observe();
-                    self.strategy.record(task, i, &cmd, &obs.poses[i], &new_obs.poses[i]);
+                    self.strategy
+                        .record(task, i, &cmd, &obs.poses[i], &new_obs.poses[i]);
                     *obs = new_obs;
                     n += 1;
                     // boundary monitor (Sec. VI): stop this motion as soon as an object that
                     // was inside comes near the edge; the guard then pushes it back
-                    if self.near_boundary(obs).iter().any(|j| !before_near.contains(j)) {
+                    if self
+                        .near_boundary(obs)
+                        .iter()
+                        .any(|j| !before_near.contains(j))
+                    {
                         end = MotionEnd::GaveUp;
                         break 'waypoints;
                     }
@@ -387,7 +430,9 @@ impl<'a> Executor<'a> {
     /// Indices of the objects closer to the workspace boundary than the guard margin.
     pub fn near_boundary(&self, obs: &State) -> Vec<usize> {
         let m = self.params.guard_margin * self.task.object_scale();
-        (0..obs.len()).filter(|&j| self.task.workspace.inner_margin(obs.position(j)) < m).collect()
+        (0..obs.len())
+            .filter(|&j| self.task.workspace.inner_margin(obs.position(j)) < m)
+            .collect()
     }
 
     /// Boundary guard (Sec. VI): motions that push objects near the out-of-bounds band back
@@ -401,7 +446,11 @@ impl<'a> Executor<'a> {
             if task.workspace.inner_margin(p.position()) < self.params.guard_margin * scale {
                 let dir = (c - p.position()).normalized();
                 let target = p.position() + dir * (self.params.guard_distance * scale);
-                out.push(ObjectMotion { object: task.objects[j].id, waypoints: vec![Pose2::from_parts(target, p.theta)], mode: MotionMode::Other });
+                out.push(ObjectMotion {
+                    object: task.objects[j].id,
+                    waypoints: vec![Pose2::from_parts(target, p.theta)],
+                    mode: MotionMode::Other,
+                });
             }
         }
         out
@@ -412,7 +461,14 @@ impl<'a> Executor<'a> {
 /// observe, replan, until the goal holds on the observation or a budget ends.
 /// `planning_budget_s` limits the planner's total wall time; `record_every` > 0 records
 /// frames every that many physics steps (for animations).
-pub fn run_closed_loop(planner: &mut dyn Planner, task: &Task, seed: u64, planning_budget_s: f64, params: &RunParams, observer: &mut dyn RunObserver) -> Run {
+pub fn run_closed_loop(
+    planner: &mut dyn Planner,
+    task: &Task,
+    seed: u64,
+    planning_budget_s: f64,
+    params: &RunParams,
+    observer: &mut dyn RunObserver,
+) -> Run {
     run_closed_loop_recorded(planner, task, seed, planning_budget_s, params, observer, 0)
 }
 
@@ -433,7 +489,9 @@ pub fn run_closed_loop_recorded(
     let mut ex = Executor::new(task, params, seed);
     ex.world.record_every = record_every;
     if record_every > 0 {
-        ex.world.frames.push((ex.world.true_state(), ex.world.pusher_pose(), true));
+        ex.world
+            .frames
+            .push((ex.world.true_state(), ex.world.pusher_pose(), true));
     }
     let frames_per_look = ex.params.observation_frames;
     let mut obs = ex.world.observe_filtered(frames_per_look);
@@ -484,10 +542,24 @@ pub fn run_closed_loop_recorded(
         }
         let t0 = Instant::now();
         let budget = Budget::seconds((planning_budget_s - planning).max(0.0));
-        let out = planner.solve(&Problem { task: planning_task, start: &obs, seed, cycle }, &budget, &mut ());
+        let out = planner.solve(
+            &Problem {
+                task: planning_task,
+                start: &obs,
+                seed,
+                cycle,
+            },
+            &budget,
+            &mut (),
+        );
         planning += t0.elapsed().as_secs_f64();
         observer.cycle_planned(cycle, &out);
-        cycles.push(CycleRecord { status: out.status, motions: out.plan.motions(), planning_time_s: out.planning_time_s, start_heuristic: planning_task.goal.heuristic(planning_task, &obs) });
+        cycles.push(CycleRecord {
+            status: out.status,
+            motions: out.plan.motions(),
+            planning_time_s: out.planning_time_s,
+            start_heuristic: planning_task.goal.heuristic(planning_task, &obs),
+        });
         if out.status == PlanStatus::UnsupportedTask {
             stop = StopReason::PlannerError;
             break;
@@ -495,7 +567,9 @@ pub fn run_closed_loop_recorded(
         // InvalidStart: an object is observed outside the workspace; the boundary guard
         // brings it back before the next cycle (or the idle count ends the run).
         for step in &out.plan.steps {
-            let PlanStep::Motion(m) = &step.step else { continue };
+            let PlanStep::Motion(m) = &step.step else {
+                continue;
+            };
             let rec = ex.execute(cycle, m, false, &mut obs);
             changed |= !rec.pushes.is_empty();
             observer.motion_executed(&rec, task);
@@ -520,9 +594,16 @@ pub fn run_closed_loop_recorded(
     let truth = ex.world.true_state();
     let report_true = task.goal.report(task, &truth);
     let totals = ex.world.totals();
-    let executed: Vec<&MotionRecord> = motions.iter().filter(|m| m.end != MotionEnd::Occluded).collect();
+    let executed: Vec<&MotionRecord> = motions
+        .iter()
+        .filter(|m| m.end != MotionEnd::Occluded)
+        .collect();
     let n = executed.len() as u64;
-    let gap = if executed.is_empty() { 0.0 } else { executed.iter().map(|m| m.model_gap_m).sum::<f64>() / executed.len() as f64 };
+    let gap = if executed.is_empty() {
+        0.0
+    } else {
+        executed.iter().map(|m| m.model_gap_m).sum::<f64>() / executed.len() as f64
+    };
     let report = RunReport {
         success: report_true.satisfied,
         observed_success: planning_task.goal.satisfied(planning_task, &obs),
@@ -545,5 +626,10 @@ pub fn run_closed_loop_recorded(
         at_goal_over_time: over_time,
     };
     let frames = std::mem::take(&mut ex.world.frames);
-    Run { report, cycles, motions, frames }
+    Run {
+        report,
+        cycles,
+        motions,
+        frames,
+    }
 }

@@ -33,7 +33,10 @@ fn same_seed_same_run() {
     assert_eq!(a.report.motions, b.report.motions);
     assert_eq!(a.report.pushes, b.report.pushes);
     assert_eq!(a.report.travel_m.to_bits(), b.report.travel_m.to_bits());
-    assert_eq!(serde_json::to_string(&a.motions).unwrap(), serde_json::to_string(&b.motions).unwrap());
+    assert_eq!(
+        serde_json::to_string(&a.motions).unwrap(),
+        serde_json::to_string(&b.motions).unwrap()
+    );
 }
 
 #[test]
@@ -42,7 +45,11 @@ fn execution_differs_from_the_model_and_the_gap_is_measured() {
     let r = run(&task, 1);
     assert!(r.report.success, "{:?}", r.report);
     // Γ's friction, mass and sensing differ from Π: predictions are off by millimetres
-    assert!(r.report.model_gap_m > 0.001 && r.report.model_gap_m < 0.05, "gap {}", r.report.model_gap_m);
+    assert!(
+        r.report.model_gap_m > 0.001 && r.report.model_gap_m < 0.05,
+        "gap {}",
+        r.report.model_gap_m
+    );
 }
 
 #[test]
@@ -60,7 +67,14 @@ fn boundary_guard_brings_an_object_back() {
     // and executing it in Γ moves the real object inward
     let mut world_obs = ex.world.observe();
     let p = world_obs.position(0);
-    let m = corral_core::plan::ObjectMotion { object: task.objects[0].id, waypoints: vec![Pose2::from_parts(p + corral_core::Vec2::new(-0.04, 0.0), 0.0)], mode: corral_core::plan::MotionMode::Other };
+    let m = corral_core::plan::ObjectMotion {
+        object: task.objects[0].id,
+        waypoints: vec![Pose2::from_parts(
+            p + corral_core::Vec2::new(-0.04, 0.0),
+            0.0,
+        )],
+        mode: corral_core::plan::MotionMode::Other,
+    };
     let rec = ex.execute(0, &m, true, &mut world_obs);
     assert_ne!(rec.end, MotionEnd::Occluded);
     assert!(world_obs.position(0).x < p.x - 0.02, "{:?}", rec.end);

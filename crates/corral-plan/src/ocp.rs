@@ -107,7 +107,9 @@ impl OcpPlanner<RapierObjectModel> {
     /// OCP for a task, with Π built from `params.physics`.
     pub fn new(task: &Task, params: OcpParams) -> Self {
         let mut physics = params.physics.clone();
-        physics.validity_margin = physics.validity_margin.max(params.boundary_margin * task.object_scale());
+        physics.validity_margin = physics
+            .validity_margin
+            .max(params.boundary_margin * task.object_scale());
         let model = RapierObjectModel::new(task, physics);
         Self::with_model(model, params)
     }
@@ -434,7 +436,10 @@ impl<M: ObjectCentricModel> Planner for OcpPlanner<M> {
             // Objects observed outside the workspace but on the table are tolerated: Π then
             // requires that no motion moves them further out (see corral-sim); poses off the
             // table or non-finite cannot be planned from.
-            let msg = format!("object {} is outside the workspace, off the table", task.objects[k].id);
+            let msg = format!(
+                "object {} is outside the workspace, off the table",
+                task.objects[k].id
+            );
             return finish(
                 PlanStatus::InvalidStart,
                 Plan::default(),

@@ -379,17 +379,31 @@ mod tests {
         assert_eq!(c, g.center(1, 0));
         // an analytic optimum off the cell centres beats every centre
         let c = g
-            .optimal_position(|p| (p.x - 2.2).abs(), &[Vec2::new(2.2, 0.5)], |_| 0.0, None, None)
+            .optimal_position(
+                |p| (p.x - 2.2).abs(),
+                &[Vec2::new(2.2, 0.5)],
+                |_| 0.0,
+                None,
+                None,
+            )
             .unwrap();
         assert_eq!(c, Vec2::new(2.2, 0.5));
         // unless it lies in a blocked cell
         let c = g
-            .optimal_position(|p| (p.x - 0.2).abs(), &[Vec2::new(0.2, 0.5)], |_| 0.0, None, None)
+            .optimal_position(
+                |p| (p.x - 0.2).abs(),
+                &[Vec2::new(0.2, 0.5)],
+                |_| 0.0,
+                None,
+                None,
+            )
             .unwrap();
         assert_eq!(c, g.center(1, 0));
         // a restriction limits the cells searched
         let only_last = |p: Vec2| p.x > 3.0;
-        let c = g.optimal_position(|p| (p.x - 1.5).abs(), &[], |_| 0.0, None, Some(&only_last)).unwrap();
+        let c = g
+            .optimal_position(|p| (p.x - 1.5).abs(), &[], |_| 0.0, None, Some(&only_last))
+            .unwrap();
         assert_eq!(c, g.center(3, 0));
     }
 }

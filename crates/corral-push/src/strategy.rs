@@ -113,11 +113,21 @@ pub struct PushCommand {
 
 fn fold(shape: &Shape, u: PushAction) -> (PushAction, f64) {
     // rotate (α, β) by a multiple of the symmetry period so α lies in [0, period)
-    let period = if shape.symmetry == 0 { TAU } else { TAU / shape.symmetry as f64 };
+    let period = if shape.symmetry == 0 {
+        TAU
+    } else {
+        TAU / shape.symmetry as f64
+    };
     let a = u.alpha.rem_euclid(TAU);
     let k = (a / period).floor();
     let rot = -k * period;
-    (PushAction { alpha: wrap_angle(u.alpha + rot), beta: wrap_angle(u.beta + rot) }, rot)
+    (
+        PushAction {
+            alpha: wrap_angle(u.alpha + rot),
+            beta: wrap_angle(u.beta + rot),
+        },
+        rot,
+    )
 }
 
 fn rotate_pose(p: Pose2, a: f64) -> Pose2 {
@@ -131,7 +141,11 @@ impl ObjectPushModel {
         let delta = wrap_angle(u.alpha - u.beta - PI);
         let along = p.prior_slip * delta.cos().max(0.0);
         let d = Vec2::from_angle(u.beta) * along;
-        Pose2::new(d.x, d.y, p.prior_turn * delta.sin() / shape.bounding_radius().max(1e-3))
+        Pose2::new(
+            d.x,
+            d.y,
+            p.prior_turn * delta.sin() / shape.bounding_radius().max(1e-3),
+        )
     }
 
     /// The estimated response per metre to push `u` (body frame).
@@ -164,14 +178,25 @@ impl ObjectPushModel {
 
     /// Records the response to push `u` of length `distance` that moved the object from
     /// `before` to `after` (observed poses).
-    pub fn record(&mut self, shape: &Shape, u: PushAction, distance: f64, before: &Pose2, after: &Pose2, max_history: usize) {
-        if !(distance > 1e-4) || !before.is_finite() || !after.is_finite() {
+    pub fn record(
+        &mut self,
+        shape: &Shape,
+        u: PushAction,
+        distance: f64,
+        before: &Pose2,
+        after: &Pose2,
+        max_history: usize,
+    ) {
+        if distance.is_nan() || distance <= 1e-4 || !before.is_finite() || !after.is_finite() {
             return;
         }
         let rel = before.relative(after);
         let per = Pose2::new(rel.x / distance, rel.y / distance, rel.theta / distance);
         let (q, rot) = fold(shape, u);
-        self.history.push_back(PushResponse { u: q, per_metre: rotate_pose(per, rot) });
+        self.history.push_back(PushResponse {
+            u: q,
+            per_metre: rotate_pose(per, rot),
+        });
         while self.history.len() > max_history.max(1) {
             self.history.pop_front();
         }
@@ -197,28 +222,49 @@ pub struct ClosedLoopPusher {
 impl ClosedLoopPusher {
     /// A strategy with the given parameters.
     pub fn new(params: StrategyParams, push: PushParams) -> Self {
-        Self { params, push, models: HashMap::new() }
+        Self {
+            params,
+            push,
+            models: HashMap::new(),
+        }
     }
 
     fn cost(&self, shape: &Shape, pose: &Pose2, target: &Pose2) -> f64 {
         let dp = pose.position().dist2(target.position());
-        let dth = symmetric_angle_diff(pose.theta, target.theta, shape.symmetry) * shape.bounding_radius();
+        let dth = symmetric_angle_diff(pose.theta, target.theta, shape.symmetry)
+            * shape.bounding_radius();
         dp + self.params.orientation_weight * dth * dth
     }
 
     fn candidates(&self, pose: &Pose2, target: &Pose2) -> Vec<PushAction> {
         let p = &self.params;
         let d = target.position() - pose.position();
-        let base = if d.norm() > 1e-9 { d.angle() } else { pose.theta };
+        let base = if d.norm() > 1e-9 {
+            d.angle()
+        } else {
+            pose.theta
+        };
         let mut out = Vec::new();
         let nd = p.direction_steps as i64;
         let nc = p.contact_steps as i64;
         for a in -nd..=nd {
-            let dir = base + if nd > 0 { p.direction_spread * a as f64 / nd as f64 } else { 0.0 };
+            let dir = base
+                + if nd > 0 {
+                    p.direction_spread * a as f64 / nd as f64
+                } else {
+                    0.0
+                };
             let beta = wrap_angle(dir - pose.theta);
             for c in -nc..=nc {
-                let delta = if nc > 0 { p.contact_spread * c as f64 / nc as f64 } else { 0.0 };
-                out.push(PushAction { alpha: wrap_angle(beta + PI + delta), beta });
+                let delta = if nc > 0 {
+                    p.contact_spread * c as f64 / nc as f64
+                } else {
+                    0.0
+                };
+                out.push(PushAction {
+                    alpha: wrap_angle(beta + PI + delta),
+                    beta,
+                });
             }
         }
         out
@@ -227,7 +273,13 @@ impl ClosedLoopPusher {
     /// The next push for object `object` (index) toward `target`, given the observed
     /// arrangement. Fails with the reason when no candidate push can start (OCCLUDED(P₀) for
     /// every candidate, or off the table).
-    pub fn next_push(&self, task: &Task, observed: &State, object: usize, target: &Pose2) -> Result<PushCommand, Infeasible> {
+    pub fn next_push(
+        &self,
+        task: &Task,
+        observed: &State,
+        object: usize,
+        target: &Pose2,
+    ) -> Result<PushCommand, Infeasible> {
         let o = &task.objects[object];
         let model = self.models.get(&o.id).cloned().unwrap_or_default();
         let pose = observed.poses[object];
@@ -256,11 +308,20 @@ impl ClosedLoopPusher {
             let mut best_total = f64::INFINITY;
             for cand in scored.iter().take(6) {
                 let s1 = cand.2;
-                let d2 = s1.position().dist(target.position()).clamp(p.min_push_distance, p.push_distance);
+                let d2 = s1
+                    .position()
+                    .dist(target.position())
+                    .clamp(p.min_push_distance, p.push_distance);
                 let follow = self
                     .candidates(&s1, target)
                     .into_iter()
-                    .map(|u2| self.cost(&o.shape, &apply(&s1, &model.predict(&o.shape, u2, p), d2), target))
+                    .map(|u2| {
+                        self.cost(
+                            &o.shape,
+                            &apply(&s1, &model.predict(&o.shape, u2, p), d2),
+                            target,
+                        )
+                    })
                     .fold(f64::INFINITY, f64::min);
                 let total = follow + 0.25 * cand.0;
                 if total < best_total {
@@ -270,14 +331,34 @@ impl ClosedLoopPusher {
             }
         }
         let (_, u, predicted, start) = best;
-        Ok(PushCommand { u, start, direction: wrap_angle(pose.theta + u.beta), distance: d1, predicted })
+        Ok(PushCommand {
+            u,
+            start,
+            direction: wrap_angle(pose.theta + u.beta),
+            distance: d1,
+            predicted,
+        })
     }
 
     /// Records what a push did to the object (observed poses before and after).
-    pub fn record(&mut self, task: &Task, object: usize, cmd: &PushCommand, before: &Pose2, after: &Pose2) {
+    pub fn record(
+        &mut self,
+        task: &Task,
+        object: usize,
+        cmd: &PushCommand,
+        before: &Pose2,
+        after: &Pose2,
+    ) {
         let o = &task.objects[object];
         let max = self.params.max_history;
-        self.models.entry(o.id).or_default().record(&o.shape, cmd.u, cmd.distance, before, after, max);
+        self.models.entry(o.id).or_default().record(
+            &o.shape,
+            cmd.u,
+            cmd.distance,
+            before,
+            after,
+            max,
+        );
     }
 
     /// Pushes remembered for an object.
@@ -297,9 +378,27 @@ mod tests {
     #[test]
     fn prior_moves_along_the_push_and_turns_with_the_offset() {
         let p = StrategyParams::default();
-        let straight = ObjectPushModel::prior(&cube(), PushAction { alpha: PI, beta: 0.0 }, &p);
-        assert!((straight.x - p.prior_slip).abs() < 1e-12 && straight.y.abs() < 1e-12 && straight.theta.abs() < 1e-12);
-        let left = ObjectPushModel::prior(&cube(), PushAction { alpha: PI + 0.5, beta: 0.0 }, &p);
+        let straight = ObjectPushModel::prior(
+            &cube(),
+            PushAction {
+                alpha: PI,
+                beta: 0.0,
+            },
+            &p,
+        );
+        assert!(
+            (straight.x - p.prior_slip).abs() < 1e-12
+                && straight.y.abs() < 1e-12
+                && straight.theta.abs() < 1e-12
+        );
+        let left = ObjectPushModel::prior(
+            &cube(),
+            PushAction {
+                alpha: PI + 0.5,
+                beta: 0.0,
+            },
+            &p,
+        );
         assert!(left.theta > 0.0 && left.x < straight.x);
     }
 
@@ -307,16 +406,29 @@ mod tests {
     fn learning_replaces_the_prior_near_observed_pushes() {
         let p = StrategyParams::default();
         let mut m = ObjectPushModel::default();
-        let u = PushAction { alpha: PI, beta: 0.0 };
+        let u = PushAction {
+            alpha: PI,
+            beta: 0.0,
+        };
         // the object really moves 0.5 m per m and drifts to +y
         for _ in 0..10 {
-            m.record(&cube(), u, 0.02, &Pose2::new(0.0, 0.0, 0.0), &Pose2::new(0.01, 0.002, 0.0), 64);
+            m.record(
+                &cube(),
+                u,
+                0.02,
+                &Pose2::new(0.0, 0.0, 0.0),
+                &Pose2::new(0.01, 0.002, 0.0),
+                64,
+            );
         }
         let r = m.predict(&cube(), u, &p);
         assert!((r.x - 0.5).abs() < 0.05, "{r:?}");
         assert!((r.y - 0.1).abs() < 0.02, "{r:?}");
         // far from any observation the prior still rules
-        let far = PushAction { alpha: PI + 0.7, beta: PI / 2.0 + 0.4 };
+        let far = PushAction {
+            alpha: PI + 0.7,
+            beta: PI / 2.0 + 0.4,
+        };
         let rp = ObjectPushModel::prior(&cube(), far, &p);
         let rf = m.predict(&cube(), far, &p);
         assert!((rf.x - rp.x).abs() < 0.05 && (rf.y - rp.y).abs() < 0.05);
@@ -328,10 +440,27 @@ mod tests {
         let mut m = ObjectPushModel::default();
         // pushes toward +x on the −x face
         for _ in 0..10 {
-            m.record(&cube(), PushAction { alpha: PI, beta: 0.0 }, 0.02, &Pose2::default(), &Pose2::new(0.012, 0.0, 0.0), 64);
+            m.record(
+                &cube(),
+                PushAction {
+                    alpha: PI,
+                    beta: 0.0,
+                },
+                0.02,
+                &Pose2::default(),
+                &Pose2::new(0.012, 0.0, 0.0),
+                64,
+            );
         }
         // a push toward +y on the −y face of a square is the same push rotated by 90°
-        let r = m.predict(&cube(), PushAction { alpha: -PI / 2.0, beta: PI / 2.0 }, &p);
+        let r = m.predict(
+            &cube(),
+            PushAction {
+                alpha: -PI / 2.0,
+                beta: PI / 2.0,
+            },
+            &p,
+        );
         assert!((r.y - 0.6).abs() < 0.05 && r.x.abs() < 0.02, "{r:?}");
     }
 

@@ -6,7 +6,10 @@
 //! a straight line, and lowers only where its footprint is free; while down it is a kinematic
 //! body that pushes objects through contact and cannot pass through them.
 
-use crate::world::{apply_table_friction, empty_world, insert_object, object_templates, obstacle_shapes, read_poses, to_pose, BodyTemplate};
+use crate::world::{
+    apply_table_friction, empty_world, insert_object, object_templates, obstacle_shapes,
+    read_poses, to_pose, BodyTemplate,
+};
 use crate::TABLE_GRAVITY;
 use corral_core::math::{wrap_angle, Pose2, Vec2};
 use corral_core::rng::{stream, Rng, Stream};
@@ -157,11 +160,19 @@ impl ExecutionWorld {
         for (k, (t, p)) in templates.iter().zip(&start.poses).enumerate() {
             let m = DrawnMaterial {
                 table_friction: params.table_friction.sample(&mut mrng),
-                contact_friction: task.objects[k].friction * params.contact_friction_scale.sample(&mut mrng),
+                contact_friction: task.objects[k].friction
+                    * params.contact_friction_scale.sample(&mut mrng),
                 mass: task.objects[k].mass * params.mass_scale.sample(&mut mrng),
             };
             let scale = (m.mass / task.objects[k].mass) as f32;
-            handles.push(insert_object(&mut world, t, p, false, scale, m.contact_friction as f32));
+            handles.push(insert_object(
+                &mut world,
+                t,
+                p,
+                false,
+                scale,
+                m.contact_friction as f32,
+            ));
             materials.push(m);
         }
         for s in obstacle_shapes(task) {
@@ -169,12 +180,20 @@ impl ExecutionWorld {
         }
         // The pusher starts lifted, parked above the table's lower-left corner.
         let park = Pose2::new(task.workspace.min.x, task.workspace.min.y, 0.0);
-        let pusher_body = world.insert_body(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&park)));
+        let pusher_body =
+            world.insert_body(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&park)));
         let shape = match task.pusher {
             Pusher::Disk { radius } => SharedShape::ball(radius as f32),
-            Pusher::Fence { width, thickness } => SharedShape::cuboid(thickness as f32 / 2.0, width as f32 / 2.0),
+            Pusher::Fence { width, thickness } => {
+                SharedShape::cuboid(thickness as f32 / 2.0, width as f32 / 2.0)
+            }
         };
-        let pusher_collider = world.insert_collider(ColliderBuilder::new(shape).friction(params.pusher_friction as f32).enabled(false), Some(pusher_body));
+        let pusher_collider = world.insert_collider(
+            ColliderBuilder::new(shape)
+                .friction(params.pusher_friction as f32)
+                .enabled(false),
+            Some(pusher_body),
+        );
         Self {
             obs_rng: stream(seed, Stream::Observation),
             params,
@@ -263,7 +282,8 @@ impl ExecutionWorld {
 
     fn record(&mut self) {
         if self.record_every > 0 && self.totals.steps.is_multiple_of(self.record_every as u64) {
-            self.frames.push((self.true_state(), self.pusher_pose, self.lifted));
+            self.frames
+                .push((self.true_state(), self.pusher_pose, self.lifted));
         }
     }
 
@@ -285,7 +305,8 @@ impl ExecutionWorld {
             b.set_position(to_pose(&pose), true);
         }
         if self.record_every > 0 {
-            self.frames.push((self.true_state(), self.pusher_pose, true));
+            self.frames
+                .push((self.true_state(), self.pusher_pose, true));
         }
         d
     }
@@ -296,7 +317,11 @@ impl ExecutionWorld {
             return Ok(());
         }
         let foot = self.pusher.convex(&self.pusher_pose);
-        if !self.task.workspace.contains_outer(self.pusher_pose.position()) {
+        if !self
+            .task
+            .workspace
+            .contains_outer(self.pusher_pose.position())
+        {
             return Err(LowerError::OffTable);
         }
         let s = self.true_state();
@@ -323,7 +348,11 @@ impl ExecutionWorld {
         let dv = TABLE_GRAVITY * self.params.dt;
         for (i, h) in self.handles.iter().enumerate() {
             if let Some(b) = self.world.bodies.get_mut(*h) {
-                apply_table_friction(b, dv * self.materials[i].table_friction, self.templates[i].spin_factor);
+                apply_table_friction(
+                    b,
+                    dv * self.materials[i].table_friction,
+                    self.templates[i].spin_factor,
+                );
             }
         }
         self.totals.steps += 1;
@@ -334,13 +363,21 @@ impl ExecutionWorld {
     /// `omega` (rad/s) for `duration` seconds, then lets the pushed objects come to rest.
     /// Returns the path length travelled. Does nothing while lifted.
     pub fn command_velocity(&mut self, v: Vec2, omega: f64, duration: f64) -> f64 {
-        if self.lifted || !(duration > 0.0) || !v.is_finite() || !omega.is_finite() {
+        if self.lifted
+            || duration.is_nan()
+            || duration <= 0.0
+            || !v.is_finite()
+            || !omega.is_finite()
+        {
             return 0.0;
         }
         let n = ((duration / self.params.dt).ceil() as u64).max(1);
         let dt = duration / n as f64;
         for _ in 0..n {
-            let next = Pose2::from_parts(self.pusher_pose.position() + v * dt, wrap_angle(self.pusher_pose.theta + omega * dt));
+            let next = Pose2::from_parts(
+                self.pusher_pose.position() + v * dt,
+                wrap_angle(self.pusher_pose.theta + omega * dt),
+            );
             if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
                 b.set_next_kinematic_position(to_pose(&next));
             }
@@ -368,7 +405,12 @@ impl ExecutionWorld {
     /// Steps until every object is (nearly) at rest, at most `max_settle_steps`.
     pub fn settle(&mut self) {
         for _ in 0..self.params.max_settle_steps {
-            let moving = self.handles.iter().any(|h| self.world.bodies.get(*h).is_some_and(|b| !b.is_sleeping() && b.linvel().length_squared() > 1e-6));
+            let moving = self.handles.iter().any(|h| {
+                self.world
+                    .bodies
+                    .get(*h)
+                    .is_some_and(|b| !b.is_sleeping() && b.linvel().length_squared() > 1e-6)
+            });
             if !moving {
                 break;
             }

@@ -114,7 +114,9 @@ pub(crate) fn object_templates(task: &Task) -> Vec<BodyTemplate> {
                 .shape
                 .parts
                 .iter()
-                .filter_map(|part| shared_shape(&part.primitive).map(|s| (to_pose(&part.offset), s)))
+                .filter_map(|part| {
+                    shared_shape(&part.primitive).map(|s| (to_pose(&part.offset), s))
+                })
                 .collect();
             let area = o.shape.area().max(1e-9);
             BodyTemplate {
@@ -133,7 +135,11 @@ pub(crate) fn obstacle_shapes(task: &Task) -> Vec<SharedShape> {
     task.obstacles
         .iter()
         .filter_map(|ob| {
-            let pts: Vec<Vector> = ob.polygon.iter().map(|p| Vector::new(p.x as f32, p.y as f32)).collect();
+            let pts: Vec<Vector> = ob
+                .polygon
+                .iter()
+                .map(|p| Vector::new(p.x as f32, p.y as f32))
+                .collect();
             SharedShape::convex_hull(&pts)
         })
         .collect()
@@ -151,15 +157,29 @@ pub(crate) fn empty_world(dt: f64, length_unit: f32, solver_iterations: usize) -
 
 /// Inserts an object body with its colliders; `density_scale` and `friction` let the
 /// execution world randomise the material.
-pub(crate) fn insert_object(world: &mut PhysicsWorld, t: &BodyTemplate, pose: &Pose2, kinematic: bool, density_scale: f32, friction: f32) -> RigidBodyHandle {
+pub(crate) fn insert_object(
+    world: &mut PhysicsWorld,
+    t: &BodyTemplate,
+    pose: &Pose2,
+    kinematic: bool,
+    density_scale: f32,
+    friction: f32,
+) -> RigidBodyHandle {
     let builder = if kinematic {
         RigidBodyBuilder::kinematic_position_based()
     } else {
-        RigidBodyBuilder::dynamic().sleeping(true).linear_damping(0.0).angular_damping(0.0)
+        RigidBodyBuilder::dynamic()
+            .sleeping(true)
+            .linear_damping(0.0)
+            .angular_damping(0.0)
     };
     let h = world.insert_body(builder.pose(to_pose(pose)));
     for (off, s) in &t.parts {
-        let c = ColliderBuilder::new(s.clone()).position(*off).density(t.density * density_scale).friction(friction).restitution(0.0);
+        let c = ColliderBuilder::new(s.clone())
+            .position(*off)
+            .density(t.density * density_scale)
+            .friction(friction)
+            .restitution(0.0);
         world.insert_collider(c, Some(h));
     }
     h
@@ -173,23 +193,39 @@ pub(crate) fn apply_table_friction(b: &mut RigidBody, dv: f64, spin_factor: f64)
     }
     let v = b.linvel();
     let speed = (v.x as f64).hypot(v.y as f64);
-    let nv = if speed <= dv { Vector::ZERO } else { v * ((speed - dv) / speed) as f32 };
+    let nv = if speed <= dv {
+        Vector::ZERO
+    } else {
+        v * ((speed - dv) / speed) as f32
+    };
     let w = b.angvel() as f64;
     let dw = dv * spin_factor;
-    let nw = if w.abs() <= dw { 0.0 } else { w - dw * w.signum() };
+    let nw = if w.abs() <= dw {
+        0.0
+    } else {
+        w - dw * w.signum()
+    };
     b.set_linvel(nv, false);
     b.set_angvel(nw as f32, false);
 }
 
 /// Reads body poses (falls back to `fallback` for missing bodies).
-pub(crate) fn read_poses(world: &PhysicsWorld, handles: &[RigidBodyHandle], fallback: &State) -> State {
+pub(crate) fn read_poses(
+    world: &PhysicsWorld,
+    handles: &[RigidBodyHandle],
+    fallback: &State,
+) -> State {
     let mut poses = Vec::with_capacity(handles.len());
     for (k, h) in handles.iter().enumerate() {
         match world.bodies.get(*h) {
             Some(b) => {
                 let t = b.translation();
                 let r: &Rotation = b.rotation();
-                poses.push(Pose2::new(t.x as f64, t.y as f64, wrap_angle(r.angle() as f64)));
+                poses.push(Pose2::new(
+                    t.x as f64,
+                    t.y as f64,
+                    wrap_angle(r.angle() as f64),
+                ));
             }
             None => poses.push(fallback.poses[k]),
         }
@@ -237,7 +273,11 @@ impl RapierObjectModel {
         Self {
             params,
             templates: object_templates(task),
-            radii: task.objects.iter().map(|o| o.shape.bounding_radius()).collect(),
+            radii: task
+                .objects
+                .iter()
+                .map(|o| o.shape.bounding_radius())
+                .collect(),
             obstacles: obstacle_shapes(task),
             inner_min: [lo.x, lo.y],
             inner_max: [hi.x, hi.y],
@@ -252,11 +292,18 @@ impl RapierObjectModel {
 
     /// Signed distance of a position to the inner workspace boundary (positive inside).
     fn margin(&self, x: f64, y: f64) -> f64 {
-        (x - self.inner_min[0]).min(self.inner_max[0] - x).min(y - self.inner_min[1]).min(self.inner_max[1] - y)
+        (x - self.inner_min[0])
+            .min(self.inner_max[0] - x)
+            .min(y - self.inner_min[1])
+            .min(self.inner_max[1] - y)
     }
 
     fn build(&self, start: &State, active: usize) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
-        let mut world = empty_world(self.params.dt, self.length_unit, self.params.solver_iterations);
+        let mut world = empty_world(
+            self.params.dt,
+            self.length_unit,
+            self.params.solver_iterations,
+        );
         let handles = self
             .templates
             .iter()
@@ -299,14 +346,23 @@ impl RapierObjectModel {
     }
 
     /// The rollout of a motion that touches nothing, or `None` if it might touch something.
-    fn contact_free(&self, start: &State, object: usize, waypoints: &[Pose2], required: &[f64]) -> Option<Rollout> {
+    fn contact_free(
+        &self,
+        start: &State,
+        object: usize,
+        waypoints: &[Pose2],
+        required: &[f64],
+    ) -> Option<Rollout> {
         const SKIN: f64 = 0.002;
         let ri = self.radii[object];
         let mut a = start.poses[object].position();
         for wp in waypoints {
             let b = wp.position();
             for (j, q) in start.poses.iter().enumerate() {
-                if j != object && corral_core::geometry::point_segment_distance(q.position(), a, b) <= ri + self.radii[j] + SKIN {
+                if j != object
+                    && corral_core::geometry::point_segment_distance(q.position(), a, b)
+                        <= ri + self.radii[j] + SKIN
+                {
                     return None;
                 }
             }
@@ -320,13 +376,23 @@ impl RapierObjectModel {
             // the rectangle is convex: checking the waypoints checks the straight segments
             if self.margin(wp.x, wp.y) < required[object] {
                 state.poses[object] = Pose2::from_parts(wp.position(), wrap_angle(theta));
-                return Some(Rollout { state, end: RolloutEnd::OutOfBounds, steps, out_of_bounds: Some(object) });
+                return Some(Rollout {
+                    state,
+                    end: RolloutEnd::OutOfBounds,
+                    steps,
+                    out_of_bounds: Some(object),
+                });
             }
         }
         if let Some(last) = waypoints.last() {
             state.poses[object] = Pose2::from_parts(last.position(), wrap_angle(theta));
         }
-        Some(Rollout { state, end: RolloutEnd::Completed, steps, out_of_bounds: None })
+        Some(Rollout {
+            state,
+            end: RolloutEnd::Completed,
+            steps,
+            out_of_bounds: None,
+        })
     }
 
     fn read_state(world: &PhysicsWorld, handles: &[RigidBodyHandle], start: &State) -> State {
@@ -523,12 +589,19 @@ mod tests {
         let m = RapierObjectModel::new(&task, PhysicsParams::default());
         let w = [Pose2::new(-0.1, 0.15, 0.5), Pose2::new(-0.2, 0.15, -0.3)];
         let fast = m.simulate(&task.initial, 0, &w, None);
-        let mut rec = Recording { every: 1000, frames: Vec::new() };
+        let mut rec = Recording {
+            every: 1000,
+            frames: Vec::new(),
+        };
         let stepped = m.simulate(&task.initial, 0, &w, Some(&mut rec));
         assert_eq!(fast.end, stepped.end);
         assert_eq!(fast.steps, stepped.steps);
         for (a, b) in fast.state.poses.iter().zip(&stepped.state.poses) {
-            assert!(a.position().dist(b.position()) < 1e-6 && wrap_angle(a.theta - b.theta).abs() < 1e-5, "{a:?} {b:?}");
+            assert!(
+                a.position().dist(b.position()) < 1e-6
+                    && wrap_angle(a.theta - b.theta).abs() < 1e-5,
+                "{a:?} {b:?}"
+            );
         }
     }
 
