@@ -363,19 +363,12 @@ pub fn plan(a: PlanArgs) -> Result<()> {
             .with_context(|| format!("writing {}", p.display()))?;
     }
     if let Some(p) = &a.render {
-        let mut physics = OcpParams::default().physics;
-        for o in &a.params {
-            if let Some(rest) = o.strip_prefix("physics.") {
-                if let Some((k, v)) = rest.split_once('=') {
-                    let mut op = OcpParams {
-                        physics: physics.clone(),
-                        ..OcpParams::default()
-                    };
-                    op.set(&format!("physics.{}", k.trim()), v.trim())?;
-                    physics = op.physics;
-                }
-            }
-        }
+        // animate with the planner's own Π, so the frames show what was planned
+        let physics = if a.planner == "ocp" {
+            registry::ocp_params(&a.params)?.physics
+        } else {
+            OcpParams::default().physics
+        };
         let frames = plan_frames(&task, &task.initial, &run.plan, &physics, 240);
         write_picture(p, &task, &frames)?;
     }

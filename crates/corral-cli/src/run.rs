@@ -125,12 +125,7 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
     let mut params = RunParams::default();
     // measure the model gap against the planner's own Π
     if a.planner == "ocp" {
-        let mut op = corral_plan::OcpParams::default();
-        for o in &a.params {
-            let (k, v) = corral_core::planner::split_param(o)?;
-            op.set(k, v)?;
-        }
-        params.model = op.physics;
+        params.model = registry::ocp_params(&a.params)?.physics;
     }
     let mut progress = Progress {
         enabled: !quiet_progress && std::io::stderr().is_terminal(),

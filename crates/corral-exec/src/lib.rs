@@ -457,6 +457,30 @@ impl<'a> Executor<'a> {
     }
 }
 
+/// Executes one motion, reports it to the observer and records it; returns whether any push
+/// was made.
+#[allow(clippy::too_many_arguments)]
+fn execute_recorded(
+    ex: &mut Executor<'_>,
+    cycle: u64,
+    m: &ObjectMotion,
+    guard: bool,
+    obs: &mut State,
+    observer: &mut dyn RunObserver,
+    motions: &mut Vec<MotionRecord>,
+    over_time: &mut Vec<(f64, f64)>,
+) -> bool {
+    let rec = ex.execute(cycle, m, guard, obs);
+    let pushed = !rec.pushes.is_empty();
+    observer.motion_executed(&rec, ex.task);
+    over_time.push((
+        rec.time_s,
+        rec.objects_at_goal as f64 / ex.task.len() as f64,
+    ));
+    motions.push(rec);
+    pushed
+}
+
 /// Runs Alg. 1 closed loop: plan from the observation, execute every planned motion in Γ,
 /// observe, replan, until the goal holds on the observation or a budget ends.
 /// `planning_budget_s` limits the planner's total wall time; `record_every` > 0 records
@@ -531,11 +555,16 @@ pub fn run_closed_loop_recorded(
         // the boundary guard first, then plan from what is observed
         let mut changed = false;
         for m in ex.guard_motions(&obs) {
-            let rec = ex.execute(cycle, &m, true, &mut obs);
-            changed |= !rec.pushes.is_empty();
-            observer.motion_executed(&rec, task);
-            over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
-            motions.push(rec);
+            changed |= execute_recorded(
+                &mut ex,
+                cycle,
+                &m,
+                true,
+                &mut obs,
+                observer,
+                &mut motions,
+                &mut over_time,
+            );
         }
         if changed {
             obs = ex.world.observe_filtered(frames_per_look);
@@ -570,18 +599,28 @@ pub fn run_closed_loop_recorded(
             let PlanStep::Motion(m) = &step.step else {
                 continue;
             };
-            let rec = ex.execute(cycle, m, false, &mut obs);
-            changed |= !rec.pushes.is_empty();
-            observer.motion_executed(&rec, task);
-            over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
-            motions.push(rec);
+            changed |= execute_recorded(
+                &mut ex,
+                cycle,
+                m,
+                false,
+                &mut obs,
+                observer,
+                &mut motions,
+                &mut over_time,
+            );
             // the boundary is monitored throughout execution (Sec. VI), not only between cycles
             for g in ex.guard_motions(&obs) {
-                let rec = ex.execute(cycle, &g, true, &mut obs);
-                changed |= !rec.pushes.is_empty();
-                observer.motion_executed(&rec, task);
-                over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
-                motions.push(rec);
+                changed |= execute_recorded(
+                    &mut ex,
+                    cycle,
+                    &g,
+                    true,
+                    &mut obs,
+                    observer,
+                    &mut motions,
+                    &mut over_time,
+                );
             }
             if ex.world.totals().time_s >= ex.params.max_execution_s {
                 break;

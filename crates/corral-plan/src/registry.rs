@@ -45,6 +45,16 @@ pub enum RegistryError {
     Param(#[from] ParamError),
 }
 
+/// OCP's parameters with `name=value` overrides applied.
+pub fn ocp_params(overrides: &[String]) -> Result<OcpParams, RegistryError> {
+    let mut p = OcpParams::default();
+    for o in overrides {
+        let (k, v) = split_param(o)?;
+        p.set(k, v)?;
+    }
+    Ok(p)
+}
+
 /// Creates planner `name` for `task`, applying `name=value` parameter overrides.
 ///
 /// ```
@@ -60,14 +70,7 @@ pub fn create(
     overrides: &[String],
 ) -> Result<Box<dyn Planner>, RegistryError> {
     match name {
-        "ocp" => {
-            let mut p = OcpParams::default();
-            for o in overrides {
-                let (k, v) = split_param(o)?;
-                p.set(k, v)?;
-            }
-            Ok(Box::new(OcpPlanner::new(task, p)))
-        }
+        "ocp" => Ok(Box::new(OcpPlanner::new(task, ocp_params(overrides)?))),
         _ => Err(RegistryError::UnknownPlanner {
             name: name.to_string(),
             known: planners().iter().map(|p| p.name.to_string()).collect(),
@@ -81,14 +84,7 @@ pub fn resolved_params(
     overrides: &[String],
 ) -> Result<Vec<(String, String)>, RegistryError> {
     match name {
-        "ocp" => {
-            let mut p = OcpParams::default();
-            for o in overrides {
-                let (k, v) = split_param(o)?;
-                p.set(k, v)?;
-            }
-            Ok(p.values())
-        }
+        "ocp" => Ok(ocp_params(overrides)?.values()),
         _ => Err(RegistryError::UnknownPlanner {
             name: name.to_string(),
             known: planners().iter().map(|p| p.name.to_string()).collect(),

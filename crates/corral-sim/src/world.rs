@@ -446,6 +446,12 @@ impl ObjectCentricModel for RapierObjectModel {
                 (self.margin(t.x as f64, t.y as f64) < required[k]).then_some(k)
             })
         };
+        let out_of_bounds = |world: &PhysicsWorld, steps: u32, k: usize| Rollout {
+            state: Self::read_state(world, &handles, start),
+            end: RolloutEnd::OutOfBounds,
+            steps,
+            out_of_bounds: Some(k),
+        };
         let rec = |world: &PhysicsWorld, steps: u32, record: &mut Option<&mut Recording>| {
             if let Some(r) = record.as_deref_mut() {
                 if r.every > 0 && steps.is_multiple_of(r.every) {
@@ -471,12 +477,7 @@ impl ObjectCentricModel for RapierObjectModel {
                 steps += 1;
                 rec(&world, steps, &mut record);
                 if let Some(k) = check(&world, &handles) {
-                    return Rollout {
-                        state: Self::read_state(&world, &handles, start),
-                        end: RolloutEnd::OutOfBounds,
-                        steps,
-                        out_of_bounds: Some(k),
-                    };
+                    return out_of_bounds(&world, steps, k);
                 }
             }
             current = Pose2::from_parts(wp.position(), current.theta + dth);
@@ -499,12 +500,7 @@ impl ObjectCentricModel for RapierObjectModel {
             steps += 1;
             rec(&world, steps, &mut record);
             if let Some(k) = check(&world, &handles) {
-                return Rollout {
-                    state: Self::read_state(&world, &handles, start),
-                    end: RolloutEnd::OutOfBounds,
-                    steps,
-                    out_of_bounds: Some(k),
-                };
+                return out_of_bounds(&world, steps, k);
             }
         }
         if let Some(r) = record {
