@@ -30,7 +30,8 @@ pub struct RunArgs {
     /// Total planning budget in seconds (default: the task's paper budget, else 30).
     #[arg(long, allow_negative_numbers = true)]
     pub budget: Option<f64>,
-    /// Planner parameter override, repeatable: --param s_max=200.
+    /// Parameter override, repeatable: planner parameters (--param s_max=200) and run
+    /// parameters (--param exec.guard_margin=0.2, world.push_speed=0.08, strategy.horizon=1).
     #[arg(long = "param", value_name = "NAME=VALUE")]
     pub params: Vec<String>,
     /// Write an animation of the execution (.gif) or the final arrangement (.svg/.png).
@@ -121,11 +122,19 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
     if !(budget_s.is_finite() && budget_s > 0.0) {
         bail!("--budget must be a positive number of seconds, got {budget_s}");
     }
-    let mut planner = registry::create(&a.planner, &task, &a.params)?;
+    // `world.*`, `strategy.*`, `push.*`, `exec.*`, `model.*` configure the run; the rest the planner
+    let (run_overrides, planner_overrides): (Vec<&String>, Vec<&String>) =
+        a.params.iter().partition(|o| o.split_once('=').is_some_and(|(k, _)| RunParams::is_run_param(k.trim())));
+    let planner_overrides: Vec<String> = planner_overrides.into_iter().cloned().collect();
+    let mut planner = registry::create(&a.planner, &task, &planner_overrides)?;
     let mut params = RunParams::default();
     // measure the model gap against the planner's own Π
     if a.planner == "ocp" {
-        params.model = registry::ocp_params(&a.params)?.physics;
+        params.model = registry::ocp_params(&planner_overrides)?.physics;
+    }
+    for o in run_overrides {
+        let (k, v) = corral_core::planner::split_param(o)?;
+        params.set(k, v).map_err(anyhow::Error::msg)?;
     }
     let mut progress = Progress {
         enabled: !quiet_progress && std::io::stderr().is_terminal(),
@@ -155,7 +164,7 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
     if let Some(p) = &a.trace {
         let v = json!({
             "task": task.name, "planner": a.planner, "seed": seed, "budget_s": budget_s,
-            "params": registry::resolved_params(&a.planner, &a.params)?.into_iter().collect::<std::collections::BTreeMap<_, _>>(),
+            "params": registry::resolved_params(&a.planner, &a.params.iter().filter(|o| !o.split_once('=').is_some_and(|(k, _)| RunParams::is_run_param(k.trim()))).cloned().collect::<Vec<_>>())?.into_iter().collect::<std::collections::BTreeMap<_, _>>(),
             "run_params": params,
             "object_ids": task.objects.iter().map(|o| o.id.0).collect::<Vec<_>>(),
             "summary": run.report, "cycles": run.cycles, "motions": run.motions,

@@ -37,7 +37,7 @@ fn main() {
         .filter(|w| w[0] == "--param")
         .map(|w| w[1].clone())
         .collect();
-    println!("closed loop, {seeds} seeds per task, params {params:?}");
+    println!("closed loop, {seeds} seeds per task, planner params {params:?}, run params {run_over:?}");
     println!("| task | success | motions (mean ± sd, successes) | of which boundary guard | pushes | planning s/task (mean ± sd) | planning ms/motion | robot time s | travel m | model gap mm | wall s |");
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for name in tasks.split(',') {

@@ -106,6 +106,35 @@ pub struct RunParams {
     pub model: PhysicsParams,
 }
 
+impl RunParams {
+    /// Sets a field by dotted name, e.g. `exec.guard_margin=0.2`, `world.push_speed=0.08`,
+    /// `strategy.horizon=1`, `push.clearance=0.004`, `model.dt=0.02`. Values are JSON literals
+    /// (numbers, booleans; `{"lo": 0.2, "hi": 0.4}` for ranges) and must keep the field's type.
+    pub fn set(&mut self, name: &str, value: &str) -> Result<(), String> {
+        let mut root = serde_json::to_value(&*self).map_err(|e| e.to_string())?;
+        let mut slot = &mut root;
+        for part in name.split('.') {
+            slot = slot
+                .get_mut(part)
+                .ok_or_else(|| format!("unknown run parameter `{name}` (see docs/parameters.md: world.*, strategy.*, push.*, exec.*, model.*)"))?;
+        }
+        if slot.is_object() && !value.trim_start().starts_with('{') {
+            return Err(format!("`{name}` is a group; set one of its fields"));
+        }
+        let parsed: serde_json::Value = serde_json::from_str(value).map_err(|_| format!("`{name}`: `{value}` is not a number, boolean or JSON value"))?;
+        *slot = parsed;
+        let updated: RunParams = serde_json::from_value(root).map_err(|e| format!("`{name}` = `{value}`: {e}"))?;
+        *self = updated;
+        Ok(())
+    }
+
+    /// Whether a `name=value` override is for the run (world, strategy, push, exec, model)
+    /// rather than for the planner.
+    pub fn is_run_param(name: &str) -> bool {
+        ["world.", "strategy.", "push.", "exec.", "model."].iter().any(|p| name.starts_with(p))
+    }
+}
+
 /// One push as executed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PushRecord {

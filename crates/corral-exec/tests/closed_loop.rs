@@ -79,3 +79,16 @@ fn boundary_guard_brings_an_object_back() {
     assert_ne!(rec.end, MotionEnd::Occluded);
     assert!(world_obs.position(0).x < p.x - 0.02, "{:?}", rec.end);
 }
+
+#[test]
+fn run_parameters_are_set_by_name() {
+    let mut p = RunParams::default();
+    p.set("exec.guard_margin", "0.3").unwrap();
+    assert_eq!(p.exec.guard_margin, 0.3);
+    p.set("world.table_friction", r#"{"lo": 0.3, "hi": 0.3}"#).unwrap();
+    assert_eq!(p.world.table_friction.lo, 0.3);
+    assert!(p.set("exec.nope", "1").unwrap_err().contains("unknown run parameter"));
+    assert!(p.set("exec.max_motions", "\"many\"").is_err());
+    assert!(p.set("world", "1").is_err());
+    assert!(RunParams::is_run_param("strategy.horizon") && !RunParams::is_run_param("s_max"));
+}
