@@ -79,7 +79,7 @@ impl Default for ExecParams {
             max_pushes_per_waypoint: 12,
             stall_pushes: 4,
             min_progress: 0.002,
-            guard_margin: 0.1,
+            guard_margin: 0.0,
             guard_distance: 1.0,
             continuation_tolerance: 0.004,
             max_execution_s: 3600.0,
