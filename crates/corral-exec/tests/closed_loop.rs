@@ -56,10 +56,10 @@ fn execution_differs_from_the_model_and_the_gap_is_measured() {
 fn boundary_guard_brings_an_object_back() {
     let task = Task::load("test/sort-4", Some(0)).unwrap();
     let mut ex = Executor::new(&task, &RunParams::default(), 0);
-    // an observation with object 0 at the edge of the workspace
+    // an observation with object 0 just past the edge of the workspace
     let (_, hi) = task.workspace.inner();
     let mut obs = task.initial.clone();
-    obs.poses[0] = Pose2::new(hi.x - 0.001, 0.0, 0.0);
+    obs.poses[0] = Pose2::new(hi.x + 0.002, 0.0, 0.0);
     let guards = ex.guard_motions(&obs);
     assert_eq!(guards.len(), 1);
     let target = guards[0].waypoints[0].position();
