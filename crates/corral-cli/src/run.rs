@@ -124,7 +124,10 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
     }
     // `world.*`, `strategy.*`, `push.*`, `exec.*`, `model.*` configure the run; the rest the planner
     let (run_overrides, planner_overrides): (Vec<&String>, Vec<&String>) =
-        a.params.iter().partition(|o| o.split_once('=').is_some_and(|(k, _)| RunParams::is_run_param(k.trim())));
+        a.params.iter().partition(|o| {
+            o.split_once('=')
+                .is_some_and(|(k, _)| RunParams::is_run_param(k.trim()))
+        });
     let planner_overrides: Vec<String> = planner_overrides.into_iter().cloned().collect();
     let mut planner = registry::create(&a.planner, &task, &planner_overrides)?;
     let mut params = RunParams::default();

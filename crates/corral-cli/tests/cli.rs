@@ -212,3 +212,79 @@ fn parameters_doc_lists_every_parameter() {
         }
     }
 }
+
+#[test]
+fn run_json_trace_and_animation() {
+    let trace = tmp("run.json");
+    let gif = tmp("run.gif");
+    let (code, out, err) = corral(&[
+        "run",
+        "--task",
+        "test/sort-4",
+        "--seed",
+        "1",
+        "--json",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--render",
+        gif.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    for key in [
+        "success",
+        "motions",
+        "pushes",
+        "planning_time_s",
+        "planning_time_per_motion_s",
+        "execution_time_s",
+        "travel_m",
+        "objects_at_goal",
+        "model_gap_m",
+    ] {
+        assert!(v.get(key).is_some(), "--json lacks `{key}`: {out}");
+    }
+    assert_eq!(v["success"], true);
+    assert!(v["pushes"].as_u64().unwrap() >= v["motions"].as_u64().unwrap());
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&trace).unwrap()).unwrap();
+    assert_eq!(
+        t["motions"].as_array().unwrap().len() as u64,
+        v["motions"].as_u64().unwrap() + v["skipped_motions"].as_u64().unwrap()
+    );
+    assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
+    // run parameters by name, and a bad one
+    let (code, out, _) = corral(&[
+        "run",
+        "--task",
+        "test/sort-4",
+        "--json",
+        "--param",
+        "world.observation_sigma_position=0.0",
+        "--param",
+        "s_max=40",
+    ]);
+    assert_eq!(code, 0);
+    assert!(out.contains("\"success\":true"));
+    let (code, _, err) = corral(&["run", "--task", "test/sort-4", "--param", "exec.nope=1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unknown run parameter"), "{err}");
+}
+
+#[test]
+fn demo_writes_its_animation() {
+    let gif = tmp("demo.gif");
+    let (code, out, err) = corral(&[
+        "demo",
+        "--task",
+        "test/sort-4",
+        "--out",
+        gif.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("SUCCESS") && out.contains("animation:"),
+        "{out}"
+    );
+    assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
+}

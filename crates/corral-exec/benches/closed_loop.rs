@@ -32,15 +32,23 @@ fn main() {
     let seeds: u64 = get("--seeds").and_then(|s| s.parse().ok()).unwrap_or(50);
     let tasks = get("--tasks")
         .unwrap_or_else(|| "ocp/sort-goals-24,ocp/singulate-33,ocp/separate-25".into());
-    let all: Vec<String> = args.windows(2).filter(|w| w[0] == "--param").map(|w| w[1].clone()).collect();
-    let (run_over, params): (Vec<String>, Vec<String>) =
-        all.into_iter().partition(|o| o.split_once('=').is_some_and(|(k, _)| RunParams::is_run_param(k)));
+    let all: Vec<String> = args
+        .windows(2)
+        .filter(|w| w[0] == "--param")
+        .map(|w| w[1].clone())
+        .collect();
+    let (run_over, params): (Vec<String>, Vec<String>) = all.into_iter().partition(|o| {
+        o.split_once('=')
+            .is_some_and(|(k, _)| RunParams::is_run_param(k))
+    });
     let mut run_params = RunParams::default();
     for o in &run_over {
         let (k, v) = o.split_once('=').expect("name=value");
         run_params.set(k, v).expect("run parameter");
     }
-    println!("closed loop, {seeds} seeds per task, planner params {params:?}, run params {run_over:?}");
+    println!(
+        "closed loop, {seeds} seeds per task, planner params {params:?}, run params {run_over:?}"
+    );
     println!("| task | success | motions (mean ± sd, successes) | of which boundary guard | pushes | planning s/task (mean ± sd) | planning ms/motion | robot time s | travel m | model gap mm | wall s |");
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for name in tasks.split(',') {
@@ -54,14 +62,7 @@ fn main() {
             let budget = task.budget_s.unwrap_or(30.0);
             let mut planner =
                 corral_plan::registry::create("ocp", &task, &params).expect("planner");
-            let run = run_closed_loop(
-                planner.as_mut(),
-                &task,
-                seed,
-                budget,
-                &run_params,
-                &mut (),
-            );
+            let run = run_closed_loop(planner.as_mut(), &task, seed, budget, &run_params, &mut ());
             let r = &run.report;
             plan.push(r.planning_time_s);
             gap.push(r.model_gap_m * 1e3);

@@ -121,9 +121,11 @@ impl RunParams {
         if slot.is_object() && !value.trim_start().starts_with('{') {
             return Err(format!("`{name}` is a group; set one of its fields"));
         }
-        let parsed: serde_json::Value = serde_json::from_str(value).map_err(|_| format!("`{name}`: `{value}` is not a number, boolean or JSON value"))?;
+        let parsed: serde_json::Value = serde_json::from_str(value)
+            .map_err(|_| format!("`{name}`: `{value}` is not a number, boolean or JSON value"))?;
         *slot = parsed;
-        let updated: RunParams = serde_json::from_value(root).map_err(|e| format!("`{name}` = `{value}`: {e}"))?;
+        let updated: RunParams =
+            serde_json::from_value(root).map_err(|e| format!("`{name}` = `{value}`: {e}"))?;
         *self = updated;
         Ok(())
     }
@@ -131,7 +133,9 @@ impl RunParams {
     /// Whether a `name=value` override is for the run (world, strategy, push, exec, model)
     /// rather than for the planner.
     pub fn is_run_param(name: &str) -> bool {
-        ["world.", "strategy.", "push.", "exec.", "model."].iter().any(|p| name.starts_with(p))
+        ["world.", "strategy.", "push.", "exec.", "model."]
+            .iter()
+            .any(|p| name.starts_with(p))
     }
 }
 

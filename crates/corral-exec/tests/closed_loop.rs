@@ -85,10 +85,31 @@ fn run_parameters_are_set_by_name() {
     let mut p = RunParams::default();
     p.set("exec.guard_margin", "0.3").unwrap();
     assert_eq!(p.exec.guard_margin, 0.3);
-    p.set("world.table_friction", r#"{"lo": 0.3, "hi": 0.3}"#).unwrap();
+    p.set("world.table_friction", r#"{"lo": 0.3, "hi": 0.3}"#)
+        .unwrap();
     assert_eq!(p.world.table_friction.lo, 0.3);
-    assert!(p.set("exec.nope", "1").unwrap_err().contains("unknown run parameter"));
+    assert!(p
+        .set("exec.nope", "1")
+        .unwrap_err()
+        .contains("unknown run parameter"));
     assert!(p.set("exec.max_motions", "\"many\"").is_err());
     assert!(p.set("world", "1").is_err());
     assert!(RunParams::is_run_param("strategy.horizon") && !RunParams::is_run_param("s_max"));
+}
+
+#[test]
+fn a_fence_pusher_also_closes_the_loop() {
+    let mut spec = corral_core::task::TaskSpec::from_toml(
+        corral_core::catalog::source("test/sort-4").unwrap(),
+        "test/sort-4",
+    )
+    .unwrap();
+    spec.pusher = Some(corral_core::scene::Pusher::Fence {
+        width: 0.05,
+        thickness: 0.01,
+    });
+    let task = spec.validate(Some(0)).unwrap();
+    let r = run(&task, 0);
+    assert!(r.report.success, "{:?}", r.report);
+    assert!(r.report.pushes > 0);
 }
