@@ -464,7 +464,18 @@ fn parse_plan_file(task: &Task, text: &str) -> Result<Plan> {
         }
         let wps: Vec<[f64; 3]> =
             serde_json::from_value(m.get("waypoints").cloned().unwrap_or_default())
-                .with_context(|| format!("motions[{k}].waypoints"))?;
+                .with_context(|| format!("motions[{k}].waypoints: expected [[x, y, theta], …]"))?;
+        if let Some(w) = wps.iter().find(|w| {
+            !w.iter().all(|v| v.is_finite())
+                || !task
+                    .workspace
+                    .contains_outer(corral_core::Vec2::new(w[0], w[1]))
+        }) {
+            bail!(
+                "motions[{k}].waypoints: {w:?} is off the table of task {}",
+                task.name
+            );
+        }
         let mode: MotionMode = m
             .get("mode")
             .cloned()

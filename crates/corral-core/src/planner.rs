@@ -53,8 +53,10 @@ impl Budget {
     /// A wall-clock limit from now.
     pub fn seconds(s: f64) -> Self {
         let mut b = Self::unlimited();
-        if s.is_finite() && s >= 0.0 {
-            b.deadline = Some(b.start + Duration::from_secs_f64(s));
+        // NaN, negative, or too large for a deadline (beyond `Instant`'s range) means no
+        // deadline rather than a panic
+        if let Ok(d) = Duration::try_from_secs_f64(s) {
+            b.deadline = b.start.checked_add(d);
         }
         b
     }
@@ -72,8 +74,10 @@ impl Budget {
     pub fn capped(&self, s: f64) -> Self {
         let mut b = self.clone();
         let now = Instant::now();
-        if s.is_finite() && s >= 0.0 {
-            let d = now + Duration::from_secs_f64(s);
+        if let Some(d) = Duration::try_from_secs_f64(s)
+            .ok()
+            .and_then(|d| now.checked_add(d))
+        {
             b.deadline = Some(b.deadline.map_or(d, |x| x.min(d)));
         }
         b
@@ -109,6 +113,23 @@ impl Budget {
         self.abort
             .as_ref()
             .is_some_and(|a| a.load(Ordering::Relaxed))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budget_never_panics_on_odd_seconds() {
+        for s in [f64::NAN, -1.0, 0.0, 1e308, f64::INFINITY, 1e-9] {
+            let b = Budget::seconds(s);
+            let _ = b.remaining();
+            let _ = b.capped(s);
+        }
+        assert!(Budget::seconds(0.0).time_up());
+        assert!(!Budget::seconds(1e308).time_up());
+        assert!(Budget::seconds(1e308).remaining().is_none());
     }
 }
 

@@ -20,6 +20,8 @@ use std::path::Path;
 pub const DEFAULT_MASS: f64 = 0.05;
 /// Default object–object / pusher friction coefficient (wood on wood, chosen 0.4).
 pub const DEFAULT_FRICTION: f64 = 0.4;
+/// Most objects one `[[generate]]` section may ask for.
+pub const MAX_GENERATED: u32 = 5000;
 /// Overlap tolerance when validating initial poses (m).
 pub const OVERLAP_TOLERANCE: f64 = 1e-4;
 
@@ -666,6 +668,15 @@ impl TaskSpec {
         let mut next_id = ids.iter().max().map_or(0, |m| m.saturating_add(1));
         for (k, g) in self.generate.iter().enumerate() {
             let f = format!("generate[{k}]");
+            if g.count > MAX_GENERATED {
+                return Err(invalid(
+                    format!("{f}.count"),
+                    format!(
+                        "at most {MAX_GENERATED} objects per [[generate]] section, got {}",
+                        g.count
+                    ),
+                ));
+            }
             let class = lookup_class(&g.class, format!("{f}.class"))?;
             let shape = g.shape.build(&format!("{f}.shape"))?;
             let mass = check_mass(g.mass, format!("{f}.mass"))?;

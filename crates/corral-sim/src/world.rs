@@ -428,6 +428,29 @@ impl ObjectCentricModel for RapierObjectModel {
                 }
             })
             .collect();
+        // A trajectory with a non-finite waypoint cannot be followed: invalid, nothing moves.
+        if waypoints.iter().any(|w| !w.is_finite()) {
+            return Rollout {
+                state: start.clone(),
+                end: RolloutEnd::OutOfBounds,
+                steps: 0,
+                out_of_bounds: Some(object),
+            };
+        }
+        // The kinematic object reaches every waypoint exactly, so a waypoint outside its
+        // allowed area makes the rollout invalid whatever happens on the way: decide it now
+        // (also bounds the work for absurd waypoints).
+        if waypoints
+            .iter()
+            .any(|w| self.margin(w.x, w.y) < required[object])
+        {
+            return Rollout {
+                state: start.clone(),
+                end: RolloutEnd::OutOfBounds,
+                steps: 0,
+                out_of_bounds: Some(object),
+            };
+        }
         // Contact-free fast path: when the activated object's swept disk stays clear of every
         // other object, nothing else can move (they are at rest and untouched), so the outcome
         // is the kinematic motion alone — exact, without stepping a world.
@@ -599,6 +622,18 @@ mod tests {
                 "{a:?} {b:?}"
             );
         }
+    }
+
+    #[test]
+    fn non_finite_or_far_waypoints_end_quickly() {
+        let task = two_cubes();
+        let m = RapierObjectModel::new(&task, PhysicsParams::default());
+        let r = m.simulate(&task.initial, 0, &[Pose2::new(f64::NAN, 0.0, 0.0)], None);
+        assert_eq!(r.end, RolloutEnd::OutOfBounds);
+        assert_eq!(r.state, task.initial);
+        let r = m.simulate(&task.initial, 0, &[Pose2::new(1e300, 0.0, 0.0)], None);
+        assert_eq!(r.end, RolloutEnd::OutOfBounds);
+        assert!(r.steps < 1000);
     }
 
     #[test]
