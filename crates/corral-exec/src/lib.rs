@@ -82,7 +82,7 @@ impl Default for ExecParams {
             guard_margin: 0.0,
             guard_distance: 1.0,
             continuation_tolerance: 0.004,
-            max_execution_s: 3600.0,
+            max_execution_s: 36000.0,
             max_motions: 2000,
             max_idle_cycles: 25,
             observation_frames: 4,
