@@ -1,5 +1,5 @@
 //! The closed-loop pushing strategy (paper 002 Sec. III-B, Fig. 3, in the spirit of UNO Push,
-//! its ref. [83]): a non-parametric estimate of how an object responds to pushes u = (α, β),
+//! its ref. \[83\]): a non-parametric estimate of how an object responds to pushes u = (α, β),
 //! learned online from the pushes already made on it and starting from the analytic
 //! quasi-static prior, and a short-horizon model-predictive choice of the next push toward a
 //! waypoint.
