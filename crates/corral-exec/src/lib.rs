@@ -381,16 +381,20 @@ impl<'a> Executor<'a> {
         let mut pushes = Vec::new();
         let mut end = MotionEnd::Reached;
         let before_near = self.near_boundary(obs);
-        // Alg. 4 lines 1–5: skip the object when the first push cannot start
-        if motion.waypoints.is_empty()
-            || self
-                .strategy
-                .next_push(task, obs, i, &motion.waypoints[0])
-                .is_err()
-        {
+        // Alg. 4 lines 1–5: skip the object when the first push cannot start; otherwise that
+        // push is the first one executed (the observation is unchanged until then)
+        let first = motion
+            .waypoints
+            .first()
+            .and_then(|w| self.strategy.next_push(task, obs, i, w).ok());
+        if first.is_none() {
             end = MotionEnd::Occluded;
         } else {
+            let mut first = first;
             'waypoints: for (k, wp) in motion.waypoints.iter().enumerate() {
+                if k > 0 {
+                    first = None; // computed for waypoint 0 only
+                }
                 let last = k + 1 == motion.waypoints.len();
                 let mut best = obs.poses[i].position().dist(wp.position());
                 let (mut n, mut stall) = (0u32, 0u32);
@@ -400,9 +404,15 @@ impl<'a> Executor<'a> {
                         end = MotionEnd::GaveUp;
                         break 'waypoints;
                     }
-                    let Ok(cmd) = self.strategy.next_push(task, obs, i, wp) else {
-                        end = MotionEnd::GaveUp;
-                        break 'waypoints;
+                    let cmd = match first.take() {
+                        Some(c) => c,
+                        None => match self.strategy.next_push(task, obs, i, wp) {
+                            Ok(c) => c,
+                            Err(_) => {
+                                end = MotionEnd::GaveUp;
+                                break 'waypoints;
+                            }
+                        },
                     };
                     let Some(rec) = self.do_push(&cmd) else {
                         end = MotionEnd::GaveUp;

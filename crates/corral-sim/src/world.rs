@@ -346,13 +346,7 @@ impl RapierObjectModel {
     }
 
     /// The rollout of a motion that touches nothing, or `None` if it might touch something.
-    fn contact_free(
-        &self,
-        start: &State,
-        object: usize,
-        waypoints: &[Pose2],
-        required: &[f64],
-    ) -> Option<Rollout> {
+    fn contact_free(&self, start: &State, object: usize, waypoints: &[Pose2]) -> Option<Rollout> {
         const SKIN: f64 = 0.002;
         let ri = self.radii[object];
         let mut a = start.poses[object].position();
@@ -370,19 +364,11 @@ impl RapierObjectModel {
         }
         let steps = self.drive_steps(&start.poses[object], waypoints);
         let mut state = start.clone();
+        // (the caller has checked every waypoint against the validity margin: the rectangle is
+        // convex, so the straight segments between them are valid too)
         let mut theta = start.poses[object].theta;
         for wp in waypoints {
             theta += wrap_angle(wp.theta - theta);
-            // the rectangle is convex: checking the waypoints checks the straight segments
-            if self.margin(wp.x, wp.y) < required[object] {
-                state.poses[object] = Pose2::from_parts(wp.position(), wrap_angle(theta));
-                return Some(Rollout {
-                    state,
-                    end: RolloutEnd::OutOfBounds,
-                    steps,
-                    out_of_bounds: Some(object),
-                });
-            }
         }
         if let Some(last) = waypoints.last() {
             state.poses[object] = Pose2::from_parts(last.position(), wrap_angle(theta));
@@ -455,7 +441,7 @@ impl ObjectCentricModel for RapierObjectModel {
         // other object, nothing else can move (they are at rest and untouched), so the outcome
         // is the kinematic motion alone — exact, without stepping a world.
         if record.is_none() && self.obstacles.is_empty() {
-            if let Some(r) = self.contact_free(start, object, waypoints, &required) {
+            if let Some(r) = self.contact_free(start, object, waypoints) {
                 return r;
             }
         }
@@ -482,6 +468,17 @@ impl ObjectCentricModel for RapierObjectModel {
                 }
             }
         };
+        // one physics step: integrate, table friction, record, validity
+        let advance = |world: &mut PhysicsWorld,
+                       steps: &mut u32,
+                       record: &mut Option<&mut Recording>|
+         -> Option<Rollout> {
+            world.step();
+            self.table_friction(world, &handles, object);
+            *steps += 1;
+            rec(world, *steps, record);
+            check(world, &handles).map(|k| out_of_bounds(world, *steps, k))
+        };
         rec(&world, 0, &mut record);
         // Drive the activated object waypoint by waypoint at constant speed.
         for wp in waypoints {
@@ -495,12 +492,8 @@ impl ObjectCentricModel for RapierObjectModel {
                 if let Some(b) = world.bodies.get_mut(handles[object]) {
                     b.set_next_kinematic_position(to_pose(&q));
                 }
-                world.step();
-                self.table_friction(&mut world, &handles, object);
-                steps += 1;
-                rec(&world, steps, &mut record);
-                if let Some(k) = check(&world, &handles) {
-                    return out_of_bounds(&world, steps, k);
+                if let Some(r) = advance(&mut world, &mut steps, &mut record) {
+                    return r;
                 }
             }
             current = Pose2::from_parts(wp.position(), current.theta + dth);
@@ -518,12 +511,8 @@ impl ObjectCentricModel for RapierObjectModel {
             if !moving {
                 break;
             }
-            world.step();
-            self.table_friction(&mut world, &handles, object);
-            steps += 1;
-            rec(&world, steps, &mut record);
-            if let Some(k) = check(&world, &handles) {
-                return out_of_bounds(&world, steps, k);
+            if let Some(r) = advance(&mut world, &mut steps, &mut record) {
+                return r;
             }
         }
         if let Some(r) = record {
