@@ -275,11 +275,9 @@ impl PlanObserver for Progress<'_> {
                 .report(self.task, &self.state)
                 .objects_at_goal();
             let n = self.task.len();
-            let filled = at * 30 / n.max(1);
             eprint!(
-                "\r[{}{}] {at}/{n} at goal  cycle {}  motions {}  h {:.3}   ",
-                "#".repeat(filled),
-                "-".repeat(30 - filled),
+                "\r{} {at}/{n} at goal  cycle {}  motions {}  h {:.3}   ",
+                crate::render::progress_bar(at, n),
                 cycle + 1,
                 self.motions,
                 out.heuristic

@@ -101,3 +101,9 @@ pub fn write_picture(path: &Path, task: &Task, frames: &[Frame]) -> Result<()> {
     }
     .with_context(|| format!("rendering {}", path.display()))
 }
+
+/// A 30-character progress bar of `done` out of `total`, e.g. `[#######-----…]`.
+pub fn progress_bar(done: usize, total: usize) -> String {
+    let filled = (done * 30 / total.max(1)).min(30);
+    format!("[{}{}]", "#".repeat(filled), "-".repeat(30 - filled))
+}

@@ -70,11 +70,9 @@ impl RunObserver for Progress {
         self.motions += 1;
         if self.enabled {
             let n = task.len();
-            let filled = r.objects_at_goal * 30 / n.max(1);
             eprint!(
-                "\r[{}{}] {}/{n} at goal  motions {}  cycle {}  robot time {:.0} s   ",
-                "#".repeat(filled),
-                "-".repeat(30 - filled),
+                "\r{} {}/{n} at goal  motions {}  cycle {}  robot time {:.0} s   ",
+                crate::render::progress_bar(r.objects_at_goal, n),
                 r.objects_at_goal,
                 self.motions,
                 r.cycle + 1,
