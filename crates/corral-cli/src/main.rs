@@ -1,5 +1,6 @@
 //! `corral`: plan and execute pushing rearrangement from the command line.
 
+mod bench;
 mod commands;
 mod render;
 mod run;
@@ -34,6 +35,11 @@ enum Command {
     Render(commands::RenderArgs),
     /// List the registered planners and their parameters.
     Planners(commands::PlannersArgs),
+    /// Benchmark: run a suite of (task x planner) trials in parallel into an SQLite
+    /// database (resumable, shardable); `bench merge` joins databases, `bench list` lists suites.
+    Bench(bench::BenchArgs),
+    /// Write Markdown tables (with the papers' numbers) and plots from a results database.
+    Report(bench::ReportArgs),
 }
 
 fn main() {
@@ -46,6 +52,8 @@ fn main() {
         Command::Demo(a) => run::demo(a),
         Command::Serve(a) => serve::serve(a),
         Command::Planners(a) => commands::planners(a),
+        Command::Bench(a) => bench::bench(a),
+        Command::Report(a) => bench::report(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -7,7 +7,7 @@ use corral_core::math::Pose2;
 use corral_core::planner::PlanOutcome;
 use corral_core::scene::{Pusher, State};
 use corral_core::task::Task;
-use corral_exec::{run_closed_loop_recorded, MotionRecord, Run, RunObserver, RunParams};
+use corral_exec::{run_closed_loop_recorded, MotionRecord, Run, RunObserver, RunSetup};
 use corral_plan::registry;
 use corral_viz::{Frame, PusherDraw, PusherShape};
 use serde_json::json;
@@ -121,22 +121,11 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
         bail!("--budget must be a positive number of seconds, got {budget_s}");
     }
     // `world.*`, `strategy.*`, `push.*`, `exec.*`, `model.*` configure the run; the rest the planner
-    let (run_overrides, planner_overrides): (Vec<&String>, Vec<&String>) =
-        a.params.iter().partition(|o| {
-            o.split_once('=')
-                .is_some_and(|(k, _)| RunParams::is_run_param(k.trim()))
-        });
-    let planner_overrides: Vec<String> = planner_overrides.into_iter().cloned().collect();
-    let mut planner = registry::create(&a.planner, &task, &planner_overrides)?;
-    let mut params = RunParams::default();
-    // measure the model gap against the planner's own Π
-    if a.planner == "ocp" {
-        params.model = registry::ocp_params(&planner_overrides)?.physics;
-    }
-    for o in run_overrides {
-        let (k, v) = corral_core::planner::split_param(o)?;
-        params.set(k, v).map_err(anyhow::Error::msg)?;
-    }
+    let RunSetup {
+        mut planner,
+        params,
+        planner_overrides,
+    } = RunSetup::new(&a.planner, &task, &a.params)?;
     let mut progress = Progress {
         enabled: !quiet_progress && std::io::stderr().is_terminal(),
         motions: 0,
@@ -165,7 +154,7 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
     if let Some(p) = &a.trace {
         let v = json!({
             "task": task.name, "planner": a.planner, "seed": seed, "budget_s": budget_s,
-            "params": registry::resolved_params(&a.planner, &a.params.iter().filter(|o| !o.split_once('=').is_some_and(|(k, _)| RunParams::is_run_param(k.trim()))).cloned().collect::<Vec<_>>())?.into_iter().collect::<std::collections::BTreeMap<_, _>>(),
+            "params": registry::resolved_params(&a.planner, &planner_overrides)?.into_iter().collect::<std::collections::BTreeMap<_, _>>(),
             "run_params": params,
             "object_ids": task.objects.iter().map(|o| o.id.0).collect::<Vec<_>>(),
             "summary": run.report, "cycles": run.cycles, "motions": run.motions,

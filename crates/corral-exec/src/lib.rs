@@ -139,6 +139,58 @@ impl RunParams {
     }
 }
 
+/// A closed-loop run configured from a planner name and `name=value` overrides, as
+/// `corral run --planner P --param …` and `corral bench` build it.
+pub struct RunSetup {
+    /// The planner, created for the task.
+    pub planner: Box<dyn Planner>,
+    /// The run's parameters (Γ, strategy, execution, Π for the model gap).
+    pub params: RunParams,
+    /// The overrides that went to the planner (the rest configured the run).
+    pub planner_overrides: Vec<String>,
+}
+
+/// Why a run could not be configured.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// Unknown planner or bad planner parameter.
+    #[error(transparent)]
+    Planner(#[from] corral_plan::registry::RegistryError),
+    /// A bad `name=value` override.
+    #[error(transparent)]
+    Param(#[from] corral_core::planner::ParamError),
+    /// A bad run parameter (`world.*`, `strategy.*`, `push.*`, `exec.*`, `model.*`).
+    #[error("{0}")]
+    RunParam(String),
+}
+
+impl RunSetup {
+    /// Splits `overrides` into run parameters ([`RunParams::is_run_param`]) and planner
+    /// parameters, creates the planner and, for OCP, measures the model gap against the
+    /// planner's own Π.
+    pub fn new(planner: &str, task: &Task, overrides: &[String]) -> Result<Self, SetupError> {
+        let (run_overrides, planner_overrides): (Vec<String>, Vec<String>) =
+            overrides.iter().cloned().partition(|o| {
+                o.split_once('=')
+                    .is_some_and(|(k, _)| RunParams::is_run_param(k.trim()))
+            });
+        let created = corral_plan::registry::create(planner, task, &planner_overrides)?;
+        let mut params = RunParams::default();
+        if planner == "ocp" {
+            params.model = corral_plan::registry::ocp_params(&planner_overrides)?.physics;
+        }
+        for o in &run_overrides {
+            let (k, v) = corral_core::planner::split_param(o)?;
+            params.set(k, v).map_err(SetupError::RunParam)?;
+        }
+        Ok(Self {
+            planner: created,
+            params,
+            planner_overrides,
+        })
+    }
+}
+
 /// One push as executed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PushRecord {
@@ -220,6 +272,8 @@ pub enum StopReason {
     Stuck,
     /// The planner reported an invalid start or an unsupported task.
     PlannerError,
+    /// The observer's wall-clock deadline passed (e.g. a benchmark's per-trial time limit).
+    Deadline,
 }
 
 /// The summary of a closed-loop run (`corral run --json`).
@@ -285,6 +339,11 @@ pub trait RunObserver {
     fn cycle_planned(&mut self, _cycle: u64, _outcome: &PlanOutcome) {}
     /// A motion was executed.
     fn motion_executed(&mut self, _record: &MotionRecord, _task: &Task) {}
+    /// A wall-clock instant after which the run stops ([`StopReason::Deadline`]); planning
+    /// cycles are budgeted so that they end by then. `None` (the default): no deadline.
+    fn deadline(&self) -> Option<Instant> {
+        None
+    }
 }
 
 impl RunObserver for () {}
@@ -595,6 +654,11 @@ pub fn run_closed_loop_recorded(
             stop = StopReason::Stuck;
             break;
         }
+        let deadline = observer.deadline();
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            stop = StopReason::Deadline;
+            break;
+        }
         // the boundary guard first, then plan from what is observed
         let mut changed = false;
         for m in ex.guard_motions(&obs) {
@@ -613,7 +677,11 @@ pub fn run_closed_loop_recorded(
             obs = ex.world.observe_filtered(frames_per_look);
         }
         let t0 = Instant::now();
-        let budget = Budget::seconds((planning_budget_s - planning).max(0.0));
+        let mut budget_s = (planning_budget_s - planning).max(0.0);
+        if let Some(d) = deadline {
+            budget_s = budget_s.min(d.saturating_duration_since(Instant::now()).as_secs_f64());
+        }
+        let budget = Budget::seconds(budget_s);
         let out = planner.solve(
             &Problem {
                 task: planning_task,
@@ -665,7 +733,9 @@ pub fn run_closed_loop_recorded(
                     &mut over_time,
                 );
             }
-            if ex.world.totals().time_s >= ex.params.max_execution_s {
+            if ex.world.totals().time_s >= ex.params.max_execution_s
+                || deadline.is_some_and(|d| Instant::now() >= d)
+            {
                 break;
             }
         }

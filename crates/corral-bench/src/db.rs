@@ -1,0 +1,570 @@
+//! The SQLite results database: experiments, planner configurations and one typed row per
+//! trial (schema in `docs/benchmarks.md`).
+
+use crate::suite::TrialKey;
+use crate::BenchError;
+use rusqlite::{params, Connection};
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+/// Schema version stored in SQLite's `user_version`; a database with another version is
+/// refused with a message instead of being misread.
+pub const SCHEMA_VERSION: i64 = 1;
+
+const SCHEMA: &str = "
+CREATE TABLE IF NOT EXISTS experiments (
+    id          INTEGER PRIMARY KEY,
+    suite       TEXT NOT NULL,
+    version     TEXT NOT NULL,
+    git_commit  TEXT NOT NULL,
+    host        TEXT NOT NULL,
+    cpu         TEXT NOT NULL,
+    threads     INTEGER NOT NULL,
+    date        TEXT NOT NULL,
+    parameters  TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS planner_configs (
+    id         INTEGER PRIMARY KEY,
+    name       TEXT NOT NULL,
+    planner    TEXT NOT NULL,
+    overrides  TEXT NOT NULL,
+    params     TEXT NOT NULL,
+    UNIQUE (name, params)
+);
+CREATE TABLE IF NOT EXISTS trials (
+    id                          INTEGER PRIMARY KEY,
+    experiment_id               INTEGER NOT NULL REFERENCES experiments(id),
+    config_id                   INTEGER NOT NULL REFERENCES planner_configs(id),
+    suite                       TEXT NOT NULL,
+    task                        TEXT NOT NULL,
+    config                      TEXT NOT NULL,
+    planner                     TEXT NOT NULL,
+    trial                       INTEGER NOT NULL,
+    seed                        INTEGER NOT NULL,
+    arrangement                 TEXT NOT NULL,
+    success                     INTEGER NOT NULL,
+    status                      TEXT NOT NULL,
+    planning_budget_s           REAL,
+    execution_budget_s          REAL,
+    planning_time_s             REAL,
+    planning_time_per_action_s  REAL,
+    execution_time_s            REAL,
+    actions                     INTEGER,
+    pushes                      INTEGER,
+    travel_m                    REAL,
+    objects_at_goal             INTEGER,
+    objects                     INTEGER,
+    cycles                      INTEGER,
+    model_gap_m                 REAL,
+    final_heuristic             REAL,
+    wall_time_s                 REAL NOT NULL,
+    crash_message               TEXT,
+    at_goal_series              TEXT NOT NULL,
+    UNIQUE (suite, task, config, trial)
+);
+";
+
+/// Metadata of one `corral bench` invocation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    /// Row id (0 before insertion).
+    pub id: i64,
+    /// Suite name.
+    pub suite: String,
+    /// corral's version.
+    pub version: String,
+    /// Git commit of the source (or `unknown`), `-dirty` when the tree had changes.
+    pub git_commit: String,
+    /// Host name.
+    pub host: String,
+    /// CPU model.
+    pub cpu: String,
+    /// Worker threads used.
+    pub threads: u32,
+    /// Start, UTC, ISO 8601.
+    pub date: String,
+    /// The invocation's parameters as JSON (trials, jobs, shard, overrides, …).
+    pub parameters: String,
+}
+
+/// One trial's result: the typed row of the `trials` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialRecord {
+    /// Suite.
+    pub suite: String,
+    /// Task (catalog name or path).
+    pub task: String,
+    /// Configuration name.
+    pub config: String,
+    /// Planner name.
+    pub planner: String,
+    /// Trial index within the cell.
+    pub trial: u32,
+    /// The trial's seed.
+    pub seed: u64,
+    /// `per-trial` or `fixed` arrangement.
+    pub arrangement: String,
+    /// The goal holds on the true final arrangement and the run stopped because the robot
+    /// observed it, within every budget.
+    pub success: bool,
+    /// Why the trial ended: a run's stop reason (`goal`, `planning-budget`,
+    /// `execution-limit`, `motion-limit`, `stuck`, `planner-error`, `deadline`), `crash` (a
+    /// panic, message in `crash_message`) or `error` (the trial could not be set up).
+    pub status: String,
+    /// Planning budget (s).
+    pub planning_budget_s: Option<f64>,
+    /// Execution-time budget (simulated robot s).
+    pub execution_budget_s: Option<f64>,
+    /// Total planning wall time (s).
+    pub planning_time_s: Option<f64>,
+    /// Planning time per executed action (s).
+    pub planning_time_per_action_s: Option<f64>,
+    /// Simulated robot execution time (s).
+    pub execution_time_s: Option<f64>,
+    /// Object-centric actions (motions) executed.
+    pub actions: Option<u64>,
+    /// Robot pushes.
+    pub pushes: Option<u64>,
+    /// Pusher travel, pushes plus transits (m).
+    pub travel_m: Option<f64>,
+    /// Objects at their goal at the end.
+    pub objects_at_goal: Option<u64>,
+    /// Objects in the task.
+    pub objects: Option<u64>,
+    /// Planning cycles.
+    pub cycles: Option<u64>,
+    /// Mean Π-vs-Γ error per motion (m).
+    pub model_gap_m: Option<f64>,
+    /// h of the final arrangement.
+    pub final_heuristic: Option<f64>,
+    /// Wall time of the whole trial (s).
+    pub wall_time_s: f64,
+    /// Panic or setup message.
+    pub crash_message: Option<String>,
+    /// (execution time s, share of objects at goal), from the start to the end.
+    pub at_goal_series: Vec<(f64, f64)>,
+}
+
+impl TrialRecord {
+    /// The trial's identity.
+    pub fn key(&self) -> TrialKey {
+        TrialKey {
+            suite: self.suite.clone(),
+            task: self.task.clone(),
+            config: self.config.clone(),
+            trial: self.trial,
+        }
+    }
+}
+
+/// A planner configuration row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigRow {
+    /// Row id.
+    pub id: i64,
+    /// Configuration name.
+    pub name: String,
+    /// Planner.
+    pub planner: String,
+    /// The overrides as given (JSON array).
+    pub overrides: String,
+    /// Every resolved planner parameter (JSON object).
+    pub params: String,
+}
+
+/// What [`ResultsDb::merge_from`] did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct MergeStats {
+    /// Experiments copied.
+    pub experiments: usize,
+    /// Trials copied.
+    pub trials: usize,
+    /// Trials skipped because the target already had that (suite, task, config, trial).
+    pub duplicates: usize,
+}
+
+/// An open results database.
+pub struct ResultsDb {
+    conn: Connection,
+    path: PathBuf,
+}
+
+fn sql_err(path: &Path) -> impl Fn(rusqlite::Error) -> BenchError + '_ {
+    move |e| BenchError::Db {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+impl ResultsDb {
+    /// Opens (creating if needed) the database at `path`.
+    pub fn open(path: &Path) -> Result<Self, BenchError> {
+        let conn = Connection::open(path).map_err(sql_err(path))?;
+        Self::init(conn, path)
+    }
+
+    /// Opens an existing database read-only (for reports); a missing file is an error.
+    pub fn open_existing(path: &Path) -> Result<Self, BenchError> {
+        if !path.is_file() {
+            return Err(BenchError::Db {
+                path: path.to_path_buf(),
+                message: "no such file; run `corral bench --db FILE …` first".into(),
+            });
+        }
+        let conn = Connection::open_with_flags(path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
+            .map_err(sql_err(path))?;
+        let db = Self {
+            conn,
+            path: path.to_path_buf(),
+        };
+        db.check_version()?;
+        Ok(db)
+    }
+
+    fn init(conn: Connection, path: &Path) -> Result<Self, BenchError> {
+        let db = Self {
+            conn,
+            path: path.to_path_buf(),
+        };
+        let err = sql_err(path);
+        db.conn
+            .busy_timeout(std::time::Duration::from_secs(30))
+            .map_err(&err)?;
+        let version: i64 = db
+            .conn
+            .query_row("PRAGMA user_version", [], |r| r.get(0))
+            .map_err(&err)?;
+        let tables: i64 = db
+            .conn
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE type = 'table'",
+                [],
+                |r| r.get(0),
+            )
+            .map_err(&err)?;
+        if version == 0 && tables == 0 {
+            db.conn.execute_batch(SCHEMA).map_err(&err)?;
+            db.conn
+                .execute_batch(&format!("PRAGMA user_version = {SCHEMA_VERSION}"))
+                .map_err(&err)?;
+        }
+        db.check_version()?;
+        Ok(db)
+    }
+
+    fn check_version(&self) -> Result<(), BenchError> {
+        let version: i64 = self
+            .conn
+            .query_row("PRAGMA user_version", [], |r| r.get(0))
+            .map_err(sql_err(&self.path))?;
+        if version != SCHEMA_VERSION {
+            return Err(BenchError::Db {
+                path: self.path.clone(),
+                message: format!(
+                    "not a corral results database of schema version {SCHEMA_VERSION} (found \
+                     user_version {version}); use a new file for --db"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Records an experiment and returns its id.
+    pub fn insert_experiment(&self, e: &Experiment) -> Result<i64, BenchError> {
+        insert_experiment(&self.conn, &self.path, e)
+    }
+
+    /// The id of a configuration, inserting it the first time.
+    pub fn config_id(
+        &self,
+        name: &str,
+        planner: &str,
+        overrides: &str,
+        params_json: &str,
+    ) -> Result<i64, BenchError> {
+        config_id(
+            &self.conn,
+            &self.path,
+            name,
+            planner,
+            overrides,
+            params_json,
+        )
+    }
+
+    /// Keys of every trial already stored for a suite (what a resumed bench skips).
+    pub fn done(&self, suite: &str) -> Result<HashSet<TrialKey>, BenchError> {
+        let err = sql_err(&self.path);
+        let mut st = self
+            .conn
+            .prepare("SELECT suite, task, config, trial FROM trials WHERE suite = ?1")
+            .map_err(&err)?;
+        let rows = st
+            .query_map([suite], |r| {
+                Ok(TrialKey {
+                    suite: r.get(0)?,
+                    task: r.get(1)?,
+                    config: r.get(2)?,
+                    trial: r.get(3)?,
+                })
+            })
+            .map_err(&err)?;
+        rows.collect::<Result<_, _>>().map_err(&err)
+    }
+
+    /// Stores a trial; `false` if that trial was already stored (it is left as it was).
+    pub fn insert_trial(
+        &self,
+        experiment_id: i64,
+        config_id: i64,
+        t: &TrialRecord,
+    ) -> Result<bool, BenchError> {
+        insert_trial(&self.conn, &self.path, experiment_id, config_id, t)
+    }
+
+    /// Every experiment, oldest first.
+    pub fn experiments(&self) -> Result<Vec<Experiment>, BenchError> {
+        let err = sql_err(&self.path);
+        let mut st = self
+            .conn
+            .prepare("SELECT id, suite, version, git_commit, host, cpu, threads, date, parameters FROM experiments ORDER BY id")
+            .map_err(&err)?;
+        let rows = st
+            .query_map([], |r| {
+                Ok(Experiment {
+                    id: r.get(0)?,
+                    suite: r.get(1)?,
+                    version: r.get(2)?,
+                    git_commit: r.get(3)?,
+                    host: r.get(4)?,
+                    cpu: r.get(5)?,
+                    threads: r.get(6)?,
+                    date: r.get(7)?,
+                    parameters: r.get(8)?,
+                })
+            })
+            .map_err(&err)?;
+        rows.collect::<Result<_, _>>().map_err(&err)
+    }
+
+    /// Every planner configuration.
+    pub fn configs(&self) -> Result<Vec<ConfigRow>, BenchError> {
+        let err = sql_err(&self.path);
+        let mut st = self
+            .conn
+            .prepare("SELECT id, name, planner, overrides, params FROM planner_configs ORDER BY id")
+            .map_err(&err)?;
+        let rows = st
+            .query_map([], |r| {
+                Ok(ConfigRow {
+                    id: r.get(0)?,
+                    name: r.get(1)?,
+                    planner: r.get(2)?,
+                    overrides: r.get(3)?,
+                    params: r.get(4)?,
+                })
+            })
+            .map_err(&err)?;
+        rows.collect::<Result<_, _>>().map_err(&err)
+    }
+
+    /// Every trial with its experiment and configuration ids, in (suite, task, config,
+    /// trial) order.
+    pub fn trials(&self) -> Result<Vec<(i64, i64, TrialRecord)>, BenchError> {
+        let err = sql_err(&self.path);
+        let mut st = self
+            .conn
+            .prepare(
+                "SELECT experiment_id, config_id, suite, task, config, planner, trial, seed, arrangement,
+                    success, status, planning_budget_s, execution_budget_s, planning_time_s,
+                    planning_time_per_action_s, execution_time_s, actions, pushes, travel_m,
+                    objects_at_goal, objects, cycles, model_gap_m, final_heuristic, wall_time_s,
+                    crash_message, at_goal_series
+                 FROM trials ORDER BY suite, task, config, trial",
+            )
+            .map_err(&err)?;
+        let u = |v: Option<i64>| v.map(|x| x.max(0) as u64);
+        let rows = st
+            .query_map([], |r| {
+                let series: String = r.get(26)?;
+                Ok((
+                    r.get(0)?,
+                    r.get(1)?,
+                    TrialRecord {
+                        suite: r.get(2)?,
+                        task: r.get(3)?,
+                        config: r.get(4)?,
+                        planner: r.get(5)?,
+                        trial: r.get(6)?,
+                        seed: r.get::<_, i64>(7)? as u64,
+                        arrangement: r.get(8)?,
+                        success: r.get(9)?,
+                        status: r.get(10)?,
+                        planning_budget_s: r.get(11)?,
+                        execution_budget_s: r.get(12)?,
+                        planning_time_s: r.get(13)?,
+                        planning_time_per_action_s: r.get(14)?,
+                        execution_time_s: r.get(15)?,
+                        actions: u(r.get(16)?),
+                        pushes: u(r.get(17)?),
+                        travel_m: r.get(18)?,
+                        objects_at_goal: u(r.get(19)?),
+                        objects: u(r.get(20)?),
+                        cycles: u(r.get(21)?),
+                        model_gap_m: r.get(22)?,
+                        final_heuristic: r.get(23)?,
+                        wall_time_s: r.get(24)?,
+                        crash_message: r.get(25)?,
+                        at_goal_series: serde_json::from_str(&series).unwrap_or_default(),
+                    },
+                ))
+            })
+            .map_err(&err)?;
+        rows.collect::<Result<_, _>>().map_err(&err)
+    }
+
+    /// Copies every experiment, configuration and trial of `other` into this database
+    /// (`corral bench merge`). Trials this database already has are skipped and counted.
+    pub fn merge_from(&mut self, other: &Path) -> Result<MergeStats, BenchError> {
+        let src = ResultsDb::open_existing(other)?;
+        let mut stats = MergeStats::default();
+        let configs = src.configs()?;
+        let experiments = src.experiments()?;
+        let trials = src.trials()?;
+        let tx = self.conn.transaction().map_err(sql_err(&self.path))?;
+        let mut exp_map = std::collections::HashMap::new();
+        for e in &experiments {
+            let new_id = insert_experiment(&tx, &self.path, e)?;
+            exp_map.insert(e.id, new_id);
+            stats.experiments += 1;
+        }
+        let mut cfg_map = std::collections::HashMap::new();
+        for c in &configs {
+            cfg_map.insert(
+                c.id,
+                config_id(
+                    &tx,
+                    &self.path,
+                    &c.name,
+                    &c.planner,
+                    &c.overrides,
+                    &c.params,
+                )?,
+            );
+        }
+        for (e, c, t) in &trials {
+            let (Some(&e), Some(&c)) = (exp_map.get(e), cfg_map.get(c)) else {
+                return Err(BenchError::Db {
+                    path: other.to_path_buf(),
+                    message: format!(
+                        "trial {:?} refers to a missing experiment or configuration",
+                        t.key()
+                    ),
+                });
+            };
+            if insert_trial(&tx, &self.path, e, c, t)? {
+                stats.trials += 1;
+            } else {
+                stats.duplicates += 1;
+            }
+        }
+        tx.commit().map_err(sql_err(&self.path))?;
+        Ok(stats)
+    }
+}
+
+fn insert_experiment(conn: &Connection, path: &Path, e: &Experiment) -> Result<i64, BenchError> {
+    conn.execute(
+        "INSERT INTO experiments (suite, version, git_commit, host, cpu, threads, date, parameters)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+        params![
+            e.suite,
+            e.version,
+            e.git_commit,
+            e.host,
+            e.cpu,
+            e.threads,
+            e.date,
+            e.parameters
+        ],
+    )
+    .map_err(sql_err(path))?;
+    Ok(conn.last_insert_rowid())
+}
+
+fn config_id(
+    conn: &Connection,
+    path: &Path,
+    name: &str,
+    planner: &str,
+    overrides: &str,
+    params_json: &str,
+) -> Result<i64, BenchError> {
+    let err = sql_err(path);
+    conn.execute(
+        "INSERT OR IGNORE INTO planner_configs (name, planner, overrides, params) VALUES (?1, ?2, ?3, ?4)",
+        params![name, planner, overrides, params_json],
+    )
+    .map_err(&err)?;
+    conn.query_row(
+        "SELECT id FROM planner_configs WHERE name = ?1 AND params = ?2",
+        params![name, params_json],
+        |r| r.get(0),
+    )
+    .map_err(&err)
+}
+
+fn insert_trial(
+    conn: &Connection,
+    path: &Path,
+    experiment_id: i64,
+    config_id: i64,
+    t: &TrialRecord,
+) -> Result<bool, BenchError> {
+    let series = serde_json::to_string(&t.at_goal_series).unwrap_or_else(|_| "[]".into());
+    let n = conn
+            .execute(
+                "INSERT OR IGNORE INTO trials (experiment_id, config_id, suite, task, config, planner, trial, seed,
+                    arrangement, success, status, planning_budget_s, execution_budget_s, planning_time_s,
+                    planning_time_per_action_s, execution_time_s, actions, pushes, travel_m, objects_at_goal,
+                    objects, cycles, model_gap_m, final_heuristic, wall_time_s, crash_message, at_goal_series)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
+                    ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27)",
+                params![
+                    experiment_id,
+                    config_id,
+                    t.suite,
+                    t.task,
+                    t.config,
+                    t.planner,
+                    t.trial,
+                    t.seed as i64,
+                    t.arrangement,
+                    t.success,
+                    t.status,
+                    t.planning_budget_s,
+                    t.execution_budget_s,
+                    t.planning_time_s,
+                    t.planning_time_per_action_s,
+                    t.execution_time_s,
+                    t.actions.map(|v| v as i64),
+                    t.pushes.map(|v| v as i64),
+                    t.travel_m,
+                    t.objects_at_goal.map(|v| v as i64),
+                    t.objects.map(|v| v as i64),
+                    t.cycles.map(|v| v as i64),
+                    t.model_gap_m,
+                    t.final_heuristic,
+                    t.wall_time_s,
+                    t.crash_message,
+                    series,
+                ],
+            )
+            .map_err(sql_err(path))?;
+    Ok(n == 1)
+}

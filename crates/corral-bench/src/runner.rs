@@ -1,0 +1,413 @@
+//! Runs trials: one closed-loop run per trial, in parallel on a rayon pool (every worker
+//! builds its own worlds), each under a wall-clock limit, a panic recorded as a crash, every
+//! result written to the database the moment it arrives so an interrupted bench resumes.
+
+use crate::db::{Experiment, ResultsDb, TrialRecord};
+use crate::suite::{Arrangement, Suite, TrialSpec};
+use crate::BenchError;
+use corral_core::task::Task;
+use corral_exec::{run_closed_loop, MotionRecord, RunObserver, RunSetup};
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::panic::{self, AssertUnwindSafe};
+use std::sync::{mpsc, OnceLock};
+use std::time::{Duration, Instant};
+
+/// Progress hooks of a bench (no-op defaults; `()` observes nothing).
+pub trait BenchObserver {
+    /// Work is known: `total` trials to run now, `skipped` already in the database.
+    fn started(&mut self, _total: usize, _skipped: usize) {}
+    /// A trial finished (`done` of `total` so far in this invocation).
+    fn finished(&mut self, _record: &TrialRecord, _done: usize, _total: usize) {}
+}
+
+impl BenchObserver for () {}
+
+/// What a bench invocation did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BenchSummary {
+    /// Trials run now.
+    pub ran: usize,
+    /// Trials skipped because the database had them.
+    pub skipped: usize,
+    /// Successful trials among those run.
+    pub successes: usize,
+    /// Trials that panicked.
+    pub crashes: usize,
+    /// Trials stopped by their wall-clock limit.
+    pub timeouts: usize,
+}
+
+thread_local! {
+    /// Set while a trial runs on this thread: the panic hook records the message here
+    /// instead of printing it.
+    static TRIAL_PANIC: RefCell<Option<Option<String>>> = const { RefCell::new(None) };
+}
+
+/// Installs (once) a panic hook that captures panics of trials with their location and
+/// hands every other panic to the previous hook.
+fn install_panic_hook() {
+    static ONCE: OnceLock<()> = OnceLock::new();
+    ONCE.get_or_init(|| {
+        let previous = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            let captured = TRIAL_PANIC.with(|slot| {
+                let mut slot = slot.borrow_mut();
+                match slot.as_mut() {
+                    Some(msg) => {
+                        *msg = Some(info.to_string());
+                        true
+                    }
+                    None => false,
+                }
+            });
+            if !captured {
+                previous(info);
+            }
+        }));
+    });
+}
+
+/// Runs `f` and turns a panic into `Err(message)`.
+pub fn catch_trial<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    install_panic_hook();
+    TRIAL_PANIC.with(|s| *s.borrow_mut() = Some(None));
+    let out = panic::catch_unwind(AssertUnwindSafe(f));
+    let captured = TRIAL_PANIC.with(|s| s.borrow_mut().take()).flatten();
+    out.map_err(|payload| {
+        captured.unwrap_or_else(|| {
+            payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "panic with a non-string payload".into())
+        })
+    })
+}
+
+/// A record for a trial that produced no run (a crash or a setup error).
+pub fn failed_record(spec: &TrialSpec, status: &str, message: String, wall: f64) -> TrialRecord {
+    TrialRecord {
+        suite: spec.suite.clone(),
+        task: spec.task.task.clone(),
+        config: spec.config.name.clone(),
+        planner: spec.config.planner.clone(),
+        trial: spec.trial,
+        seed: spec.seed,
+        arrangement: spec.task.arrangement.as_str().into(),
+        success: false,
+        status: status.into(),
+        planning_budget_s: spec.task.planning_budget_s,
+        execution_budget_s: spec.task.execution_budget_s,
+        planning_time_s: None,
+        planning_time_per_action_s: None,
+        execution_time_s: None,
+        actions: None,
+        pushes: None,
+        travel_m: None,
+        objects_at_goal: None,
+        objects: None,
+        cycles: None,
+        model_gap_m: None,
+        final_heuristic: None,
+        wall_time_s: wall,
+        crash_message: Some(message),
+        at_goal_series: Vec::new(),
+    }
+}
+
+/// Loads a trial's task: a fresh arrangement from the trial seed, or the file's own.
+pub fn load_task(spec: &TrialSpec) -> Result<Task, String> {
+    let seed = match spec.task.arrangement {
+        Arrangement::PerTrial => Some(spec.seed),
+        Arrangement::Fixed => None,
+    };
+    Task::load(&spec.task.task, seed).map_err(|e| e.to_string())
+}
+
+struct Deadline(Instant);
+
+impl RunObserver for Deadline {
+    fn motion_executed(&mut self, _record: &MotionRecord, _task: &Task) {}
+    fn deadline(&self) -> Option<Instant> {
+        Some(self.0)
+    }
+}
+
+/// Runs one trial closed loop in Γ (no panic catching; see [`run_trial`]).
+pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
+    let t0 = Instant::now();
+    let task = match load_task(spec) {
+        Ok(t) => t,
+        Err(e) => return failed_record(spec, "error", e, t0.elapsed().as_secs_f64()),
+    };
+    let mut setup = match RunSetup::new(&spec.config.planner, &task, &spec.config.overrides) {
+        Ok(s) => s,
+        Err(e) => return failed_record(spec, "error", e.to_string(), t0.elapsed().as_secs_f64()),
+    };
+    if let Some(e) = spec.task.execution_budget_s {
+        setup.params.exec.max_execution_s = e;
+    }
+    let budget = spec
+        .task
+        .planning_budget_s
+        .or(task.budget_s)
+        .unwrap_or(30.0);
+    let deadline = t0 + Duration::from_secs_f64(spec.timeout_s.clamp(0.0, 1e7));
+    let run = run_closed_loop(
+        setup.planner.as_mut(),
+        &task,
+        spec.seed,
+        budget,
+        &setup.params,
+        &mut Deadline(deadline),
+    );
+    let r = &run.report;
+    let n = task.len().max(1) as f64;
+    let start_share = task.goal.report(&task, &task.initial).objects_at_goal() as f64 / n;
+    let mut series = vec![(0.0, start_share)];
+    series.extend(r.at_goal_over_time.iter().copied());
+    let status = serde_json::to_value(r.stop)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| format!("{:?}", r.stop));
+    TrialRecord {
+        suite: spec.suite.clone(),
+        task: spec.task.task.clone(),
+        config: spec.config.name.clone(),
+        planner: spec.config.planner.clone(),
+        trial: spec.trial,
+        seed: spec.seed,
+        arrangement: spec.task.arrangement.as_str().into(),
+        success: r.success && r.stop == corral_exec::StopReason::Goal,
+        status,
+        planning_budget_s: Some(budget),
+        execution_budget_s: Some(setup.params.exec.max_execution_s),
+        planning_time_s: Some(r.planning_time_s),
+        planning_time_per_action_s: Some(r.planning_time_per_motion_s),
+        execution_time_s: Some(r.execution_time_s),
+        actions: Some(r.motions),
+        pushes: Some(r.pushes),
+        travel_m: Some(r.travel_m),
+        objects_at_goal: Some(r.objects_at_goal as u64),
+        objects: Some(r.objects as u64),
+        cycles: Some(r.cycles),
+        model_gap_m: Some(r.model_gap_m),
+        final_heuristic: Some(r.final_heuristic),
+        wall_time_s: t0.elapsed().as_secs_f64(),
+        crash_message: None,
+        at_goal_series: series,
+    }
+}
+
+/// Runs one trial; a panic becomes a `crash` record with the panic's message and location.
+pub fn run_trial(spec: &TrialSpec) -> TrialRecord {
+    let t0 = Instant::now();
+    catch_trial(|| run_trial_uncaught(spec))
+        .unwrap_or_else(|msg| failed_record(spec, "crash", msg, t0.elapsed().as_secs_f64()))
+}
+
+/// Runs `specs` on `jobs` worker threads with `trial` (normally [`run_trial`]), handing each
+/// record to `sink` on the calling thread as soon as it is done. Panics inside `trial` are
+/// caught and reported as crashes; the other trials go on.
+pub fn execute<F, S>(
+    specs: &[TrialSpec],
+    jobs: usize,
+    trial: F,
+    mut sink: S,
+) -> Result<(), BenchError>
+where
+    F: Fn(&TrialSpec) -> TrialRecord + Sync,
+    S: FnMut(TrialRecord) -> Result<(), BenchError>,
+{
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .thread_name(|k| format!("corral-bench-{k}"))
+        .build()
+        .map_err(|e| BenchError::Db {
+            path: Default::default(),
+            message: format!("cannot start {jobs} worker threads: {e}"),
+        })?;
+    let (tx, rx) = mpsc::channel::<TrialRecord>();
+    std::thread::scope(|scope| {
+        let trial = &trial;
+        scope.spawn(move || {
+            pool.install(|| {
+                specs
+                    .par_iter()
+                    .with_max_len(1)
+                    .for_each_with(tx, |tx, spec| {
+                        let t0 = Instant::now();
+                        let rec = catch_trial(|| trial(spec)).unwrap_or_else(|msg| {
+                            failed_record(spec, "crash", msg, t0.elapsed().as_secs_f64())
+                        });
+                        // the receiver only stops early on a database error; then the rest is moot
+                        let _ = tx.send(rec);
+                    });
+            });
+        });
+        for rec in rx {
+            sink(rec)?;
+        }
+        Ok(())
+    })
+}
+
+/// Runs a suite's `specs` into `db`: records the experiment, skips trials the database
+/// already has (resume), runs the rest on `jobs` threads and stores each result at once.
+/// `parameters` is the invocation's JSON for the experiments table.
+pub fn run_bench(
+    suite: &Suite,
+    specs: Vec<TrialSpec>,
+    jobs: usize,
+    db: &ResultsDb,
+    parameters: &str,
+    observer: &mut dyn BenchObserver,
+) -> Result<BenchSummary, BenchError> {
+    let done = db.done(&suite.name)?;
+    let total_specs = specs.len();
+    let todo: Vec<TrialSpec> = specs
+        .into_iter()
+        .filter(|s| !done.contains(&s.key()))
+        .collect();
+    let mut summary = BenchSummary {
+        skipped: total_specs - todo.len(),
+        ..Default::default()
+    };
+    // every configuration is checked (and its resolved parameters recorded) before any
+    // trial runs, so a typo fails at once instead of as N error rows
+    let mut config_ids = BTreeMap::new();
+    for spec in &todo {
+        if config_ids.contains_key(&spec.config.name) {
+            continue;
+        }
+        let planner_overrides: Vec<String> = spec
+            .config
+            .overrides
+            .iter()
+            .filter(|o| {
+                !o.split_once('=')
+                    .is_some_and(|(k, _)| corral_exec::RunParams::is_run_param(k.trim()))
+            })
+            .cloned()
+            .collect();
+        let cell_err = |message: String| BenchError::Cell {
+            task: spec.task.task.clone(),
+            config: spec.config.name.clone(),
+            message,
+        };
+        let task = load_task(spec).map_err(cell_err)?;
+        RunSetup::new(&spec.config.planner, &task, &spec.config.overrides)
+            .map_err(|e| cell_err(e.to_string()))?;
+        let resolved =
+            corral_plan::registry::resolved_params(&spec.config.planner, &planner_overrides)
+                .map_err(|e| cell_err(e.to_string()))?
+                .into_iter()
+                .collect::<BTreeMap<_, _>>();
+        let id = db.config_id(
+            &spec.config.name,
+            &spec.config.planner,
+            &serde_json::to_string(&spec.config.overrides).unwrap_or_default(),
+            &serde_json::to_string(&resolved).unwrap_or_default(),
+        )?;
+        config_ids.insert(spec.config.name.clone(), id);
+    }
+    observer.started(todo.len(), summary.skipped);
+    if todo.is_empty() {
+        return Ok(summary);
+    }
+    let experiment = Experiment {
+        id: 0,
+        suite: suite.name.clone(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        git_commit: crate::meta::git_commit(),
+        host: crate::meta::host(),
+        cpu: crate::meta::cpu(),
+        threads: jobs as u32,
+        date: crate::meta::now_utc(),
+        parameters: parameters.to_string(),
+    };
+    let exp_id = db.insert_experiment(&experiment)?;
+    let total = todo.len();
+    execute(&todo, jobs, run_trial, |rec| {
+        let config_id = config_ids.get(&rec.config).copied().unwrap_or_default();
+        db.insert_trial(exp_id, config_id, &rec)?;
+        summary.ran += 1;
+        summary.successes += rec.success as usize;
+        summary.crashes += (rec.status == "crash") as usize;
+        summary.timeouts += (rec.status == "deadline") as usize;
+        observer.finished(&rec, summary.ran, total);
+        Ok(())
+    })?;
+    Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::suite::{builtin, trial_specs};
+
+    fn specs(n: u32) -> Vec<TrialSpec> {
+        trial_specs(&builtin("smoke").unwrap(), n, None, None, None)
+    }
+
+    #[test]
+    fn a_panicking_trial_is_recorded_as_a_crash_and_the_rest_go_on() {
+        let specs = specs(4);
+        let mut got = Vec::new();
+        execute(
+            &specs,
+            2,
+            |s| {
+                if s.trial == 2 {
+                    panic!("injected failure in trial {}", s.trial);
+                }
+                failed_record(s, "goal", "ok".into(), 0.0)
+            },
+            |r| {
+                got.push(r);
+                Ok(())
+            },
+        )
+        .unwrap();
+        assert_eq!(got.len(), specs.len());
+        let crashes: Vec<&TrialRecord> = got.iter().filter(|r| r.status == "crash").collect();
+        assert_eq!(crashes.len(), 2, "one per configuration");
+        for c in crashes {
+            assert_eq!(c.trial, 2);
+            let msg = c.crash_message.as_deref().unwrap();
+            assert!(msg.contains("injected failure in trial 2"), "{msg}");
+            assert!(msg.contains("runner.rs"), "location kept: {msg}");
+        }
+    }
+
+    #[test]
+    fn panics_outside_trials_still_reach_the_previous_hook() {
+        install_panic_hook();
+        // outside catch_trial the slot is None, so the hook does not swallow the message
+        TRIAL_PANIC.with(|s| assert!(s.borrow().is_none()));
+        let r = catch_trial(|| 7);
+        assert_eq!(r, Ok(7));
+        TRIAL_PANIC.with(|s| assert!(s.borrow().is_none()));
+    }
+
+    #[test]
+    fn a_trial_past_its_wall_clock_limit_stops_with_deadline() {
+        let mut spec = specs(1).remove(0);
+        spec.timeout_s = 0.0;
+        let r = run_trial(&spec);
+        assert_eq!(r.status, "deadline", "{r:?}");
+        assert!(!r.success);
+        assert!(r.wall_time_s < 5.0);
+    }
+
+    #[test]
+    fn a_bad_task_is_an_error_row_not_a_crash() {
+        let mut spec = specs(1).remove(0);
+        spec.task.task = "no/such-task".into();
+        let r = run_trial(&spec);
+        assert_eq!(r.status, "error");
+        assert!(r.crash_message.unwrap().contains("no/such-task"));
+    }
+}
