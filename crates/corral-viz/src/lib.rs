@@ -22,9 +22,12 @@
 //!
 //! SVG and raster output are drawn from the same display list, so they show the same
 //! picture; raster text uses a small built-in 5×7 bitmap font (upper case only).
+//!
+//! [`chart`] draws benchmark line and bar charts through the same display list.
 #![warn(missing_docs)]
 
 mod anim;
+pub mod chart;
 mod font;
 mod raster;
 mod scene;
@@ -145,6 +148,12 @@ pub enum VizError {
     Png {
         /// The file.
         path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// Encoding a picture as PNG in memory failed.
+    #[error("PNG encoding failed: {message}")]
+    PngEncode {
         /// What went wrong.
         message: String,
     },

@@ -33,6 +33,12 @@ fn path(geoms: &[Geom]) -> Option<tiny_skia::Path> {
                     pb.close();
                 }
             }
+            Geom::Rect { x, y, w, h } => {
+                let r = Rect::from_xywh(*x as f32, *y as f32, *w as f32, *h as f32);
+                if let Some(r) = r {
+                    pb.push_rect(r);
+                }
+            }
             Geom::Circle { c: (cx, cy), r } => {
                 if r.is_finite() && *r > 0.0 && cx.is_finite() && cy.is_finite() {
                     pb.push_circle(*cx as f32, *cy as f32, *r as f32);
@@ -43,10 +49,10 @@ fn path(geoms: &[Geom]) -> Option<tiny_skia::Path> {
     pb.finish()
 }
 
-/// Allocates a pixmap of the layout's size, filled with the background colour.
-pub(crate) fn canvas(lay: &Layout) -> Pixmap {
-    // Layout clamps both sides to a positive range, so this only fails on absurd sizes.
-    let mut pm = Pixmap::new(lay.w.max(1), lay.h.max(1))
+/// Allocates a `w` × `h` pixmap filled with the background colour.
+fn canvas(w: u32, h: u32) -> Pixmap {
+    // Callers clamp both sides to a positive range, so this only fails on absurd sizes.
+    let mut pm = Pixmap::new(w.max(1), h.max(1))
         .or_else(|| Pixmap::new(1, 1))
         .unwrap_or_else(|| unreachable!("a 1x1 pixmap can always be allocated"));
     pm.fill(color(colors::BACKGROUND));
@@ -55,7 +61,12 @@ pub(crate) fn canvas(lay: &Layout) -> Pixmap {
 
 /// Draws the display list.
 pub(crate) fn render(items: &[Item], lay: &Layout) -> Pixmap {
-    let mut pm = canvas(lay);
+    render_sized(items, lay.w, lay.h)
+}
+
+/// Draws the display list into a new `w` × `h` pixmap.
+pub(crate) fn render_sized(items: &[Item], w: u32, h: u32) -> Pixmap {
+    let mut pm = canvas(w, h);
     for it in items {
         match it {
             Item::Begin(_) | Item::End => {}
@@ -97,6 +108,16 @@ pub(crate) fn render(items: &[Item], lay: &Layout) -> Pixmap {
             } => {
                 draw_text(&mut pm, *x, *y, *k, *c, *anchor, *bold, text);
             }
+            Item::VText {
+                x,
+                y,
+                k,
+                color: c,
+                bold,
+                text,
+            } => {
+                draw_vtext(&mut pm, *x, *y, *k, *c, *bold, text);
+            }
         }
     }
     pm
@@ -120,6 +141,7 @@ fn draw_text(
     let left = match anchor {
         Anchor::Start => x,
         Anchor::Middle => x - w / 2.0,
+        Anchor::End => x - w,
     }
     .round();
     let top = (y - (font::GLYPH_H * k) as f64 / 2.0).round();
@@ -133,6 +155,30 @@ fn draw_text(
             top as f32 + fy as f32 * kf,
             len as f32 * kf + extra,
             kf,
+        ) {
+            pm.fill_rect(r, &p, Transform::identity(), None);
+        }
+    });
+}
+
+/// Draws `text` rotated a quarter turn counter-clockwise (reading bottom to top), its
+/// glyph box centred on `(x, y)`. Font x runs along screen -y, font y along screen +x.
+fn draw_vtext(pm: &mut Pixmap, x: f64, y: f64, k: u32, c: Rgba, bold: bool, text: &str) {
+    let k = k.max(1);
+    let w = font::text_width(text, k) as f64;
+    let bottom = (y + w / 2.0).round();
+    let left = (x - (font::GLYPH_H * k) as f64 / 2.0).round();
+    let p = paint(c, false);
+    let kf = k as f32;
+    let extra = if bold { (k as f32 / 2.0).ceil() } else { 0.0 };
+    let bottom = bottom + (extra / 2.0).floor() as f64;
+    font::runs(text, |fx, fy, len| {
+        let h = len as f32 * kf + extra;
+        if let Some(r) = Rect::from_xywh(
+            left as f32 + fy as f32 * kf,
+            bottom as f32 - (fx + len) as f32 * kf - extra,
+            kf,
+            h,
         ) {
             pm.fill_rect(r, &p, Transform::identity(), None);
         }

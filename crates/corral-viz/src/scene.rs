@@ -206,8 +206,21 @@ impl Layout {
 /// One piece of geometry in pixel coordinates.
 #[derive(Debug, Clone)]
 pub(crate) enum Geom {
-    Poly { pts: Vec<(f64, f64)>, closed: bool },
-    Circle { c: (f64, f64), r: f64 },
+    Poly {
+        pts: Vec<(f64, f64)>,
+        closed: bool,
+    },
+    Circle {
+        c: (f64, f64),
+        r: f64,
+    },
+    /// An axis-aligned rectangle with top-left corner `(x, y)` (SVG `<rect>`).
+    Rect {
+        x: f64,
+        y: f64,
+        w: f64,
+        h: f64,
+    },
 }
 
 /// Paint of a shape item.
@@ -223,7 +236,7 @@ pub(crate) struct Style {
 }
 
 impl Style {
-    fn fill(c: Rgba) -> Style {
+    pub(crate) fn fill(c: Rgba) -> Style {
         Style {
             fill: Some(c),
             stroke: None,
@@ -232,7 +245,7 @@ impl Style {
             round: true,
         }
     }
-    fn stroke(c: Rgba, width: f64) -> Style {
+    pub(crate) fn stroke(c: Rgba, width: f64) -> Style {
         Style {
             fill: None,
             stroke: Some(c),
@@ -241,7 +254,7 @@ impl Style {
             round: true,
         }
     }
-    fn both(fill: Rgba, stroke: Rgba, width: f64) -> Style {
+    pub(crate) fn both(fill: Rgba, stroke: Rgba, width: f64) -> Style {
         Style {
             fill: Some(fill),
             stroke: Some(stroke),
@@ -250,8 +263,13 @@ impl Style {
             round: true,
         }
     }
-    fn dashed(mut self, on: f64, off: f64) -> Style {
+    pub(crate) fn dashed(mut self, on: f64, off: f64) -> Style {
         self.dash = Some([on, off]);
+        self
+    }
+    /// Miter joins and butt caps (crisp rectangles and axis lines).
+    pub(crate) fn square(mut self) -> Style {
+        self.round = false;
         self
     }
 }
@@ -261,6 +279,8 @@ impl Style {
 pub(crate) enum Anchor {
     Start,
     Middle,
+    /// Right-aligned: the text ends at `x`.
+    End,
 }
 
 /// An element of the picture.
@@ -279,6 +299,16 @@ pub(crate) enum Item {
         k: u32,
         color: Rgba,
         anchor: Anchor,
+        bold: bool,
+        text: String,
+    },
+    /// Text rotated a quarter turn counter-clockwise (reading bottom to top), its glyph box
+    /// centred on `(x, y)` in both directions; `k` as for [`Item::Text`].
+    VText {
+        x: f64,
+        y: f64,
+        k: u32,
+        color: Rgba,
         bold: bool,
         text: String,
     },
@@ -308,7 +338,7 @@ fn rect_geom(a: (f64, f64), b: (f64, f64)) -> Geom {
 }
 
 /// Truncates `text` to at most `max` characters, ending in `...` when shortened.
-fn fit_text(text: &str, max: usize) -> String {
+pub(crate) fn fit_text(text: &str, max: usize) -> String {
     let n = text.chars().count();
     if n <= max {
         return text.to_string();

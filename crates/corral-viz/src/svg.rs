@@ -93,6 +93,17 @@ fn path_data(geoms: &[Geom]) -> String {
                     d.push_str("Z ");
                 }
             }
+            Geom::Rect { x, y, w, h } => {
+                let _ = write!(
+                    d,
+                    "M{} {} H{} V{} H{} Z ",
+                    num(*x),
+                    num(*y),
+                    num(x + w),
+                    num(y + h),
+                    num(*x)
+                );
+            }
             Geom::Circle { c: (cx, cy), r } => {
                 let _ = write!(
                     d,
@@ -113,18 +124,19 @@ fn path_data(geoms: &[Geom]) -> String {
 
 /// Writes the display list as a standalone SVG document.
 pub(crate) fn render(items: &[Item], lay: &Layout) -> String {
+    render_sized(items, lay.w, lay.h)
+}
+
+/// Writes the display list as a standalone SVG document of `w` × `h` pixels.
+pub(crate) fn render_sized(items: &[Item], w: u32, h: u32) -> String {
     let mut s = String::with_capacity(4096 + 300 * items.len());
     let _ = writeln!(
         s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">",
-        w = lay.w,
-        h = lay.h
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">"
     );
     let _ = writeln!(
         s,
-        "<rect class=\"background\" x=\"0\" y=\"0\" width=\"{}\" height=\"{}\" fill=\"{}\"/>",
-        lay.w,
-        lay.h,
+        "<rect class=\"background\" x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" fill=\"{}\"/>",
         colors::BACKGROUND.hex()
     );
     let mut depth = 0usize;
@@ -160,6 +172,16 @@ pub(crate) fn render(items: &[Item], lay: &Layout) -> String {
                             num(*r)
                         );
                     }
+                    [Geom::Rect { x, y, w, h }] => {
+                        let _ = writeln!(
+                            s,
+                            "<rect{cls} x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"{st}/>",
+                            num(*x),
+                            num(*y),
+                            num(w.max(0.0)),
+                            num(h.max(0.0))
+                        );
+                    }
                     [Geom::Poly { pts, closed: true }] => {
                         let _ = writeln!(s, "<polygon{cls} points=\"{}\"{st}/>", points(pts));
                     }
@@ -181,6 +203,29 @@ pub(crate) fn render(items: &[Item], lay: &Layout) -> String {
                 text,
             } => {
                 text_element(&mut s, *x, *y, *k, *color, *anchor, *bold, text);
+            }
+            Item::VText {
+                x,
+                y,
+                k,
+                color,
+                bold,
+                text,
+            } => {
+                // Same glyph box as horizontal text, rotated about its centre.
+                let kf = *k as f64;
+                let weight = if *bold { " font-weight=\"bold\"" } else { "" };
+                let _ = writeln!(
+                    s,
+                    "<text x=\"{}\" y=\"{}\" transform=\"rotate(-90 {} {})\" font-family=\"{FONT}\" font-size=\"{}\"{weight} text-anchor=\"middle\" fill=\"{}\">{}</text>",
+                    num(*x),
+                    num(y + 3.5 * kf),
+                    num(*x),
+                    num(*y),
+                    num(10.0 * kf),
+                    color.hex(),
+                    escape(text)
+                );
             }
         }
     }
@@ -208,6 +253,7 @@ fn text_element(
     let anchor = match anchor {
         Anchor::Start => "start",
         Anchor::Middle => "middle",
+        Anchor::End => "end",
     };
     let weight = if bold { " font-weight=\"bold\"" } else { "" };
     let _ = writeln!(
