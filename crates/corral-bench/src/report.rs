@@ -888,12 +888,11 @@ fn short_commit(c: &str) -> String {
     format!("{}{dirty}", hash.chars().take(12).collect::<String>())
 }
 
-/// Packing factor of a task: summed object area over the area objects must stay in.
+/// Packing factor of a task ([`corral_core::task::Task::packing_factor`]).
 pub fn packing_factor(task: &str) -> Option<f64> {
-    let t = corral_core::task::Task::load(task, None).ok()?;
-    let area = t.workspace.inner_area();
-    let objects: f64 = t.objects.iter().map(|o| o.shape.area()).sum();
-    (area > 0.0).then_some(objects / area)
+    corral_core::task::Task::load(task, None)
+        .ok()
+        .map(|t| t.packing_factor())
 }
 
 /// Writes `report.md` and the plots into `out` (created if needed).

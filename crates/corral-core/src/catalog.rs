@@ -47,6 +47,31 @@ pub static CATALOG: &[(&str, &str)] = &[
         include_str!("../../../tasks/ocp/params-32.toml"),
     ),
     (
+        "bench/scene-1",
+        include_str!("../../../tasks/bench/scene-1.toml"),
+    ),
+    (
+        "bench/scene-2",
+        include_str!("../../../tasks/bench/scene-2.toml"),
+    ),
+    (
+        "bench/scene-3",
+        include_str!("../../../tasks/bench/scene-3.toml"),
+    ),
+    (
+        "bench/scene-4",
+        include_str!("../../../tasks/bench/scene-4.toml"),
+    ),
+    (
+        "bench/scene-5",
+        include_str!("../../../tasks/bench/scene-5.toml"),
+    ),
+    ("shapes/tro", include_str!("../../../tasks/shapes/tro.toml")),
+    (
+        "shapes/mixed",
+        include_str!("../../../tasks/shapes/mixed.toml"),
+    ),
+    (
         "test/sort-4",
         include_str!("../../../tasks/test/sort-4.toml"),
     ),

@@ -279,7 +279,7 @@ mod ink {
     pub const LEGEND_EDGE: Rgba = Rgba::rgb(0xc8, 0xc8, 0xc8);
     /// Opacity of bands and of faint lines.
     pub const BAND_ALPHA: f32 = 0.2;
-    pub const FAINT_ALPHA: f32 = 0.2;
+    pub const FAINT_ALPHA: f32 = 0.35;
 }
 
 fn series_color(color: &Option<String>, index: usize) -> Rgba {
@@ -1886,7 +1886,10 @@ mod tests {
         assert_eq!(svg.matches("<g").count(), svg.matches("</g>").count());
         assert_eq!(svg.matches("class=\"band\"").count(), 1);
         assert_eq!(svg.matches("class=\"marker\"").count(), 21 + 1);
-        assert!(svg.contains("stroke-opacity=\"0.2\""), "faint line");
+        assert!(
+            svg.contains(&format!("stroke-opacity=\"{}\"", ink::FAINT_ALPHA)),
+            "faint line"
+        );
     }
 
     #[test]
