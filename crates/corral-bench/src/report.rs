@@ -190,6 +190,30 @@ fn cell<'a>(
     cells.get(&(suite.to_string(), task.to_string(), config.to_string()))
 }
 
+/// The header of a table with leading columns, the paper's methods, then corral's columns.
+fn paper_header(
+    md: &mut String,
+    lead: &[&str],
+    methods: &[&str],
+    cols: &[(String, String, String)],
+) {
+    let mut head = String::from("|");
+    let mut rule = String::from("|");
+    for l in lead {
+        let _ = write!(head, " {l} |");
+        rule.push_str(" --- |");
+    }
+    for m in methods {
+        let _ = write!(head, " {m} (paper) |");
+        rule.push_str(" --- |");
+    }
+    for (_, _, label) in cols {
+        let _ = write!(head, " corral `{label}` |");
+        rule.push_str(" --- |");
+    }
+    let _ = writeln!(md, "{head}\n{rule}");
+}
+
 fn fig10(cells: &Cells, md: &mut String) {
     let cols = columns(cells, &FIG10_TASKS, "ocp-paper");
     if cols.is_empty() {
@@ -202,17 +226,7 @@ fn fig10(cells: &Cells, md: &mut String) {
          columns from this database, closed loop in Γ, planning budget 60 s (N = 20) / 300 s \
          (N = 30). Actions are object-centric motions for OCP, robot pushes for the others.\n"
     );
-    let mut head = String::from("| scene | trials |");
-    let mut rule = String::from("| --- | --- |");
-    for m in paper::METHODS_FIG10 {
-        let _ = write!(head, " {m} (paper) |");
-        rule.push_str(" --- |");
-    }
-    for (_, _, label) in &cols {
-        let _ = write!(head, " corral `{label}` |");
-        rule.push_str(" --- |");
-    }
-    let _ = writeln!(md, "{head}\n{rule}");
+    paper_header(md, &["scene", "trials"], &paper::METHODS_FIG10, &cols);
     for task in FIG10_TASKS {
         let scene = short(task).replace("sort-nogoal-", "");
         let n = cols
@@ -301,17 +315,7 @@ fn fig11(cells: &Cells, md: &mut String) {
          from this database, closed loop in Γ with the paper's budgets (20 s, 20 s, 30 s, \
          600 s). Planning time is per task; means over successful trials.\n"
     );
-    let mut head = String::from("| task | metric |");
-    let mut rule = String::from("| --- | --- |");
-    for m in paper::METHODS_FIG11 {
-        let _ = write!(head, " {m} (paper) |");
-        rule.push_str(" --- |");
-    }
-    for (_, _, label) in &cols {
-        let _ = write!(head, " corral `{label}` |");
-        rule.push_str(" --- |");
-    }
-    let _ = writeln!(md, "{head}\n{rule}");
+    paper_header(md, &["task", "metric"], &paper::METHODS_FIG11, &cols);
     for task in FIG11_TASKS {
         let stats: Vec<Option<CellStats>> = cols
             .iter()
@@ -622,6 +626,16 @@ fn suite_charts(
             }
         }
     }
+    // a built-in suite's tasks in its own order (the paper's), others alphabetically
+    if let Ok(b) = crate::suite::builtin(suite) {
+        let pos = |t: &String| {
+            b.tasks
+                .iter()
+                .position(|st| &st.task == t)
+                .unwrap_or(usize::MAX)
+        };
+        tasks.sort_by_key(|t| (pos(t), t.clone()));
+    }
     // the parameter study has its own curves; 25 bars per task would be unreadable
     if tasks.is_empty() || configs.len() > 8 {
         return Ok(());
@@ -686,7 +700,7 @@ fn suite_charts(
     )?;
     write_chart(
         &bars(
-            "actions (motions) per task, mean +/- std over successes",
+            "actions (motions), mean +/- std of successes",
             "actions",
             &|s| mean_std(&s.actions),
             Some(&paper_actions),
@@ -698,7 +712,7 @@ fn suite_charts(
     )?;
     write_chart(
         &bars(
-            "robot pushes per task, mean +/- std over successes",
+            "robot pushes, mean +/- std of successes",
             "pushes",
             &|s| mean_std(&s.pushes),
             None,
@@ -710,7 +724,7 @@ fn suite_charts(
     )?;
     write_chart(
         &bars(
-            "planning time per action, mean +/- std over successes",
+            "planning time per action, mean +/- std",
             "s per action",
             &|s| mean_std(&s.planning_time_per_action_s),
             None,
@@ -760,7 +774,7 @@ fn suite_charts(
                 })
                 .collect();
             series.push(Series {
-                label: format!("mean of {} trials", v.len()),
+                label: format!("mean of {} trials (faint: each trial)", v.len()),
                 color: Some("#1f77b4".into()),
                 points: mean,
                 band: Vec::new(),

@@ -85,8 +85,8 @@ pub fn catch_trial<T>(f: impl FnOnce() -> T) -> Result<T, String> {
     })
 }
 
-/// A record for a trial that produced no run (a crash or a setup error).
-pub fn failed_record(spec: &TrialSpec, status: &str, message: String, wall: f64) -> TrialRecord {
+/// A trial's identity and budgets, every metric unset, status `status`.
+fn blank_record(spec: &TrialSpec, status: &str, wall: f64) -> TrialRecord {
     TrialRecord {
         suite: spec.suite.clone(),
         task: spec.task.task.clone(),
@@ -111,8 +111,16 @@ pub fn failed_record(spec: &TrialSpec, status: &str, message: String, wall: f64)
         model_gap_m: None,
         final_heuristic: None,
         wall_time_s: wall,
-        crash_message: Some(message),
+        crash_message: None,
         at_goal_series: Vec::new(),
+    }
+}
+
+/// A record for a trial that produced no run (a crash or a setup error).
+pub fn failed_record(spec: &TrialSpec, status: &str, message: String, wall: f64) -> TrialRecord {
+    TrialRecord {
+        crash_message: Some(message),
+        ..blank_record(spec, status, wall)
     }
 }
 
@@ -172,15 +180,7 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         .and_then(|v| v.as_str().map(str::to_string))
         .unwrap_or_else(|| format!("{:?}", r.stop));
     TrialRecord {
-        suite: spec.suite.clone(),
-        task: spec.task.task.clone(),
-        config: spec.config.name.clone(),
-        planner: spec.config.planner.clone(),
-        trial: spec.trial,
-        seed: spec.seed,
-        arrangement: spec.task.arrangement.as_str().into(),
         success: r.success && r.stop == corral_exec::StopReason::Goal,
-        status,
         planning_budget_s: Some(budget),
         execution_budget_s: Some(setup.params.exec.max_execution_s),
         planning_time_s: Some(r.planning_time_s),
@@ -194,9 +194,8 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         cycles: Some(r.cycles),
         model_gap_m: Some(r.model_gap_m),
         final_heuristic: Some(r.final_heuristic),
-        wall_time_s: t0.elapsed().as_secs_f64(),
-        crash_message: None,
         at_goal_series: series,
+        ..blank_record(spec, &status, t0.elapsed().as_secs_f64())
     }
 }
 

@@ -184,7 +184,13 @@ pub fn fig9_config(s_max: u32, p_astar: f64) -> PlannerConfig {
 }
 
 /// Names of the built-in suites.
-pub const SUITE_NAMES: [&str; 4] = ["smoke", "ocp-paper", "ocp-params", "benchmark-scenes"];
+pub const SUITE_NAMES: [&str; 5] = [
+    "smoke",
+    "ocp-paper",
+    "ocp-params",
+    "benchmark-scenes",
+    "shapes",
+];
 
 /// A built-in suite by name.
 pub fn builtin(name: &str) -> Result<Suite, BenchError> {
@@ -243,6 +249,19 @@ pub fn builtin(name: &str) -> Result<Suite, BenchError> {
                 .collect(),
             configs: ocp,
             trials: 10,
+        },
+        "shapes" => Suite {
+            name: name.into(),
+            description: "Paper 002 Sec. VII-E (Fig. 15): non-convex letters spelling TRO at \
+                          exact poses, and hearts, stars, squares and triangles clustered by \
+                          colour; random start per trial."
+                .into(),
+            tasks: vec![
+                SuiteTask::per_trial("shapes/tro"),
+                SuiteTask::per_trial("shapes/mixed"),
+            ],
+            configs: ocp,
+            trials: 20,
         },
         other => {
             return Err(BenchError::UnknownSuite {

@@ -44,7 +44,7 @@ pub struct MergeArgs {
 /// Running a suite.
 #[derive(Debug, Args)]
 pub struct BenchRunArgs {
-    /// Built-in suite: smoke, ocp-paper, ocp-params, benchmark-scenes (`corral bench list`).
+    /// Built-in suite: smoke, ocp-paper, ocp-params, benchmark-scenes, shapes (`corral bench list`).
     #[arg(long)]
     pub suite: Option<String>,
     /// Tasks, comma separated: restricts a suite to these, or without --suite runs them as

@@ -1,19 +1,9 @@
 //! The `corral` binary end to end.
 
 use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn corral(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_corral"))
-        .args(args)
-        .output()
-        .expect("run corral");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::corral;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("corral-cli-test-{}", std::process::id()));
