@@ -141,7 +141,8 @@ pub struct TrialRecord {
     pub wall_time_s: f64,
     /// Panic or setup message.
     pub crash_message: Option<String>,
-    /// (execution time s, share of objects at goal), from the start to the end.
+    /// (execution time s, share of objects at goal), from the start to the end; stored as
+    /// its corners ([`compact_series`]).
     pub at_goal_series: Vec<(f64, f64)>,
 }
 
@@ -478,6 +479,24 @@ impl ResultsDb {
     }
 }
 
+/// The corners of a share-at-goal step function: the first point, every point where the share
+/// changes, and the last; times rounded to 10 ms and shares to 1e-6. The same step function
+/// in a fraction of the space (most motions leave the share unchanged).
+pub fn compact_series(series: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    // (v · m).round() / m is the double nearest k / m, which prints short
+    let round = |v: f64, m: f64| (v * m).round() / m;
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for (k, &(t, s)) in series.iter().enumerate() {
+        let p = (round(t, 100.0), round(s, 1e6));
+        let last = k + 1 == series.len();
+        match out.last() {
+            Some(&(_, prev)) if prev == p.1 && !last => {}
+            _ => out.push(p),
+        }
+    }
+    out
+}
+
 fn insert_experiment(conn: &Connection, path: &Path, e: &Experiment) -> Result<i64, BenchError> {
     conn.execute(
         "INSERT INTO experiments (suite, version, git_commit, host, cpu, threads, date, parameters)
@@ -526,7 +545,8 @@ fn insert_trial(
     config_id: i64,
     t: &TrialRecord,
 ) -> Result<bool, BenchError> {
-    let series = serde_json::to_string(&t.at_goal_series).unwrap_or_else(|_| "[]".into());
+    let series =
+        serde_json::to_string(&compact_series(&t.at_goal_series)).unwrap_or_else(|_| "[]".into());
     let n = conn
             .execute(
                 "INSERT OR IGNORE INTO trials (experiment_id, config_id, suite, task, config, planner, trial, seed,
@@ -567,4 +587,39 @@ fn insert_trial(
             )
             .map_err(sql_err(path))?;
     Ok(n == 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn series_keep_their_corners() {
+        let s = [
+            (0.0, 0.25),
+            (1.004, 0.25),
+            (2.0, 0.5),
+            (3.0, 0.5),
+            (4.0, 0.5),
+        ];
+        assert_eq!(
+            compact_series(&s),
+            vec![(0.0, 0.25), (2.0, 0.5), (4.0, 0.5)]
+        );
+        assert_eq!(compact_series(&[]), vec![]);
+        assert_eq!(compact_series(&[(0.0, 1.0 / 3.0)]), vec![(0.0, 0.333333)]);
+        assert_eq!(
+            serde_json::to_string(&compact_series(&[(0.07, 0.1), (1.234567, 7.0 / 24.0)])).unwrap(),
+            "[[0.07,0.1],[1.23,0.291667]]"
+        );
+        // the step function is unchanged at every time
+        let c = compact_series(&s);
+        for t in [0.0, 0.5, 1.5, 2.0, 2.5, 3.5, 10.0] {
+            assert_eq!(
+                crate::report::share_at(&s, t),
+                crate::report::share_at(&c, t),
+                "{t}"
+            );
+        }
+    }
 }

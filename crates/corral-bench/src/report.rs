@@ -641,7 +641,11 @@ fn suite_charts(
         return Ok(());
     }
     let stats = |t: &str, c: &str| cell(cells, suite, t, c).map(|v| CellStats::of(v));
-    let categories: Vec<String> = tasks.iter().map(|t| short(t)).collect();
+    // short enough that the chart does not elide the distinguishing part
+    let categories: Vec<String> = tasks
+        .iter()
+        .map(|t| short(t).replace("sort-nogoal-", "nogoal-"))
+        .collect();
     let bars = |title: &str,
                 y: &str,
                 f: &dyn Fn(&CellStats) -> Option<(f64, f64)>,
@@ -854,13 +858,14 @@ fn fig9_charts(
     )?;
     write_chart(
         &Chart::Line(LineChart {
-            title: "Fig. 9 (bottom): planning time per action (band: +/- 1 std)".into(),
+            title: "Fig. 9 (bottom): planning time per action (band: +/- 1 std, log scale)".into(),
             x_label: "p_A*".into(),
             y_label: "s per action".into(),
             series: curves(&|s| s.planning_time_per_action_s, 1.0),
             x_range: Some((0.0, 1.0)),
             y_range: None,
-            log_y: false,
+            // S_max spans 25×: on a linear axis the small trees are a flat line at zero
+            log_y: true,
         }),
         out,
         "fig9-time-per-action",

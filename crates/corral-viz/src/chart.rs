@@ -220,11 +220,10 @@ impl Chart {
 
     /// The chart as encoded PNG bytes (the picture of [`Chart::svg`]).
     pub fn png(&self, width: u32, height: u32) -> Result<Vec<u8>, VizError> {
-        self.pixmap(width, height)
-            .encode_png()
-            .map_err(|e| VizError::PngEncode {
-                message: e.to_string(),
-            })
+        let pm = self.pixmap(width, height);
+        crate::raster::encode_rgb_png(&pm).map_err(|e| VizError::PngEncode {
+            message: e.to_string(),
+        })
     }
 
     /// Writes `<dir>/<stem>.svg` and `<dir>/<stem>.png`, creating `dir` if needed.

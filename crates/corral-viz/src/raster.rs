@@ -186,6 +186,22 @@ fn draw_vtext(pm: &mut Pixmap, x: f64, y: f64, k: u32, c: Rgba, bold: bool, text
 }
 
 /// RGB8 pixels of an opaque pixmap (premultiplied alpha equals straight alpha there).
+/// An opaque picture as an 8-bit RGB PNG with adaptive filtering and best compression (a
+/// twentieth of tiny-skia's RGBA PNG for charts with many translucent lines).
+pub(crate) fn encode_rgb_png(pm: &Pixmap) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, pm.width(), pm.height());
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut w = enc.write_header()?;
+        w.write_image_data(&to_rgb(pm))?;
+    }
+    Ok(out)
+}
+
 pub(crate) fn to_rgb(pm: &Pixmap) -> Vec<u8> {
     let mut out = Vec::with_capacity(pm.width() as usize * pm.height() as usize * 3);
     for px in pm.data().chunks_exact(4) {
