@@ -4,7 +4,7 @@
 use crate::suite::TrialKey;
 use crate::BenchError;
 use rusqlite::{params, Connection};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 /// Schema version stored in SQLite's `user_version`; a database with another version is
@@ -313,6 +313,36 @@ impl ResultsDb {
                     config: r.get(2)?,
                     trial: r.get(3)?,
                 })
+            })
+            .map_err(&err)?;
+        rows.collect::<Result<_, _>>().map_err(&err)
+    }
+
+    /// The planning and execution budgets every stored trial of a suite ran under, by key
+    /// (so a resumed bench can refuse to mix budgets in one cell).
+    pub fn done_budgets(
+        &self,
+        suite: &str,
+    ) -> Result<HashMap<TrialKey, (Option<f64>, Option<f64>)>, BenchError> {
+        let err = sql_err(&self.path);
+        let mut st = self
+            .conn
+            .prepare(
+                "SELECT suite, task, config, trial, planning_budget_s, execution_budget_s
+                 FROM trials WHERE suite = ?1",
+            )
+            .map_err(&err)?;
+        let rows = st
+            .query_map([suite], |r| {
+                Ok((
+                    TrialKey {
+                        suite: r.get(0)?,
+                        task: r.get(1)?,
+                        config: r.get(2)?,
+                        trial: r.get(3)?,
+                    },
+                    (r.get(4)?, r.get(5)?),
+                ))
             })
             .map_err(&err)?;
         rows.collect::<Result<_, _>>().map_err(&err)

@@ -253,6 +253,54 @@ where
     })
 }
 
+/// Refuses to resume into a database whose stored trials of the same cells ran under other
+/// planning or execution budgets (e.g. an earlier `--budget`): their results would mix.
+fn check_budgets(
+    specs: &[TrialSpec],
+    done: &std::collections::HashMap<crate::suite::TrialKey, (Option<f64>, Option<f64>)>,
+) -> Result<(), BenchError> {
+    let mut task_budget: BTreeMap<String, Option<f64>> = BTreeMap::new();
+    for spec in specs {
+        let Some(&(stored_plan, stored_exec)) = done.get(&spec.key()) else {
+            continue;
+        };
+        let file_budget = *task_budget
+            .entry(spec.task.task.clone())
+            .or_insert_with(|| {
+                Task::load(&spec.task.task, None)
+                    .ok()
+                    .and_then(|t| t.budget_s)
+            });
+        let want_plan = spec.task.planning_budget_s.or(file_budget).unwrap_or(30.0);
+        let differs = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => (a - b).abs() > 1e-9 * a.abs().max(1.0),
+            _ => false,
+        };
+        let which = if differs(stored_plan, Some(want_plan)) {
+            Some(("planning", stored_plan, Some(want_plan)))
+        } else if differs(stored_exec, spec.task.execution_budget_s) {
+            Some(("execution", stored_exec, spec.task.execution_budget_s))
+        } else {
+            None
+        };
+        if let Some((kind, stored, wanted)) = which {
+            return Err(BenchError::Cell {
+                task: spec.task.task.clone(),
+                config: spec.config.name.clone(),
+                message: format!(
+                    "trial {} is already in the database with a {kind} budget of {} s, this run \
+                     asks for {} s; results of different budgets would mix in one cell: use \
+                     another --db, or the same budget",
+                    spec.trial,
+                    stored.unwrap_or_default(),
+                    wanted.unwrap_or_default()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Runs a suite's `specs` into `db`: records the experiment, skips trials the database
 /// already has (resume), runs the rest on `jobs` threads and stores each result at once.
 /// `parameters` is the invocation's JSON for the experiments table.
@@ -264,11 +312,12 @@ pub fn run_bench(
     parameters: &str,
     observer: &mut dyn BenchObserver,
 ) -> Result<BenchSummary, BenchError> {
-    let done = db.done(&suite.name)?;
+    let done = db.done_budgets(&suite.name)?;
+    check_budgets(&specs, &done)?;
     let total_specs = specs.len();
     let todo: Vec<TrialSpec> = specs
         .into_iter()
-        .filter(|s| !done.contains(&s.key()))
+        .filter(|s| !done.contains_key(&s.key()))
         .collect();
     let mut summary = BenchSummary {
         skipped: total_specs - todo.len(),

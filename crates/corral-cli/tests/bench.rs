@@ -60,6 +60,14 @@ fn smoke_suite_resume_shards_merge_and_report() {
         "{out}"
     );
 
+    // a resume under another budget is refused instead of mixing results in one cell
+    let (code, _, err) = corral(&["bench", "--suite", "smoke", "--budget", "5", "--db", s(&db)]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("planning budget of 10 s") && err.contains("asks for 5 s"),
+        "{err}"
+    );
+
     let all = rows(&db);
     assert_eq!(all.len(), 6);
     for t in &all {
