@@ -184,6 +184,9 @@ pub struct MergeStats {
     pub duplicates: usize,
 }
 
+/// (planning, execution) budget (s) of each stored trial.
+pub type StoredBudgets = HashMap<TrialKey, (Option<f64>, Option<f64>)>;
+
 /// An open results database.
 pub struct ResultsDb {
     conn: Connection,
@@ -320,10 +323,7 @@ impl ResultsDb {
 
     /// The planning and execution budgets every stored trial of a suite ran under, by key
     /// (so a resumed bench can refuse to mix budgets in one cell).
-    pub fn done_budgets(
-        &self,
-        suite: &str,
-    ) -> Result<HashMap<TrialKey, (Option<f64>, Option<f64>)>, BenchError> {
+    pub fn done_budgets(&self, suite: &str) -> Result<StoredBudgets, BenchError> {
         let err = sql_err(&self.path);
         let mut st = self
             .conn

@@ -255,10 +255,7 @@ where
 
 /// Refuses to resume into a database whose stored trials of the same cells ran under other
 /// planning or execution budgets (e.g. an earlier `--budget`): their results would mix.
-fn check_budgets(
-    specs: &[TrialSpec],
-    done: &std::collections::HashMap<crate::suite::TrialKey, (Option<f64>, Option<f64>)>,
-) -> Result<(), BenchError> {
+fn check_budgets(specs: &[TrialSpec], done: &crate::db::StoredBudgets) -> Result<(), BenchError> {
     let mut task_budget: BTreeMap<String, Option<f64>> = BTreeMap::new();
     for spec in specs {
         let Some(&(stored_plan, stored_exec)) = done.get(&spec.key()) else {
