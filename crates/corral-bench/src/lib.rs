@@ -61,6 +61,12 @@ pub enum BenchError {
         /// What is wrong.
         message: String,
     },
+    /// The worker pool could not start.
+    #[error("{message}")]
+    Threads {
+        /// What went wrong.
+        message: String,
+    },
     /// Writing the report failed.
     #[error("writing the report to {}: {message}", path.display())]
     Report {

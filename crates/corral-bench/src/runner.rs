@@ -10,6 +10,7 @@ use corral_exec::{run_closed_loop, MotionRecord, RunObserver, RunSetup};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::panic::{self, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, OnceLock};
 use std::time::{Duration, Instant};
 
@@ -224,29 +225,36 @@ where
         .num_threads(jobs.max(1))
         .thread_name(|k| format!("corral-bench-{k}"))
         .build()
-        .map_err(|e| BenchError::Db {
-            path: Default::default(),
+        .map_err(|e| BenchError::Threads {
             message: format!("cannot start {jobs} worker threads: {e}"),
         })?;
     let (tx, rx) = mpsc::channel::<TrialRecord>();
+    let stop = AtomicBool::new(false);
     std::thread::scope(|scope| {
         let trial = &trial;
+        let stop = &stop;
         scope.spawn(move || {
             pool.install(|| {
                 specs
                     .par_iter()
                     .with_max_len(1)
                     .for_each_with(tx, |tx, spec| {
+                        if stop.load(Ordering::Relaxed) {
+                            return;
+                        }
                         let t0 = Instant::now();
                         let rec = catch_trial(|| trial(spec)).unwrap_or_else(|msg| {
                             failed_record(spec, "crash", msg, t0.elapsed().as_secs_f64())
                         });
-                        // the receiver only stops early on a database error; then the rest is moot
-                        let _ = tx.send(rec);
+                        // the receiver is gone only after a database error: start no more trials
+                        if tx.send(rec).is_err() {
+                            stop.store(true, Ordering::Relaxed);
+                        }
                     });
             });
         });
         for rec in rx {
+            // returning drops the receiver, which stops the workers after their current trial
             sink(rec)?;
         }
         Ok(())
@@ -425,6 +433,39 @@ mod tests {
             assert!(msg.contains("injected failure in trial 2"), "{msg}");
             assert!(msg.contains("runner.rs"), "location kept: {msg}");
         }
+    }
+
+    #[test]
+    fn a_sink_error_stops_the_sweep_instead_of_running_it_all() {
+        let specs = specs(50);
+        let ran = std::sync::atomic::AtomicUsize::new(0);
+        let mut seen = 0;
+        let out = execute(
+            &specs,
+            2,
+            |s| {
+                ran.fetch_add(1, Ordering::Relaxed);
+                std::thread::sleep(std::time::Duration::from_millis(2));
+                failed_record(s, "goal", String::new(), 0.0)
+            },
+            |_| {
+                seen += 1;
+                if seen == 3 {
+                    Err(BenchError::Threads {
+                        message: "disk full".into(),
+                    })
+                } else {
+                    Ok(())
+                }
+            },
+        );
+        assert!(matches!(out, Err(BenchError::Threads { .. })));
+        let ran = ran.load(Ordering::Relaxed);
+        assert!(
+            ran < specs.len() / 2,
+            "{ran} of {} trials ran after the error",
+            specs.len()
+        );
     }
 
     #[test]
