@@ -121,7 +121,8 @@ pub struct TrialRecord {
     pub planning_time_per_action_s: Option<f64>,
     /// Simulated robot execution time (s).
     pub execution_time_s: Option<f64>,
-    /// Object-centric actions (motions) executed.
+    /// The planner's actions executed: object-centric motions (OCP) or the robot pushes a
+    /// robot-centric planner planned (boundary-guard motions included).
     pub actions: Option<u64>,
     /// Robot pushes.
     pub pushes: Option<u64>,

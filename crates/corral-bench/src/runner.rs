@@ -185,9 +185,10 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         planning_budget_s: Some(budget),
         execution_budget_s: Some(setup.params.exec.max_execution_s),
         planning_time_s: Some(r.planning_time_s),
-        planning_time_per_action_s: Some(r.planning_time_per_motion_s),
+        planning_time_per_action_s: Some(r.planning_time_per_action_s),
         execution_time_s: Some(r.execution_time_s),
-        actions: Some(r.motions),
+        // a planner's actions: object-centric motions, or robot pushes it planned itself
+        actions: Some(r.motions + r.robot_pushes),
         pushes: Some(r.pushes),
         travel_m: Some(r.travel_m),
         objects_at_goal: Some(r.objects_at_goal as u64),

@@ -157,7 +157,7 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
             "params": registry::resolved_params(&a.planner, &planner_overrides)?.into_iter().collect::<std::collections::BTreeMap<_, _>>(),
             "run_params": params,
             "object_ids": task.objects.iter().map(|o| o.id.0).collect::<Vec<_>>(),
-            "summary": run.report, "cycles": run.cycles, "motions": run.motions,
+            "summary": run.report, "cycles": run.cycles, "motions": run.motions, "robot_pushes": run.robot_pushes,
         });
         std::fs::write(p, serde_json::to_string_pretty(&v)?)
             .with_context(|| format!("writing {}", p.display()))?;
@@ -190,8 +190,9 @@ pub fn summary_json(a: &RunArgs, task: &Task, run: &Run, budget_s: f64) -> serde
     json!({
         "task": task.name, "planner": a.planner, "seed": task.seed, "budget_s": budget_s,
         "success": r.success, "observed_success": r.observed_success, "stop": r.stop,
-        "motions": r.motions, "pushes": r.pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
+        "motions": r.motions, "pushes": r.pushes, "robot_pushes": r.robot_pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
         "planning_time_s": r.planning_time_s, "planning_time_per_motion_s": r.planning_time_per_motion_s,
+        "planning_time_per_action_s": r.planning_time_per_action_s,
         "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m,
         "objects_at_goal": r.objects_at_goal, "objects": r.objects, "model_gap_m": r.model_gap_m, "cycles": r.cycles,
         "final_heuristic": r.final_heuristic,

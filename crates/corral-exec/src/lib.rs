@@ -18,13 +18,13 @@
 #![warn(missing_docs)]
 
 use corral_core::math::{symmetric_angle_diff, Pose2};
-use corral_core::plan::{MotionMode, ObjectMotion, PlanStep};
+use corral_core::plan::{MotionMode, ObjectMotion, PlanStep, RobotPush};
 use corral_core::planner::{Budget, PlanOutcome, PlanStatus, Planner, Problem};
 use corral_core::scene::State;
 use corral_core::task::Task;
 use corral_push::{ClosedLoopPusher, PushCommand, PushParams, StrategyParams};
 use corral_sim::{
-    ExecutionWorld, ObjectCentricModel, PhysicsParams, RapierObjectModel, WorldParams,
+    ExecutionWorld, LowerError, ObjectCentricModel, PhysicsParams, RapierObjectModel, WorldParams,
 };
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -216,6 +216,51 @@ pub enum MotionEnd {
     GaveUp,
 }
 
+/// One robot push planned by a robot-centric planner and executed in Γ.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotPushRecord {
+    /// Planning cycle.
+    pub cycle: u64,
+    /// The push as planned.
+    pub push: RobotPush,
+    /// Whether the pusher could be lowered at the start and pushed.
+    pub executed: bool,
+    /// Why not, when it could not.
+    pub blocked: Option<LowerError>,
+    /// True arrangement before.
+    pub before: State,
+    /// The planner's predicted arrangement after, if it gave one.
+    pub predicted: Option<State>,
+    /// True arrangement after.
+    pub actual: State,
+    /// Mean prediction error over the objects that moved in Γ or in the prediction (m), when
+    /// there is a prediction.
+    pub model_gap_m: Option<f64>,
+    /// Simulated robot time at the end (s).
+    pub time_s: f64,
+    /// Objects at goal after (observed).
+    pub objects_at_goal: usize,
+}
+
+/// Mean distance between `predicted` and `actual` over the objects that moved (more than
+/// 2 mm from `before`) in either; 0 when none moved.
+fn model_gap(before: &State, predicted: &State, actual: &State) -> f64 {
+    let mut gap = 0.0;
+    let mut moved = 0usize;
+    for j in 0..actual.len() {
+        let b = before.position(j);
+        if predicted.position(j).dist(b) > 0.002 || actual.position(j).dist(b) > 0.002 {
+            gap += predicted.position(j).dist(actual.position(j));
+            moved += 1;
+        }
+    }
+    if moved > 0 {
+        gap / moved as f64
+    } else {
+        0.0
+    }
+}
+
 /// One executed object motion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotionRecord {
@@ -291,12 +336,18 @@ pub struct RunReport {
     pub guard_motions: u64,
     /// Motions skipped because the first push was occluded.
     pub skipped_motions: u64,
-    /// Robot pushes.
+    /// Robot pushes (those of the pushing strategy and those planned directly).
     pub pushes: u64,
+    /// Robot pushes planned directly by a robot-centric planner and executed (its actions).
+    #[serde(default)]
+    pub robot_pushes: u64,
     /// Total planner wall time (s).
     pub planning_time_s: f64,
     /// Planner wall time per executed motion (s).
     pub planning_time_per_motion_s: f64,
+    /// Planner wall time per action: per executed motion plus planned push (s).
+    #[serde(default)]
+    pub planning_time_per_action_s: f64,
     /// Simulated robot time (s).
     pub execution_time_s: f64,
     /// Pusher path length, pushes plus transits (m).
@@ -328,6 +379,8 @@ pub struct Run {
     pub cycles: Vec<CycleRecord>,
     /// Motions.
     pub motions: Vec<MotionRecord>,
+    /// Robot pushes planned by a robot-centric planner.
+    pub robot_pushes: Vec<RobotPushRecord>,
     /// Recorded frames (true arrangement, pusher pose, lifted), when requested.
     #[serde(skip)]
     pub frames: Vec<(State, Pose2, bool)>,
@@ -339,6 +392,8 @@ pub trait RunObserver {
     fn cycle_planned(&mut self, _cycle: u64, _outcome: &PlanOutcome) {}
     /// A motion was executed.
     fn motion_executed(&mut self, _record: &MotionRecord, _task: &Task) {}
+    /// A robot push planned by a robot-centric planner was executed.
+    fn push_executed(&mut self, _record: &RobotPushRecord, _task: &Task) {}
     /// A wall-clock instant after which the run stops ([`StopReason::Deadline`]); planning
     /// cycles are budgeted so that they end by then. `None` (the default): no deadline.
     fn deadline(&self) -> Option<Instant> {
@@ -504,15 +559,7 @@ impl<'a> Executor<'a> {
             }
         }
         let actual = self.world.true_state();
-        let mut gap = 0.0;
-        let mut moved = 0usize;
-        for j in 0..actual.len() {
-            let b = before.position(j);
-            if predicted.position(j).dist(b) > 0.002 || actual.position(j).dist(b) > 0.002 {
-                gap += predicted.position(j).dist(actual.position(j));
-                moved += 1;
-            }
-        }
+        let gap = model_gap(&before, &predicted, &actual);
         let objects_at_goal = task.goal.report(task, obs).objects_at_goal();
         MotionRecord {
             cycle,
@@ -523,12 +570,43 @@ impl<'a> Executor<'a> {
             before,
             predicted,
             actual,
-            model_gap_m: if moved > 0 { gap / moved as f64 } else { 0.0 },
+            model_gap_m: gap,
             time_s: self.world.totals().time_s,
             objects_at_goal,
         }
     }
 
+    /// Executes a robot push planned by a robot-centric planner: the pusher transits lifted
+    /// to the start pose, lowers (if the footprint is free) and follows the path; `obs` is
+    /// updated with a fresh observation.
+    pub fn execute_push(
+        &mut self,
+        cycle: u64,
+        push: &RobotPush,
+        predicted: Option<&State>,
+        obs: &mut State,
+    ) -> RobotPushRecord {
+        let before = self.world.true_state();
+        self.world.transit_to(push.start);
+        let blocked = self.world.lower().err();
+        if blocked.is_none() {
+            self.world.push_path(&push.path);
+        }
+        let actual = self.world.true_state();
+        *obs = self.world.observe();
+        RobotPushRecord {
+            cycle,
+            push: push.clone(),
+            executed: blocked.is_none(),
+            blocked,
+            model_gap_m: predicted.map(|p| model_gap(&before, p, &actual)),
+            before,
+            predicted: predicted.cloned(),
+            actual,
+            time_s: self.world.totals().time_s,
+            objects_at_goal: self.task.goal.report(self.task, obs).objects_at_goal(),
+        }
+    }
     /// Indices of the objects closer to the workspace boundary than the guard margin.
     pub fn near_boundary(&self, obs: &State) -> Vec<usize> {
         let m = self.params.guard_margin * self.task.object_scale();
@@ -623,6 +701,7 @@ pub fn run_closed_loop_recorded(
     let mut obs = ex.world.observe_filtered(frames_per_look);
     let mut cycles = Vec::new();
     let mut motions: Vec<MotionRecord> = Vec::new();
+    let mut robot_pushes: Vec<RobotPushRecord> = Vec::new();
     let mut planning = 0.0f64;
     let mut idle = 0u32;
     let mut cycle = 0u64;
@@ -707,8 +786,42 @@ pub fn run_closed_loop_recorded(
         // InvalidStart: an object is observed outside the workspace; the boundary guard
         // brings it back before the next cycle (or the idle count ends the run).
         for step in &out.plan.steps {
-            let PlanStep::Motion(m) = &step.step else {
-                continue;
+            let m = match &step.step {
+                PlanStep::Motion(m) => m,
+                PlanStep::Push(p) => {
+                    let rec = ex.execute_push(cycle, p, step.predicted.as_ref(), &mut obs);
+                    changed |= rec.executed
+                        && rec
+                            .before
+                            .poses
+                            .iter()
+                            .zip(&rec.actual.poses)
+                            .any(|(a, b)| a.position().dist(b.position()) > 1e-3);
+                    observer.push_executed(&rec, task);
+                    over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
+                    robot_pushes.push(rec);
+                    for g in ex.guard_motions(&obs) {
+                        changed |= execute_recorded(
+                            &mut ex,
+                            cycle,
+                            &g,
+                            true,
+                            &mut obs,
+                            observer,
+                            &mut motions,
+                            &mut over_time,
+                        );
+                    }
+                    if ex.world.totals().time_s >= ex.params.max_execution_s
+                        || deadline.is_some_and(|d| Instant::now() >= d)
+                    {
+                        break;
+                    }
+                    continue;
+                }
+                // the pusher lifts between pushes, so a planned transit is implied by the
+                // next push's start
+                PlanStep::Transit(_) => continue,
             };
             changed |= execute_recorded(
                 &mut ex,
@@ -751,11 +864,18 @@ pub fn run_closed_loop_recorded(
         .filter(|m| m.end != MotionEnd::Occluded)
         .collect();
     let n = executed.len() as u64;
-    let gap = if executed.is_empty() {
+    let pushed: Vec<&RobotPushRecord> = robot_pushes.iter().filter(|p| p.executed).collect();
+    let gaps: Vec<f64> = executed
+        .iter()
+        .map(|m| m.model_gap_m)
+        .chain(pushed.iter().filter_map(|p| p.model_gap_m))
+        .collect();
+    let gap = if gaps.is_empty() {
         0.0
     } else {
-        executed.iter().map(|m| m.model_gap_m).sum::<f64>() / executed.len() as f64
+        gaps.iter().sum::<f64>() / gaps.len() as f64
     };
+    let actions = n + pushed.len() as u64;
     let report = RunReport {
         success: report_true.satisfied,
         observed_success: planning_task.goal.satisfied(planning_task, &obs),
@@ -766,6 +886,12 @@ pub fn run_closed_loop_recorded(
         pushes: totals.pushes,
         planning_time_s: planning,
         planning_time_per_motion_s: if n > 0 { planning / n as f64 } else { planning },
+        robot_pushes: pushed.len() as u64,
+        planning_time_per_action_s: if actions > 0 {
+            planning / actions as f64
+        } else {
+            planning
+        },
         execution_time_s: totals.time_s,
         travel_m: totals.push_travel_m + totals.transit_travel_m,
         push_travel_m: totals.push_travel_m,
@@ -782,6 +908,7 @@ pub fn run_closed_loop_recorded(
         report,
         cycles,
         motions,
+        robot_pushes,
         frames,
     }
 }

@@ -100,6 +100,10 @@ pub struct DrawnMaterial {
     pub mass: f64,
 }
 
+/// Largest turning rate of the pusher during a path push (rad/s); a fence turning in place
+/// sweeps objects, so it turns no faster than a slow push moves.
+pub const PUSH_ANGULAR_SPEED: f64 = 1.0;
+
 /// Why the pusher could not be lowered.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum LowerError {
@@ -182,12 +186,7 @@ impl ExecutionWorld {
         let park = Pose2::new(task.workspace.min.x, task.workspace.min.y, 0.0);
         let pusher_body =
             world.insert_body(RigidBodyBuilder::kinematic_position_based().pose(to_pose(&park)));
-        let shape = match task.pusher {
-            Pusher::Disk { radius } => SharedShape::ball(radius as f32),
-            Pusher::Fence { width, thickness } => {
-                SharedShape::cuboid(thickness as f32 / 2.0, width as f32 / 2.0)
-            }
-        };
+        let shape = crate::world::shared_shape_of_pusher(&task.pusher);
         let pusher_collider = world.insert_collider(
             ColliderBuilder::new(shape)
                 .friction(params.pusher_friction as f32)
@@ -363,13 +362,25 @@ impl ExecutionWorld {
     /// `omega` (rad/s) for `duration` seconds, then lets the pushed objects come to rest.
     /// Returns the path length travelled. Does nothing while lifted.
     pub fn command_velocity(&mut self, v: Vec2, omega: f64, duration: f64) -> f64 {
+        match self.command_velocity_unsettled(v, omega, duration) {
+            Some(len) => {
+                self.settle();
+                len
+            }
+            None => 0.0,
+        }
+    }
+
+    /// [`Self::command_velocity`] without the final settling (segments of one push); `None`
+    /// when it did nothing (lifted, or a bad command).
+    fn command_velocity_unsettled(&mut self, v: Vec2, omega: f64, duration: f64) -> Option<f64> {
         if self.lifted
             || duration.is_nan()
             || duration <= 0.0
             || !v.is_finite()
             || !omega.is_finite()
         {
-            return 0.0;
+            return None;
         }
         let n = ((duration / self.params.dt).ceil() as u64).max(1);
         let dt = duration / n as f64;
@@ -387,8 +398,7 @@ impl ExecutionWorld {
         let len = v.norm() * duration;
         self.totals.push_travel_m += len;
         self.totals.time_s += duration;
-        self.settle();
-        len
+        Some(len)
     }
 
     /// A straight push: the lowered pusher moves `distance` along world direction `angle` at
@@ -400,6 +410,31 @@ impl ExecutionWorld {
         self.totals.pushes += 1;
         let v = Vec2::from_angle(angle) * self.params.push_speed;
         self.command_velocity(v, 0.0, distance.max(0.0) / self.params.push_speed)
+    }
+
+    /// A push along a planned path: the lowered pusher moves through `path` (straight
+    /// segments, turning toward each waypoint's heading) at the push speed, turning at most
+    /// [`PUSH_ANGULAR_SPEED`] rad/s, then the scene settles. Counts one push; returns the
+    /// path length. Does nothing while lifted or for a non-finite waypoint.
+    pub fn push_path(&mut self, path: &[Pose2]) -> f64 {
+        if self.lifted || path.iter().any(|w| !w.is_finite()) {
+            return 0.0;
+        }
+        self.totals.pushes += 1;
+        let mut len = 0.0;
+        for wp in path {
+            let d = wp.position() - self.pusher_pose.position();
+            let dth = wrap_angle(wp.theta - self.pusher_pose.theta);
+            let duration = (d.norm() / self.params.push_speed).max(dth.abs() / PUSH_ANGULAR_SPEED);
+            if duration <= 0.0 {
+                continue;
+            }
+            len += self
+                .command_velocity_unsettled(d / duration, dth / duration, duration)
+                .unwrap_or(0.0);
+        }
+        self.settle();
+        len
     }
 
     /// Steps until every object is (nearly) at rest, at most `max_settle_steps`.

@@ -7,6 +7,8 @@
 //!   kinematic body (the virtual actuator of Sec. IV-A); the other objects react through
 //!   contacts and come to rest under table friction (quasi-static).
 //! * [`RapierObjectModel`] — the rapier2d implementation.
+//! * [`RobotCentricModel`] / [`RapierPushModel`] — the robot-in-the-loop model (Eq. 1): the
+//!   same physics with the task's pusher as the actuator; an action is a robot push.
 //! * [`ExecutionWorld`] — the execution world Γ: a pusher moved by velocity commands, with
 //!   per-episode randomised friction and mass and noisy observations.
 //!
@@ -17,10 +19,14 @@
 #![warn(missing_docs)]
 
 mod execution;
+mod robot;
 mod world;
 
-pub use execution::{DrawnMaterial, ExecutionWorld, LowerError, Span, WorldParams, WorldTotals};
+pub use execution::{
+    DrawnMaterial, ExecutionWorld, LowerError, Span, WorldParams, WorldTotals, PUSH_ANGULAR_SPEED,
+};
 
+pub use robot::{PushEnd, PushRollout, RapierPushModel, RobotCentricModel};
 pub use world::{
     ObjectCentricModel, PhysicsParams, RapierObjectModel, Recording, Rollout, RolloutEnd,
     TABLE_GRAVITY,

@@ -384,6 +384,62 @@ impl RapierObjectModel {
     fn read_state(world: &PhysicsWorld, handles: &[RigidBodyHandle], start: &State) -> State {
         read_poses(world, handles, start)
     }
+
+    /// Required inner margin per object: `validity_margin` for objects that start at least
+    /// that far inside, the workspace itself (Eq. 3e) for the others, and — for objects
+    /// observed outside already — no further out than they start.
+    pub(crate) fn required_margins(&self, start: &State) -> Vec<f64> {
+        let vm = self.params.validity_margin;
+        start
+            .poses
+            .iter()
+            .map(|q| {
+                let m = self.margin(q.x, q.y);
+                if vm > 0.0 && m >= vm {
+                    vm
+                } else if m >= 0.0 {
+                    0.0
+                } else {
+                    m - 0.002
+                }
+            })
+            .collect()
+    }
+
+    /// Signed distance of a position to the inner workspace boundary (positive inside).
+    pub(crate) fn margin_of(&self, x: f64, y: f64) -> f64 {
+        self.margin(x, y)
+    }
+
+    /// A world with every object dynamic (for the robot-in-the-loop model).
+    pub(crate) fn build_all_dynamic(&self, start: &State) -> (PhysicsWorld, Vec<RigidBodyHandle>) {
+        self.build(start, usize::MAX)
+    }
+
+    /// Bounding radius of object `i` (m).
+    pub(crate) fn radius(&self, i: usize) -> f64 {
+        self.radii[i]
+    }
+
+    /// Angular table-friction factor of object `i`.
+    pub(crate) fn spin_factor(&self, i: usize) -> f64 {
+        self.templates[i].spin_factor
+    }
+
+    /// Whether the task has no static obstacles.
+    pub(crate) fn has_no_obstacles(&self) -> bool {
+        self.obstacles.is_empty()
+    }
+}
+
+/// The rapier shape of a pusher (a fence's long side along its local y axis).
+pub(crate) fn shared_shape_of_pusher(pusher: &corral_core::scene::Pusher) -> SharedShape {
+    match *pusher {
+        corral_core::scene::Pusher::Disk { radius } => SharedShape::ball(radius as f32),
+        corral_core::scene::Pusher::Fence { width, thickness } => {
+            SharedShape::cuboid(thickness as f32 / 2.0, width as f32 / 2.0)
+        }
+    }
 }
 
 impl ObjectCentricModel for RapierObjectModel {
@@ -399,21 +455,7 @@ impl ObjectCentricModel for RapierObjectModel {
         // that far inside, the workspace itself (Eq. 3e) for the others, and — for objects
         // observed outside already — no further out than they start (so a plan never makes a
         // violation worse, and the rest of the scene can still be planned).
-        let vm = p.validity_margin;
-        let required: Vec<f64> = start
-            .poses
-            .iter()
-            .map(|q| {
-                let m = self.margin(q.x, q.y);
-                if vm > 0.0 && m >= vm {
-                    vm
-                } else if m >= 0.0 {
-                    0.0
-                } else {
-                    m - 0.002
-                }
-            })
-            .collect();
+        let required = self.required_margins(start);
         // A trajectory with a non-finite waypoint cannot be followed: invalid, nothing moves.
         if waypoints.iter().any(|w| !w.is_finite()) {
             return Rollout {

@@ -1,0 +1,133 @@
+//! Plans made of robot pushes (the robot-centric planners' output) execute in Γ: the pusher
+//! transits to the start, lowers, follows the path, and the run records every push with
+//! the model's prediction beside Γ's outcome.
+
+use corral_core::math::Pose2;
+use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
+use corral_core::planner::{
+    Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
+};
+use corral_core::task::Task;
+use corral_exec::{run_closed_loop, RunParams, StopReason};
+use corral_sim::{PhysicsParams, RapierPushModel, RobotCentricModel};
+
+/// Pushes object 0 of the task 6 cm along +x in its first cycle, then plans nothing.
+struct OnePush {
+    model: RapierPushModel,
+}
+
+impl Planner for OnePush {
+    fn name(&self) -> &'static str {
+        "one-push"
+    }
+    fn solve(&mut self, p: &Problem<'_>, _b: &Budget, _o: &mut dyn PlanObserver) -> PlanOutcome {
+        let mut plan = Plan::default();
+        if p.cycle == 0 {
+            let o = p.start.poses[0];
+            // behind the object whatever its rotation: its bounding radius, the pusher's, 3 mm
+            let back = p.task.objects[0].shape.bounding_radius() + p.task.pusher.depth() + 0.003;
+            let push = RobotPush {
+                object: Some(p.task.objects[0].id),
+                start: Pose2::new(o.x - back, o.y, 0.0),
+                path: vec![Pose2::new(o.x - back + 0.08, o.y, 0.0)],
+            };
+            let predicted = self.model.simulate_push(p.start, &push, None).state;
+            plan.steps.push(PlannedStep {
+                step: PlanStep::Push(push),
+                predicted: Some(predicted),
+            });
+        }
+        PlanOutcome {
+            status: PlanStatus::Approximate,
+            plan,
+            heuristic: p.task.goal.heuristic(p.task, p.start),
+            counters: Counters::default(),
+            planning_time_s: 0.0,
+            message: None,
+        }
+    }
+}
+
+#[test]
+fn a_planned_robot_push_is_executed_in_the_execution_world() {
+    let task = Task::load("test/sort-4", Some(0)).unwrap();
+    let mut planner = OnePush {
+        model: RapierPushModel::new(&task, PhysicsParams::default()),
+    };
+    let mut params = RunParams::default();
+    params.exec.max_idle_cycles = 2;
+    let run = run_closed_loop(&mut planner, &task, 3, 5.0, &params, &mut ());
+    assert_eq!(run.robot_pushes.len(), 1, "{:?}", run.report);
+    let rec = &run.robot_pushes[0];
+    assert!(rec.executed && rec.blocked.is_none());
+    let (b, a) = (rec.before.poses[0], rec.actual.poses[0]);
+    assert!(
+        a.x - b.x > 0.02,
+        "object 0 moved {:.3} m along x",
+        a.x - b.x
+    );
+    assert!((a.y - b.y).abs() < 0.02);
+    // the model's prediction is close to Γ's outcome (different friction and mass)
+    let gap = rec.model_gap_m.unwrap();
+    assert!(gap < 0.02, "model gap {gap}");
+    assert_eq!(run.report.robot_pushes, 1);
+    assert_eq!(run.report.motions, 0);
+    assert!(run.report.pushes >= 1 && run.report.push_travel_m > 0.07);
+    assert!(run.report.transit_m > 0.0);
+    assert_eq!(run.report.stop, StopReason::Stuck);
+    // the share-at-goal series has the push in it
+    assert_eq!(run.report.at_goal_over_time.len(), 1);
+}
+
+#[test]
+fn a_push_whose_start_is_occupied_is_recorded_as_blocked() {
+    let task = Task::load("test/sort-4", Some(0)).unwrap();
+    struct OnTop;
+    impl Planner for OnTop {
+        fn name(&self) -> &'static str {
+            "on-top"
+        }
+        fn solve(
+            &mut self,
+            p: &Problem<'_>,
+            _b: &Budget,
+            _o: &mut dyn PlanObserver,
+        ) -> PlanOutcome {
+            let mut plan = Plan::default();
+            if p.cycle == 0 {
+                let o = p.start.poses[1];
+                plan.steps.push(PlannedStep {
+                    step: PlanStep::Push(RobotPush {
+                        object: None,
+                        start: o,
+                        path: vec![Pose2::new(o.x + 0.05, o.y, 0.0)],
+                    }),
+                    predicted: None,
+                });
+            }
+            PlanOutcome {
+                status: PlanStatus::Approximate,
+                plan,
+                heuristic: 0.0,
+                counters: Counters::default(),
+                planning_time_s: 0.0,
+                message: None,
+            }
+        }
+    }
+    let mut params = RunParams::default();
+    params.exec.max_idle_cycles = 1;
+    let run = run_closed_loop(&mut OnTop, &task, 1, 5.0, &params, &mut ());
+    assert_eq!(run.robot_pushes.len(), 1);
+    let rec = &run.robot_pushes[0];
+    assert!(!rec.executed);
+    assert!(
+        matches!(rec.blocked, Some(corral_sim::LowerError::Occupied(1))),
+        "{:?}",
+        rec.blocked
+    );
+    assert_eq!(rec.before, rec.actual, "nothing moved");
+    assert_eq!(rec.model_gap_m, None);
+    assert_eq!(run.report.robot_pushes, 0);
+    assert_eq!(run.report.pushes, 0);
+}
