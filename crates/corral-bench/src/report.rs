@@ -190,6 +190,13 @@ fn cell<'a>(
     cells.get(&(suite.to_string(), task.to_string(), config.to_string()))
 }
 
+/// Whether every trial of a cell ended because the planner does not support the task.
+fn unsupported(v: &[&TrialRecord]) -> bool {
+    !v.is_empty()
+        && v.iter()
+            .all(|t| t.status == "planner-error" || t.status == "unsupported-task")
+}
+
 /// The header of a table with leading columns, the paper's methods, then corral's columns.
 fn paper_header(
     md: &mut String,
@@ -248,6 +255,7 @@ fn fig10(cells: &Cells, md: &mut String) {
         }
         for (s, c, _) in &cols {
             match cell(cells, s, task, c) {
+                Some(v) if unsupported(v) => row.push_str(" unsupported |"),
                 Some(v) => {
                     let st = CellStats::of(v);
                     let _ = write!(row, " {} · {} |", pct(&st), st.actions.show(1));
@@ -744,6 +752,10 @@ fn suite_charts(
             let Some(v) = cell(cells, suite, t, c) else {
                 continue;
             };
+            // open-loop trials have no robot time to plot against
+            if v.iter().all(|r| r.execution_time_s.is_none()) {
+                continue;
+            }
             let end = v
                 .iter()
                 .filter_map(|r| r.at_goal_series.last().map(|p| p.0))

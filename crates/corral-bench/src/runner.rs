@@ -3,7 +3,7 @@
 //! result written to the database the moment it arrives so an interrupted bench resumes.
 
 use crate::db::{Experiment, ResultsDb, TrialRecord};
-use crate::suite::{Arrangement, Suite, TrialSpec};
+use crate::suite::{Arrangement, Suite, TrialSpec, TrialWorld};
 use crate::BenchError;
 use corral_core::task::Task;
 use corral_exec::{run_closed_loop, MotionRecord, RunObserver, RunSetup};
@@ -163,6 +163,9 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         .or(task.budget_s)
         .unwrap_or(30.0);
     let deadline = t0 + Duration::from_secs_f64(spec.timeout_s.clamp(0.0, 1e7));
+    if spec.config.world == TrialWorld::Model {
+        return run_in_model(spec, &task, setup.planner.as_mut(), budget, t0);
+    }
     let run = run_closed_loop(
         setup.planner.as_mut(),
         &task,
@@ -197,6 +200,85 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         model_gap_m: Some(r.model_gap_m),
         final_heuristic: Some(r.final_heuristic),
         at_goal_series: series,
+        ..blank_record(spec, &status, t0.elapsed().as_secs_f64())
+    }
+}
+
+/// An open-loop trial: the planner's model stands in for the world (`corral plan`'s loop),
+/// success is the goal in the model's final arrangement, actions are the plan's steps.
+fn run_in_model(
+    spec: &TrialSpec,
+    task: &Task,
+    planner: &mut dyn corral_core::planner::Planner,
+    budget_s: f64,
+    t0: Instant,
+) -> TrialRecord {
+    use corral_core::plan::PlanStep;
+    let remaining = (spec.timeout_s - t0.elapsed().as_secs_f64()).max(0.0);
+    let budget = corral_core::planner::Budget::seconds(budget_s.min(remaining));
+    let run = corral_plan::plan_in_model(planner, task, &task.initial, spec.seed, &budget, &mut ());
+    let mut pushes = 0u64;
+    let mut travel = 0.0;
+    let mut at = None::<corral_core::math::Vec2>;
+    for step in &run.plan.steps {
+        if let PlanStep::Push(u) = &step.step {
+            pushes += 1;
+            if let Some(prev) = at {
+                travel += prev.dist(u.start.position());
+            }
+            let mut p = u.start.position();
+            for w in &u.path {
+                travel += p.dist(w.position());
+                p = w.position();
+            }
+            at = Some(p);
+        }
+    }
+    let actions = run
+        .plan
+        .steps
+        .iter()
+        .filter(|s| !matches!(s.step, PlanStep::Transit(_)))
+        .count() as u64;
+    let n = task.len().max(1) as f64;
+    let share =
+        |s: &corral_core::scene::State| task.goal.report(task, s).objects_at_goal() as f64 / n;
+    let status = serde_json::to_value(run.status)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| format!("{:?}", run.status));
+    let status = if run.goal_reached {
+        "goal".to_string()
+    } else {
+        status
+    };
+    TrialRecord {
+        success: run.goal_reached,
+        planning_budget_s: Some(budget_s),
+        execution_budget_s: None,
+        planning_time_s: Some(run.planning_time_s),
+        planning_time_per_action_s: Some(if actions > 0 {
+            run.planning_time_s / actions as f64
+        } else {
+            run.planning_time_s
+        }),
+        actions: Some(actions),
+        pushes: Some(pushes),
+        travel_m: (pushes > 0).then_some(travel),
+        objects_at_goal: Some(task.goal.report(task, &run.final_state).objects_at_goal() as u64),
+        objects: Some(task.len() as u64),
+        cycles: Some(run.cycles),
+        final_heuristic: Some(run.heuristic),
+        // no robot time in the model: the series is indexed by action instead (t = k)
+        at_goal_series: std::iter::once((0.0, share(&task.initial)))
+            .chain(
+                run.plan
+                    .steps
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, s)| s.predicted.as_ref().map(|p| ((k + 1) as f64, share(p)))),
+            )
+            .collect(),
         ..blank_record(spec, &status, t0.elapsed().as_secs_f64())
     }
 }

@@ -88,6 +88,19 @@ pub struct PlannerConfig {
     pub planner: String,
     /// `name=value` overrides: planner parameters and run parameters (`exec.*`, `world.*`, …).
     pub overrides: Vec<String>,
+    /// Where trials are judged.
+    pub world: TrialWorld,
+}
+
+/// Where a trial's plan is executed and judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub enum TrialWorld {
+    /// Closed loop in the execution world Γ (plan, execute, observe, replan).
+    #[default]
+    ClosedLoop,
+    /// Open loop in the planner's own model (the model stands in for the world, as in
+    /// `corral plan`): how [22] measured ILS, without execution uncertainty.
+    Model,
 }
 
 impl PlannerConfig {
@@ -97,6 +110,16 @@ impl PlannerConfig {
             name: planner.to_string(),
             planner: planner.to_string(),
             overrides: Vec::new(),
+            world: TrialWorld::ClosedLoop,
+        }
+    }
+
+    /// A planner judged open loop in its own model; the name is `<planner> open-loop`.
+    pub fn open_loop(planner: &str) -> Self {
+        Self {
+            name: format!("{planner} open-loop"),
+            world: TrialWorld::Model,
+            ..Self::plain(planner)
         }
     }
 
@@ -212,14 +235,19 @@ pub fn builtin(name: &str) -> Result<Suite, BenchError> {
             name: name.into(),
             description: "Paper 002 Fig. 10 (sorting without goals, L x N) and Fig. 11 \
                           (singulate, separate, sorting with goals N=24 and 100), random \
-                          arrangement per trial, the paper's planning budgets."
+                          arrangement per trial, the paper's planning budgets; OCP, and ILS \
+                          closed loop and open loop (judged in its model, as [22] did)."
                 .into(),
             tasks: FIG10_TASKS
                 .iter()
                 .chain(FIG11_TASKS.iter())
                 .map(|t| SuiteTask::per_trial(t))
                 .collect(),
-            configs: ocp,
+            configs: vec![
+                PlannerConfig::plain("ocp"),
+                PlannerConfig::plain("ils"),
+                PlannerConfig::open_loop("ils"),
+            ],
             trials: 100,
         },
         "ocp-params" => Suite {
@@ -457,7 +485,7 @@ mod tests {
     fn shards_partition_the_trials() {
         let suite = builtin("ocp-paper").unwrap();
         let all = trial_specs(&suite, 7, None, None, None);
-        assert_eq!(all.len(), 10 * 7);
+        assert_eq!(all.len(), 10 * 3 * 7);
         let mut joined: Vec<TrialKey> = (0..3)
             .flat_map(|i| {
                 trial_specs(&suite, 7, Some(Shard { index: i, count: 3 }), None, None)

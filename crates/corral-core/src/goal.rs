@@ -78,6 +78,23 @@ impl Region {
             }
         }
     }
+    /// Distance from `p` to the region (0 inside).
+    pub fn distance(&self, p: Vec2) -> f64 {
+        if self.contains(p) {
+            return 0.0;
+        }
+        match self {
+            Region::Circle { center, radius } => (p.dist(*center) - radius).max(0.0),
+            Region::Polygon { points } => {
+                let n = points.len();
+                (0..n)
+                    .map(|k| {
+                        crate::geometry::point_segment_distance(p, points[k], points[(k + 1) % n])
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            }
+        }
+    }
     /// Centroid p^G.
     pub fn centroid(&self) -> Vec2 {
         match self {
@@ -353,6 +370,37 @@ impl Goal {
             })
             .collect();
         Goal { terms }
+    }
+
+    /// Per object, how far it is from its goal (m): the distance from its position to its
+    /// assigned region (0 inside; the nearest region for "any", the minimum summed-distance
+    /// assignment for "assign"), or for a pose target the position error beyond its
+    /// tolerance plus the rotation error beyond its tolerance times half the object's size.
+    /// Objects without a goal get 0. `None` when the goal has cluster terms, which fix no
+    /// place to measure from. This is the cost the distance-guided local search of ILS
+    /// ([22] in paper 002) reduces.
+    pub fn goal_distances(&self, task: &Task, s: &State) -> Option<Vec<f64>> {
+        let mut d = vec![0.0; s.len()];
+        for t in &self.terms {
+            match t {
+                GoalTerm::Clusters(_) => return None,
+                GoalTerm::Regions(g) => {
+                    let a = g.assign(s);
+                    for (k, &i) in g.objects.iter().enumerate() {
+                        d[i] += g.regions[a[k]].distance(s.position(i));
+                    }
+                }
+                GoalTerm::Poses { targets } => {
+                    for t in targets {
+                        let (_, dp, dth) = pose_error(t, s);
+                        let half = task.objects[t.object].shape.size() / 2.0;
+                        d[t.object] += (dp.norm() - t.position_tolerance).max(0.0)
+                            + (dth.abs() - t.rotation_tolerance).max(0.0) * half;
+                    }
+                }
+            }
+        }
+        Some(d)
     }
 
     /// Whether the goal fixes where objects go (regions or poses) rather than only their

@@ -176,8 +176,10 @@ impl RunSetup {
             });
         let created = corral_plan::registry::create(planner, task, &planner_overrides)?;
         let mut params = RunParams::default();
-        if planner == "ocp" {
-            params.model = corral_plan::registry::ocp_params(&planner_overrides)?.physics;
+        match planner {
+            "ocp" => params.model = corral_plan::registry::ocp_params(&planner_overrides)?.physics,
+            "ils" => params.model = corral_plan::registry::ils_params(&planner_overrides)?.physics,
+            _ => {}
         }
         for o in &run_overrides {
             let (k, v) = corral_core::planner::split_param(o)?;

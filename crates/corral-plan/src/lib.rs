@@ -16,12 +16,14 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod ils;
 pub mod model_loop;
 pub mod ocp;
 pub mod params;
 pub mod registry;
 pub mod soft_astar;
 
+pub use ils::IlsPlanner;
 pub use model_loop::{plan_in_model, ModelRun};
 pub use ocp::OcpPlanner;
-pub use params::OcpParams;
+pub use params::{IlsParams, OcpParams};

@@ -133,6 +133,35 @@ define_params! {
     physics: physics
 }
 
+define_params! {
+    /// Parameters of ILS, the iterated local search over robot pushes of Huang, Jia and
+    /// Mason ([22] in paper 002). Lengths marked "× object size" are multiples of the task's
+    /// mean object size.
+    IlsParams, "ils" {
+        /// Pushes sampled per local-search step.
+        candidates: usize = 12, [1, 10000], "pushes", "pushes sampled and simulated per local-search step; the one that lowers the summed object–goal distance most is kept", "chosen 12: [22] samples a handful of pushes per object; 12 keeps a step near 5 ms on 4 cm cubes";
+        /// Pushes per planning cycle.
+        horizon: usize = 4, [1, 100000], "pushes", "longest push sequence planned per cycle (closed loop replans after executing it)", "chosen 4, as OCP's D_max: short enough that Γ's deviations stay small";
+        /// Perturbation rounds per cycle.
+        perturbations: usize = 4, [0, 100000], "rounds", "iterated-local-search rounds per cycle: cut the best sequence at a random point, apply random pushes, descend again, keep the result if it is better", "chosen 4";
+        /// Random pushes per perturbation.
+        kick: usize = 2, [1, 100], "pushes", "random pushes applied by one perturbation", "chosen 2: one push is often undone by the next descent";
+        /// Standard deviation of the push direction around the object-to-goal direction.
+        direction_sigma: f64 = 0.35, [0.0, 3.2], "rad", "σ of the push direction around the direction from the object to its goal", "chosen 0.35 rad (20°)";
+        /// Standard deviation of the lateral contact offset.
+        offset_sigma: f64 = 0.2, [0.0, 2.0], "× object size", "σ of the pusher's lateral offset from the line through the object's centre", "chosen 0.2: off-centre pushes turn the object, which the goal distance does not reward";
+        /// Longest push.
+        max_push: f64 = 2.5, [0.05, 100.0], "× object size", "longest push path, measured from first contact", "chosen 2.5: long enough to cross a 40 cm table in a few pushes, short enough for the model to stay accurate";
+        /// Overshoot beyond the goal.
+        overshoot: f64 = 0.25, [0.0, 10.0], "× object size", "how far past the object's distance to its goal target a push aims", "chosen 0.25, to land inside rather than on the edge of a region";
+        /// Smallest improvement a step must make.
+        min_improvement: f64 = 0.001, [0.0, 1.0], "m", "a local-search step is taken only if it lowers the summed distance by this much", "chosen 1 mm: below Γ's observation noise";
+        /// Clearance between pusher and object at the push start.
+        clearance: f64 = 0.004, [0.0, 0.1], "m", "gap between the pusher and the object's bounding circle where the push starts", "chosen 4 mm: the pusher lowers clear of the object under 2 mm observation noise";
+    }
+    physics: physics
+}
+
 fn physics_describe(p: &PhysicsParams) -> Vec<ParamInfo> {
     vec![
         ParamInfo { name: "physics.dt", default: p.dt.to_string(), unit: "s", range: "(0, 0.1]", doc: "integration step of Π", source: "chosen 1/30 s: with 0.25 m/s drive, pushed cubes land 5.5 mm (mean) from a 1/120 s, 5 cm/s reference, at 2.5× the speed of 1/60 s (example model_accuracy)" },
@@ -194,6 +223,14 @@ impl OcpParams {
                 reason: format!("c_min must not exceed c_max = {}", self.c_max),
             });
         }
+        Ok(())
+    }
+}
+
+impl IlsParams {
+    /// Cross-parameter constraints: ILS's parameters are independent (each range is
+    /// checked by `set`), so every combination is valid.
+    fn check(&self) -> Result<(), ParamError> {
         Ok(())
     }
 }

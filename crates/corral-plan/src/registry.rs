@@ -1,7 +1,8 @@
 //! The planner registry: names to constructors with their parameter lists.
 
+use crate::ils::IlsPlanner;
 use crate::ocp::OcpPlanner;
-use crate::params::OcpParams;
+use crate::params::{IlsParams, OcpParams};
 use corral_core::planner::{split_param, ParamError, ParamInfo, Planner};
 use corral_core::task::Task;
 use thiserror::Error;
@@ -26,6 +27,12 @@ pub fn planners() -> Vec<PlannerInfo> {
         description: "object-centric kinodynamic planner: motion tree of object trajectories in Π, Mode I straight lines and Mode II Soft-A*",
         paper: "Ren et al., paper 002, Alg. 1–3",
         params: OcpParams::describe,
+    },
+    PlannerInfo {
+        name: "ils",
+        description: "iterated local search over robot pushes: greedy descent of the summed object-goal distance in the robot-in-the-loop model, random perturbations when stuck (needs goal regions or poses)",
+        paper: "Huang, Jia, Mason, ICRA 2019 ([22] in paper 002, Sec. VII)",
+        params: IlsParams::describe,
     }]
 }
 
@@ -55,6 +62,16 @@ pub fn ocp_params(overrides: &[String]) -> Result<OcpParams, RegistryError> {
     Ok(p)
 }
 
+/// ILS's parameters with `name=value` overrides applied.
+pub fn ils_params(overrides: &[String]) -> Result<IlsParams, RegistryError> {
+    let mut p = IlsParams::default();
+    for o in overrides {
+        let (k, v) = split_param(o)?;
+        p.set(k, v)?;
+    }
+    Ok(p)
+}
+
 /// Creates planner `name` for `task`, applying `name=value` parameter overrides.
 ///
 /// ```
@@ -71,6 +88,7 @@ pub fn create(
 ) -> Result<Box<dyn Planner>, RegistryError> {
     match name {
         "ocp" => Ok(Box::new(OcpPlanner::new(task, ocp_params(overrides)?))),
+        "ils" => Ok(Box::new(IlsPlanner::new(task, ils_params(overrides)?))),
         _ => Err(RegistryError::UnknownPlanner {
             name: name.to_string(),
             known: planners().iter().map(|p| p.name.to_string()).collect(),
@@ -85,6 +103,7 @@ pub fn resolved_params(
 ) -> Result<Vec<(String, String)>, RegistryError> {
     match name {
         "ocp" => Ok(ocp_params(overrides)?.values()),
+        "ils" => Ok(ils_params(overrides)?.values()),
         _ => Err(RegistryError::UnknownPlanner {
             name: name.to_string(),
             known: planners().iter().map(|p| p.name.to_string()).collect(),

@@ -82,12 +82,21 @@ fn every_planner_stops_within_its_budget() {
     }
 }
 
+/// A cheap configuration of each planner, so the determinism check stays fast.
+fn small(planner: &str) -> Vec<String> {
+    match planner {
+        "ocp" => vec!["s_max=30".to_string()],
+        "ils" => vec!["candidates=6".to_string(), "perturbations=1".to_string()],
+        _ => Vec::new(),
+    }
+}
+
 #[test]
 fn same_seed_gives_the_same_plan() {
     let task = Task::load("ocp/sort-goals-24", Some(2)).unwrap();
     for info in registry::planners() {
         let plan_once = |seed: u64| {
-            let mut p = registry::create(info.name, &task, &["s_max=30".to_string()]).unwrap();
+            let mut p = registry::create(info.name, &task, &small(info.name)).unwrap();
             // cycles capped by expansions, not time, so the result cannot depend on speed
             let mut state = task.initial.clone();
             let mut all = Vec::new();
