@@ -7,7 +7,7 @@ use crate::error::TaskError;
 use crate::geometry::{is_convex, Convex};
 use crate::goal::{ClusterGoal, Goal, GoalTerm, PoseTarget, Region, RegionGroup, RegionMode};
 use crate::math::{Pose2, Vec2};
-use crate::rng::{stream, Stream};
+use crate::rng::{stream, stream_with, Stream};
 use crate::scene::{
     Class, ClassId, Object, ObjectId, Obstacle, Part, Primitive, Pusher, Shape, State, Workspace,
 };
@@ -22,6 +22,12 @@ pub const DEFAULT_MASS: f64 = 0.05;
 pub const DEFAULT_FRICTION: f64 = 0.4;
 /// Most objects one `[[generate]]` section may ask for.
 pub const MAX_GENERATED: u32 = 5000;
+
+/// Fresh starts of random placement before a `[[generate]]` count is reported impossible:
+/// sequential placement can jam (the last objects find only slivers of free space), and a
+/// restart from another stream of the same seed usually packs them. The first attempt uses
+/// the seed's own stream, so every instance that placed at once is unchanged.
+pub const GENERATION_RESTARTS: u32 = 32;
 /// Overlap tolerance when validating initial poses (m).
 pub const OVERLAP_TOLERANCE: f64 = 1e-4;
 
@@ -662,104 +668,121 @@ impl TaskSpec {
             }
         }
         // --- generated objects
-        let mut rng = stream(seed, Stream::TaskGeneration);
-        // saturating/wrapping: an explicit id of u32::MAX must not overflow (free ids below it
-        // are found by wrapping around)
-        let mut next_id = ids.iter().max().map_or(0, |m| m.saturating_add(1));
-        for (k, g) in self.generate.iter().enumerate() {
-            let f = format!("generate[{k}]");
-            if g.count > MAX_GENERATED {
-                return Err(invalid(
-                    format!("{f}.count"),
-                    format!(
-                        "at most {MAX_GENERATED} objects per [[generate]] section, got {}",
-                        g.count
-                    ),
-                ));
-            }
-            let class = lookup_class(&g.class, format!("{f}.class"))?;
-            let shape = g.shape.build(&format!("{f}.shape"))?;
-            let mass = check_mass(g.mass, format!("{f}.mass"))?;
-            let friction = check_friction(g.friction, format!("{f}.friction"))?;
-            let gap = g.gap.unwrap_or(0.005);
-            finite(&format!("{f}.gap"), &[gap])?;
-            if gap < 0.0 {
-                // a negative gap would let generated objects overlap
-                return Err(invalid(
-                    format!("{f}.gap"),
-                    format!("the gap must be ≥ 0 m, got {gap}; generated objects must not overlap"),
-                ));
-            }
-            let (ilo, ihi) = workspace.inner();
-            let (lo, hi) = match g.region {
-                Some(r) => {
-                    finite(
-                        &format!("{f}.region"),
-                        &[r[0][0], r[0][1], r[1][0], r[1][1]],
-                    )?;
-                    (
-                        Vec2::new(r[0][0].max(ilo.x), r[0][1].max(ilo.y)),
-                        Vec2::new(r[1][0].min(ihi.x), r[1][1].min(ihi.y)),
-                    )
-                }
-                None => (ilo, ihi),
+        let explicit = objects.len();
+        let explicit_ids = ids.clone();
+        'restarts: for restart in 0..GENERATION_RESTARTS {
+            let mut rng = if restart == 0 {
+                stream(seed, Stream::TaskGeneration)
+            } else {
+                stream_with(seed, Stream::TaskGeneration, restart as u64)
             };
-            // keep the whole footprint on the inner table so nothing starts in the band
-            let m = shape.bounding_radius();
-            let (lo, hi) = (Vec2::new(lo.x + m, lo.y + m), Vec2::new(hi.x - m, hi.y - m));
-            if hi.x <= lo.x || hi.y <= lo.y {
-                return Err(invalid(
-                    format!("{f}.region"),
-                    "the placement region is smaller than one object; enlarge it",
-                ));
-            }
-            let rotate = g.rotate.unwrap_or(true);
-            for n in 0..g.count {
-                let mut placed = false;
-                for _attempt in 0..20_000 {
-                    let p = Pose2::new(
-                        rng.random_range(lo.x..=hi.x),
-                        rng.random_range(lo.y..=hi.y),
-                        if rotate {
-                            rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
-                        } else {
-                            0.0
-                        },
-                    );
-                    let clash = objects.iter().zip(&poses).any(|(o, q)| {
-                        let near = p.position().dist(q.position())
-                            < shape.bounding_radius() + o.shape.bounding_radius() + gap;
-                        near && min_gap(&shape, &p, &o.shape, q) <= gap
-                    }) || obstacle_parts
-                        .iter()
-                        .any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
-                    if !clash {
-                        while ids.contains(&next_id) {
-                            next_id = next_id.wrapping_add(1);
-                        }
-                        ids.insert(next_id);
-                        objects.push(Object {
-                            id: ObjectId(next_id),
-                            class,
-                            shape: shape.clone(),
-                            mass,
-                            friction,
-                        });
-                        poses.push(p);
-                        placed = true;
-                        break;
-                    }
-                }
-                if !placed {
+            objects.truncate(explicit);
+            poses.truncate(explicit);
+            ids = explicit_ids.clone();
+            // saturating/wrapping: an explicit id of u32::MAX must not overflow (free ids below it
+            // are found by wrapping around)
+            let mut next_id = ids.iter().max().map_or(0, |m| m.saturating_add(1));
+            for (k, g) in self.generate.iter().enumerate() {
+                let f = format!("generate[{k}]");
+                if g.count > MAX_GENERATED {
                     return Err(invalid(
                         format!("{f}.count"),
                         format!(
-                            "could only place {n} of {} objects without overlap (seed {seed}); lower `count`, shrink the shapes or enlarge the workspace",
+                            "at most {MAX_GENERATED} objects per [[generate]] section, got {}",
                             g.count
                         ),
                     ));
                 }
+                let class = lookup_class(&g.class, format!("{f}.class"))?;
+                let shape = g.shape.build(&format!("{f}.shape"))?;
+                let mass = check_mass(g.mass, format!("{f}.mass"))?;
+                let friction = check_friction(g.friction, format!("{f}.friction"))?;
+                let gap = g.gap.unwrap_or(0.005);
+                finite(&format!("{f}.gap"), &[gap])?;
+                if gap < 0.0 {
+                    // a negative gap would let generated objects overlap
+                    return Err(invalid(
+                        format!("{f}.gap"),
+                        format!(
+                            "the gap must be ≥ 0 m, got {gap}; generated objects must not overlap"
+                        ),
+                    ));
+                }
+                let (ilo, ihi) = workspace.inner();
+                let (lo, hi) = match g.region {
+                    Some(r) => {
+                        finite(
+                            &format!("{f}.region"),
+                            &[r[0][0], r[0][1], r[1][0], r[1][1]],
+                        )?;
+                        (
+                            Vec2::new(r[0][0].max(ilo.x), r[0][1].max(ilo.y)),
+                            Vec2::new(r[1][0].min(ihi.x), r[1][1].min(ihi.y)),
+                        )
+                    }
+                    None => (ilo, ihi),
+                };
+                // keep the whole footprint on the inner table so nothing starts in the band
+                let m = shape.bounding_radius();
+                let (lo, hi) = (Vec2::new(lo.x + m, lo.y + m), Vec2::new(hi.x - m, hi.y - m));
+                if hi.x <= lo.x || hi.y <= lo.y {
+                    return Err(invalid(
+                        format!("{f}.region"),
+                        "the placement region is smaller than one object; enlarge it",
+                    ));
+                }
+                let rotate = g.rotate.unwrap_or(true);
+                for n in 0..g.count {
+                    let mut placed = false;
+                    for _attempt in 0..20_000 {
+                        let p = Pose2::new(
+                            rng.random_range(lo.x..=hi.x),
+                            rng.random_range(lo.y..=hi.y),
+                            if rotate {
+                                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+                            } else {
+                                0.0
+                            },
+                        );
+                        let clash = objects.iter().zip(&poses).any(|(o, q)| {
+                            let near = p.position().dist(q.position())
+                                < shape.bounding_radius() + o.shape.bounding_radius() + gap;
+                            near && min_gap(&shape, &p, &o.shape, q) <= gap
+                        }) || obstacle_parts
+                            .iter()
+                            .any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
+                        if !clash {
+                            while ids.contains(&next_id) {
+                                next_id = next_id.wrapping_add(1);
+                            }
+                            ids.insert(next_id);
+                            objects.push(Object {
+                                id: ObjectId(next_id),
+                                class,
+                                shape: shape.clone(),
+                                mass,
+                                friction,
+                            });
+                            poses.push(p);
+                            placed = true;
+                            break;
+                        }
+                    }
+                    if !placed {
+                        if restart + 1 < GENERATION_RESTARTS {
+                            continue 'restarts;
+                        }
+                        return Err(invalid(
+                        format!("{f}.count"),
+                        format!(
+                            "could only place {n} of {} objects without overlap (seed {seed}, {GENERATION_RESTARTS} fresh starts); lower `count`, shrink the shapes or enlarge the workspace",
+                            g.count
+                        ),
+                    ));
+                    }
+                }
             }
+            break;
         }
         if objects.is_empty() {
             return Err(invalid(

@@ -1106,3 +1106,27 @@ fn unknown_keys_in_shapes_and_parts_are_rejected() {
         corral_core::Pose2::default()
     );
 }
+
+/// Regression: sequential random placement jammed for some seeds of a dense catalog task
+/// (31 of 32 singulate corner cubes placed), so a benchmark trial failed before it started.
+/// Placement now restarts from fresh streams of the same seed.
+#[test]
+fn singulate_33_instantiates_for_seeds_whose_placement_jammed() {
+    for seed in [
+        2_078_113_493_803_017u64,
+        4_573_314_206_073_210,
+        2_706_078_599_848_008,
+    ] {
+        let t = corral_core::task::Task::load("ocp/singulate-33", Some(seed))
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert_eq!(t.len(), 33);
+    }
+    // an instance that placed at the first try is unchanged by the restarts
+    let a = corral_core::task::Task::load("ocp/singulate-33", Some(0)).unwrap();
+    let spec = corral_core::task::TaskSpec::from_toml(
+        corral_core::catalog::source("ocp/singulate-33").unwrap(),
+        "catalog",
+    )
+    .unwrap();
+    assert_eq!(spec.validate(Some(0)).unwrap().initial, a.initial);
+}

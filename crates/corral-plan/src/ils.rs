@@ -14,7 +14,9 @@
 //!    `horizon` pushes.
 //! 2. **Perturbation** (`perturbations` rounds): cut the best sequence at a random point,
 //!    apply `kick` random pushes (any direction) to objects not at goal, descend again, and
-//!    keep the new sequence if its cost is lower (the acceptance criterion of ILS).
+//!    keep the new sequence if its cost is lower (the acceptance criterion of ILS). At a
+//!    local minimum — no push improves on doing nothing — the cycle returns the last
+//!    perturbed sequence anyway, so the search moves on ("perturb when stuck").
 //!
 //! The cycle returns the best sequence, every push with the model's prediction. Closed loop
 //! executes it and replans; `corral plan` (the model standing in for the world) is ILS's
@@ -310,6 +312,7 @@ impl Planner for IlsPlanner {
         };
         let mut in_budget = self.descend(task, start, &mut best, &mut rng, budget, &mut c);
         let mut round = 0;
+        let mut stuck_escape: Option<Sequence> = None;
         while in_budget
             && round < self.params.perturbations
             && !task.goal.satisfied(task, best.end(start))
@@ -328,6 +331,15 @@ impl Planner for IlsPlanner {
             in_budget = self.descend(task, start, &mut cand, &mut rng, budget, &mut c);
             if cand.cost < best.cost - self.params.min_improvement {
                 best = cand;
+            } else if !cand.steps.is_empty() {
+                stuck_escape = Some(cand);
+            }
+        }
+        // at a local minimum (nothing improves on doing nothing) the cycle takes the last
+        // perturbation anyway, so the search moves on instead of replanning the same minimum
+        if best.steps.is_empty() {
+            if let Some(escape) = stuck_escape {
+                best = escape;
             }
         }
         let end = best.end(start).clone();

@@ -139,7 +139,7 @@ define_params! {
     /// mean object size.
     IlsParams, "ils" {
         /// Pushes sampled per local-search step.
-        candidates: usize = 12, [1, 10000], "pushes", "pushes sampled and simulated per local-search step; the one that lowers the summed object–goal distance most is kept", "chosen 12: [22] samples a handful of pushes per object; 12 keeps a step near 5 ms on 4 cm cubes";
+        candidates: usize = 12, [1, 10000], "pushes", "pushes sampled and simulated per local-search step; the one that lowers the summed object–goal distance most is kept", "chosen 12, not tuned: [22] samples several pushes per object and keeps the best";
         /// Pushes per planning cycle.
         horizon: usize = 4, [1, 100000], "pushes", "longest push sequence planned per cycle (closed loop replans after executing it)", "chosen 4, as OCP's D_max: short enough that Γ's deviations stay small";
         /// Perturbation rounds per cycle.
