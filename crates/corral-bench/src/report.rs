@@ -321,7 +321,10 @@ fn fig11(cells: &Cells, md: &mut String) {
         "## Fig. 11: singulate, separate, sorting with goal regions\n\nPaper columns from \
          paper 002 Fig. 11 (ILS's times are the paper's rough lower bounds); corral columns \
          from this database, closed loop in Γ with the paper's budgets (20 s, 20 s, 30 s, \
-         600 s). Planning time is per task; means over successful trials.\n"
+         600 s), `open-loop` configurations judged in the planner's own model. Planning time \
+         is per task; means over successful trials. Actions are object-centric motions for \
+         OCP, robot pushes for the robot-centric planners; pushes counts robot pushes for \
+         all.\n"
     );
     paper_header(md, &["task", "metric"], &paper::METHODS_FIG11, &cols);
     for task in FIG11_TASKS {
@@ -712,7 +715,7 @@ fn suite_charts(
     )?;
     write_chart(
         &bars(
-            "actions (motions), mean +/- std of successes",
+            "actions (OCP: motions, others: pushes), mean +/- std",
             "actions",
             &|s| mean_std(&s.actions),
             Some(&paper_actions),
