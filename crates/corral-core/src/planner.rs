@@ -229,6 +229,30 @@ pub struct PlanOutcome {
     pub message: Option<String>,
 }
 
+/// Why a planner cannot plan from `start` (its status is then [`PlanStatus::InvalidStart`]),
+/// or `None`: the arrangement must have one finite pose per object, each on the table.
+/// Objects observed outside the workspace but on the table are tolerated (the physics
+/// models then only forbid moving them further out).
+pub fn invalid_start(task: &Task, start: &State) -> Option<String> {
+    if start.len() != task.objects.len() {
+        return Some(format!(
+            "the arrangement has {} poses but the task has {} objects",
+            start.len(),
+            task.objects.len()
+        ));
+    }
+    start
+        .poses
+        .iter()
+        .position(|p| !p.is_finite() || !task.workspace.contains_outer(p.position()))
+        .map(|k| {
+            format!(
+                "object {} is outside the workspace, off the table",
+                task.objects[k].id
+            )
+        })
+}
+
 /// Observer hooks; every method has a no-op default and `()` observes nothing.
 pub trait PlanObserver {
     /// A tree node was added (`parent` is `None` for a root).

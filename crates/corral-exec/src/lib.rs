@@ -788,8 +788,19 @@ pub fn run_closed_loop_recorded(
         // InvalidStart: an object is observed outside the workspace; the boundary guard
         // brings it back before the next cycle (or the idle count ends the run).
         for step in &out.plan.steps {
-            let m = match &step.step {
-                PlanStep::Motion(m) => m,
+            match &step.step {
+                PlanStep::Motion(m) => {
+                    changed |= execute_recorded(
+                        &mut ex,
+                        cycle,
+                        m,
+                        false,
+                        &mut obs,
+                        observer,
+                        &mut motions,
+                        &mut over_time,
+                    );
+                }
                 PlanStep::Push(p) => {
                     let rec = ex.execute_push(cycle, p, step.predicted.as_ref(), &mut obs);
                     changed |= rec.executed
@@ -802,39 +813,11 @@ pub fn run_closed_loop_recorded(
                     observer.push_executed(&rec, task);
                     over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
                     robot_pushes.push(rec);
-                    for g in ex.guard_motions(&obs) {
-                        changed |= execute_recorded(
-                            &mut ex,
-                            cycle,
-                            &g,
-                            true,
-                            &mut obs,
-                            observer,
-                            &mut motions,
-                            &mut over_time,
-                        );
-                    }
-                    if ex.world.totals().time_s >= ex.params.max_execution_s
-                        || deadline.is_some_and(|d| Instant::now() >= d)
-                    {
-                        break;
-                    }
-                    continue;
                 }
                 // the pusher lifts between pushes, so a planned transit is implied by the
                 // next push's start
                 PlanStep::Transit(_) => continue,
-            };
-            changed |= execute_recorded(
-                &mut ex,
-                cycle,
-                m,
-                false,
-                &mut obs,
-                observer,
-                &mut motions,
-                &mut over_time,
-            );
+            }
             // the boundary is monitored throughout execution (Sec. VI), not only between cycles
             for g in ex.guard_motions(&obs) {
                 changed |= execute_recorded(

@@ -28,7 +28,7 @@ use crate::params::IlsParams;
 use corral_core::math::{Pose2, Vec2};
 use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
 use corral_core::planner::{
-    Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
+    invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
 use corral_core::rng::{stream_with, Rng, Stream};
 use corral_core::scene::State;
@@ -258,12 +258,7 @@ impl Planner for IlsPlanner {
             planning_time_s: t0.elapsed().as_secs_f64(),
             message: msg,
         };
-        if start.len() != task.objects.len() {
-            let msg = format!(
-                "the arrangement has {} poses but the task has {} objects",
-                start.len(),
-                task.objects.len()
-            );
+        if let Some(msg) = invalid_start(task, start) {
             return finish(
                 PlanStatus::InvalidStart,
                 Plan::default(),
@@ -283,23 +278,6 @@ impl Planner for IlsPlanner {
                      this goal is a clustering criterion (sorting without goal regions)"
                         .into(),
                 ),
-            );
-        }
-        if let Some(k) = start
-            .poses
-            .iter()
-            .position(|p| !p.is_finite() || !task.workspace.contains_outer(p.position()))
-        {
-            let msg = format!(
-                "object {} is outside the workspace, off the table",
-                task.objects[k].id
-            );
-            return finish(
-                PlanStatus::InvalidStart,
-                Plan::default(),
-                f64::INFINITY,
-                c,
-                Some(msg),
             );
         }
         if task.goal.satisfied(task, start) {

@@ -11,7 +11,7 @@ use corral_core::goal::PoseGrad;
 use corral_core::math::{wrap_angle, Pose2, Vec2};
 use corral_core::plan::{MotionMode, ObjectMotion, Plan, PlanStep, PlannedStep};
 use corral_core::planner::{
-    Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
+    invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
 use corral_core::rng::{stream_with, Rng, Stream};
 use corral_core::scene::State;
@@ -413,33 +413,9 @@ impl<M: ObjectCentricModel> Planner for OcpPlanner<M> {
             message: msg,
         };
         self.tree.clear();
-        if problem.start.len() != task.objects.len() {
-            let msg = format!(
-                "the arrangement has {} poses but the task has {} objects",
-                problem.start.len(),
-                task.objects.len()
-            );
-            return finish(
-                PlanStatus::InvalidStart,
-                Plan::default(),
-                f64::INFINITY,
-                c,
-                Some(msg),
-            );
-        }
-        if let Some(k) = problem
-            .start
-            .poses
-            .iter()
-            .position(|p| !p.is_finite() || !task.workspace.contains_outer(p.position()))
-        {
-            // Objects observed outside the workspace but on the table are tolerated: Π then
-            // requires that no motion moves them further out (see corral-sim); poses off the
-            // table or non-finite cannot be planned from.
-            let msg = format!(
-                "object {} is outside the workspace, off the table",
-                task.objects[k].id
-            );
+        // objects observed outside the workspace but on the table are tolerated: Π then
+        // requires that no motion moves them further out (see corral-sim)
+        if let Some(msg) = invalid_start(task, problem.start) {
             return finish(
                 PlanStatus::InvalidStart,
                 Plan::default(),

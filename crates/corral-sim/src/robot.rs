@@ -230,6 +230,16 @@ impl RobotCentricModel for RapierPushModel {
             ColliderBuilder::new(self.pusher_shape.clone()).friction(self.pusher_friction),
             Some(pusher_body),
         );
+        let finish = |world: &PhysicsWorld, end: PushEnd, steps: u32| {
+            let state = read_touched(world, &handles, start);
+            PushRollout {
+                moved: Self::moved(start, &state),
+                state,
+                end,
+                steps,
+                travel_m: travel,
+            }
+        };
         let dv = p.table_friction * TABLE_GRAVITY * p.dt;
         let mut steps = 0u32;
         let out_of_bounds = |world: &PhysicsWorld| -> bool {
@@ -268,14 +278,7 @@ impl RobotCentricModel for RapierPushModel {
                     b.set_next_kinematic_position(to_pose(&q));
                 }
                 if advance(&mut world, &mut record) {
-                    let state = read_touched(&world, &handles, start);
-                    return PushRollout {
-                        moved: Self::moved(start, &state),
-                        state,
-                        end: PushEnd::OutOfBounds,
-                        steps,
-                        travel_m: travel,
-                    };
+                    return finish(&world, PushEnd::OutOfBounds, steps);
                 }
             }
             current = Pose2::from_parts(wp.position(), current.theta + dth);
@@ -292,29 +295,15 @@ impl RobotCentricModel for RapierPushModel {
                 break;
             }
             if advance(&mut world, &mut record) {
-                let state = read_touched(&world, &handles, start);
-                return PushRollout {
-                    moved: Self::moved(start, &state),
-                    state,
-                    end: PushEnd::OutOfBounds,
-                    steps,
-                    travel_m: travel,
-                };
+                return finish(&world, PushEnd::OutOfBounds, steps);
             }
         }
-        let state = read_touched(&world, &handles, start);
         if let Some(r) = record {
             if r.every > 0 {
-                r.frames.push(state.clone());
+                r.frames.push(read_touched(&world, &handles, start));
             }
         }
-        PushRollout {
-            moved: Self::moved(start, &state),
-            state,
-            end: PushEnd::Completed,
-            steps,
-            travel_m: travel,
-        }
+        finish(&world, PushEnd::Completed, steps)
     }
 }
 
