@@ -99,7 +99,7 @@ pub enum TrialWorld {
     #[default]
     ClosedLoop,
     /// Open loop in the planner's own model (the model stands in for the world, as in
-    /// `corral plan`): how [22] measured ILS, without execution uncertainty.
+    /// `corral plan`): how \[22\] measured ILS, without execution uncertainty.
     Model,
 }
 

@@ -378,7 +378,7 @@ impl Goal {
     /// tolerance plus the rotation error beyond its tolerance times half the object's size.
     /// Objects without a goal get 0. `None` when the goal has cluster terms, which fix no
     /// place to measure from. This is the cost the distance-guided local search of ILS
-    /// ([22] in paper 002) reduces.
+    /// (\[22\] in paper 002) reduces.
     pub fn goal_distances(&self, task: &Task, s: &State) -> Option<Vec<f64>> {
         let mut d = vec![0.0; s.len()];
         for t in &self.terms {

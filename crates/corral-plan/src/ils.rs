@@ -1,5 +1,5 @@
 //! ILS: iterated local search over robot pushes, after Huang, Jia and Mason, "Large-scale
-//! multi-object rearrangement" (ICRA 2019; [22] in paper 002, Sec. VII: "locally explores and
+//! multi-object rearrangement" (ICRA 2019; \[22\] in paper 002, Sec. VII: "locally explores and
 //! optimizes robot actions that reduce the distance of objects to their goal regions").
 //!
 //! The cost of an arrangement is the summed distance of the objects to their goals
@@ -20,7 +20,7 @@
 //!
 //! The cycle returns the best sequence, every push with the model's prediction. Closed loop
 //! executes it and replans; `corral plan` (the model standing in for the world) is ILS's
-//! open-loop mode, the setting [22]'s numbers were measured in. Goals without explicit
+//! open-loop mode, the setting \[22\]'s numbers were measured in. Goals without explicit
 //! targets (sorting without goal regions) have no distance to reduce: the planner answers
 //! `unsupported-task`, as paper 002 Sec. VII-C notes.
 

@@ -135,7 +135,7 @@ define_params! {
 
 define_params! {
     /// Parameters of ILS, the iterated local search over robot pushes of Huang, Jia and
-    /// Mason ([22] in paper 002). Lengths marked "× object size" are multiples of the task's
+    /// Mason (\[22\] in paper 002). Lengths marked "× object size" are multiples of the task's
     /// mean object size.
     IlsParams, "ils" {
         /// Pushes sampled per local-search step.
