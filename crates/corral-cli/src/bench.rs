@@ -285,6 +285,11 @@ fn run(a: BenchRunArgs) -> Result<()> {
     if trials == 0 {
         bail!("--trials must be at least 1");
     }
+    if let Some(t) = a.trial {
+        if t >= trials {
+            bail!("--trial {t} does not exist: trials are numbered 0 to {} (raise --trials to reach it)", trials - 1);
+        }
+    }
     if let Some(t) = a.trial_timeout {
         if !(t.is_finite() && t > 0.0) {
             bail!("--trial-timeout must be a positive number of seconds, got {t}");

@@ -178,7 +178,11 @@ fn smoke_suite_resume_shards_merge_and_report() {
 fn bench_rejects_bad_requests_with_a_message() {
     let d = dir("bad");
     let db = d.join("x.sqlite");
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
+        (
+            &["bench", "--suite", "smoke", "--trial", "3"],
+            "trials are numbered 0 to 2",
+        ),
         (
             &["bench", "--suite", "nope"],
             "built-in suites: smoke, ocp-paper",
