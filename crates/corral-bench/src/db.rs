@@ -4,7 +4,7 @@
 use crate::suite::TrialKey;
 use crate::BenchError;
 use rusqlite::{params, Connection};
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// Schema version stored in SQLite's `user_version`; a database with another version is
@@ -302,28 +302,8 @@ impl ResultsDb {
         )
     }
 
-    /// Keys of every trial already stored for a suite (what a resumed bench skips).
-    pub fn done(&self, suite: &str) -> Result<HashSet<TrialKey>, BenchError> {
-        let err = sql_err(&self.path);
-        let mut st = self
-            .conn
-            .prepare("SELECT suite, task, config, trial FROM trials WHERE suite = ?1")
-            .map_err(&err)?;
-        let rows = st
-            .query_map([suite], |r| {
-                Ok(TrialKey {
-                    suite: r.get(0)?,
-                    task: r.get(1)?,
-                    config: r.get(2)?,
-                    trial: r.get(3)?,
-                })
-            })
-            .map_err(&err)?;
-        rows.collect::<Result<_, _>>().map_err(&err)
-    }
-
-    /// The planning and execution budgets every stored trial of a suite ran under, by key
-    /// (so a resumed bench can refuse to mix budgets in one cell).
+    /// Every trial already stored for a suite (what a resumed bench skips), with the planning
+    /// and execution budgets it ran under (so a resume can refuse to mix budgets in a cell).
     pub fn done_budgets(&self, suite: &str) -> Result<StoredBudgets, BenchError> {
         let err = sql_err(&self.path);
         let mut st = self

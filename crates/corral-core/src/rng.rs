@@ -29,3 +29,24 @@ pub fn stream_with(seed: u64, s: Stream, sub: u64) -> Rng {
 pub fn stream(seed: u64, s: Stream) -> Rng {
     stream_with(seed, s, 0)
 }
+
+/// An index drawn with probability `weights[k] / total` among the positive weights, where
+/// `total` is their sum; `None` when `total` is not positive. (OCP's SAMPLENODE and ILS's
+/// choice of the object to push.)
+pub fn weighted_index(weights: &[f64], total: f64, rng: &mut Rng) -> Option<usize> {
+    use rand::Rng as _;
+    if total <= 0.0 {
+        return None;
+    }
+    let mut u = rng.random::<f64>() * total;
+    for (k, w) in weights.iter().enumerate() {
+        if *w > 0.0 {
+            if u < *w {
+                return Some(k);
+            }
+            u -= w;
+        }
+    }
+    // rounding can leave u just above the last weight
+    weights.iter().rposition(|w| *w > 0.0)
+}

@@ -30,7 +30,7 @@ use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
 use corral_core::planner::{
     invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
-use corral_core::rng::{stream_with, Rng, Stream};
+use corral_core::rng::{stream_with, weighted_index, Rng, Stream};
 use corral_core::scene::State;
 use corral_core::task::Task;
 use corral_sim::{RapierPushModel, RobotCentricModel};
@@ -109,19 +109,7 @@ impl IlsPlanner {
     /// Picks an object not at its goal, with probability proportional to its distance.
     fn pick(dist: &[f64], rng: &mut Rng) -> Option<usize> {
         let total: f64 = dist.iter().filter(|d| **d > 0.0).sum();
-        if total <= 0.0 {
-            return None;
-        }
-        let mut x = rng.random::<f64>() * total;
-        for (i, d) in dist.iter().enumerate() {
-            if *d > 0.0 {
-                if x < *d {
-                    return Some(i);
-                }
-                x -= d;
-            }
-        }
-        dist.iter().rposition(|d| *d > 0.0)
+        weighted_index(dist, total, rng)
     }
 
     /// A goal-directed push for descent, or a random one for a perturbation.

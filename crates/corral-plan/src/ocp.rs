@@ -162,19 +162,7 @@ impl<M: ObjectCentricModel> OcpPlanner<M> {
 
     /// SAMPLENODE (Sec. V-A): a node drawn with probability w(n)/Σw.
     fn sample_node(&self, weights: &[f64], total: f64, rng: &mut Rng) -> Option<usize> {
-        if total <= 0.0 {
-            return None;
-        }
-        let mut u = rng.random::<f64>() * total;
-        for (k, w) in weights.iter().enumerate() {
-            if *w > 0.0 {
-                if u < *w {
-                    return Some(k);
-                }
-                u -= w;
-            }
-        }
-        weights.iter().rposition(|w| *w > 0.0)
+        corral_core::rng::weighted_index(weights, total, rng)
     }
 
     /// ACTIVATEOBJECT (Sec. V-B).
