@@ -131,7 +131,10 @@ pub fn load_task(spec: &TrialSpec) -> Result<Task, String> {
         Arrangement::PerTrial => Some(spec.seed),
         Arrangement::Fixed => None,
     };
-    Task::load(&spec.task.task, seed).map_err(|e| e.to_string())
+    let mut task = Task::load(&spec.task.task, seed).map_err(|e| e.to_string())?;
+    task.apply_options(&spec.config.overrides)
+        .map_err(|e| e.to_string())?;
+    Ok(task)
 }
 
 struct Deadline(Instant);
@@ -423,8 +426,10 @@ pub fn run_bench(
             .overrides
             .iter()
             .filter(|o| {
-                !o.split_once('=')
-                    .is_some_and(|(k, _)| corral_exec::RunParams::is_run_param(k.trim()))
+                !o.split_once('=').is_some_and(|(k, _)| {
+                    corral_exec::RunParams::is_run_param(k.trim())
+                        || k.trim().starts_with(corral_core::task::TASK_OPTION_PREFIX)
+                })
             })
             .cloned()
             .collect();

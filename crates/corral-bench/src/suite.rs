@@ -235,8 +235,9 @@ pub fn builtin(name: &str) -> Result<Suite, BenchError> {
             name: name.into(),
             description: "Paper 002 Fig. 10 (sorting without goals, L x N) and Fig. 11 \
                           (singulate, separate, sorting with goals N=24 and 100), random \
-                          arrangement per trial, the paper's planning budgets; OCP, and ILS \
-                          closed loop and open loop (judged in its model, as [22] did)."
+                          arrangement per trial, the paper's planning budgets; OCP, the \
+                          baselines kdRRF, MCTS (disk and three-finger pusher) and ILS closed \
+                          loop, and ILS open loop (judged in its model, as [22] did)."
                 .into(),
             tasks: FIG10_TASKS
                 .iter()
@@ -247,6 +248,9 @@ pub fn builtin(name: &str) -> Result<Suite, BenchError> {
                 PlannerConfig::plain("ocp"),
                 PlannerConfig::plain("ils"),
                 PlannerConfig::open_loop("ils"),
+                PlannerConfig::plain("kdrrf"),
+                PlannerConfig::plain("mcts"),
+                PlannerConfig::with("mcts", &["task.pusher=three-finger".to_string()]),
             ],
             trials: 100,
         },
@@ -485,7 +489,7 @@ mod tests {
     fn shards_partition_the_trials() {
         let suite = builtin("ocp-paper").unwrap();
         let all = trial_specs(&suite, 7, None, None, None);
-        assert_eq!(all.len(), 10 * 3 * 7);
+        assert_eq!(all.len(), 10 * 6 * 7);
         let mut joined: Vec<TrialKey> = (0..3)
             .flat_map(|i| {
                 trial_specs(&suite, 7, Some(Shard { index: i, count: 3 }), None, None)

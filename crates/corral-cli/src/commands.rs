@@ -321,14 +321,15 @@ fn plan_json(
 }
 
 pub fn plan(a: PlanArgs) -> Result<()> {
-    let task = load_task(&a.task, a.seed)?;
+    let mut task = load_task(&a.task, a.seed)?;
+    let planner_params = task.apply_options(&a.params)?;
     let seed = task.seed;
     let budget_s = a.budget.or(task.budget_s).unwrap_or(30.0);
     if !(budget_s.is_finite() && budget_s > 0.0) {
         bail!("--budget must be a positive number of seconds, got {budget_s}");
     }
-    let mut planner = registry::create(&a.planner, &task, &a.params)?;
-    let params = registry::resolved_params(&a.planner, &a.params)?;
+    let mut planner = registry::create(&a.planner, &task, &planner_params)?;
+    let params = registry::resolved_params(&a.planner, &planner_params)?;
     let mut progress = Progress {
         task: &task,
         enabled: !a.json && std::io::stderr().is_terminal(),
@@ -363,7 +364,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
     if let Some(p) = &a.render {
         // animate with the planner's own Π, so the frames show what was planned
         let physics = if a.planner == "ocp" {
-            registry::ocp_params(&a.params)?.physics
+            registry::ocp_params(&planner_params)?.physics
         } else {
             OcpParams::default().physics
         };

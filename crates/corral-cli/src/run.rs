@@ -86,6 +86,7 @@ fn to_frames(task: &Task, frames: &[(State, Pose2, bool)], max: usize) -> Vec<Fr
     let shape = match task.pusher {
         Pusher::Disk { radius } => PusherShape::Disk { radius },
         Pusher::Fence { width, thickness } => PusherShape::Fence { width, thickness },
+        Pusher::ThreeFinger { radius, spacing } => PusherShape::ThreeFinger { radius, spacing },
     };
     let stride = frames.len().div_ceil(max.max(1)).max(1);
     let mut out: Vec<Frame> = frames
@@ -114,7 +115,9 @@ fn to_frames(task: &Task, frames: &[(State, Pose2, bool)], max: usize) -> Vec<Fr
 
 /// Runs the closed loop and writes the requested outputs.
 pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
-    let task = Task::load(&a.task, a.seed)?;
+    let mut task = Task::load(&a.task, a.seed)?;
+    // `task.*` options (e.g. task.pusher=three-finger) change the task itself
+    task.apply_options(&a.params)?;
     let seed = task.seed;
     let budget_s = a.budget.or(task.budget_s).unwrap_or(30.0);
     if !(budget_s.is_finite() && budget_s > 0.0) {

@@ -151,6 +151,10 @@ pub enum PlanStatus {
     Infeasible,
     /// The abort flag was set.
     Aborted,
+    /// The planner's own stopping rule declared the task failed (e.g. MCTS's rules in
+    /// paper 002 Sec. VII-C: no object touched for 15 actions, or the reward stalled); the
+    /// closed loop stops instead of replanning.
+    GaveUp,
 }
 
 impl PlanStatus {
@@ -164,6 +168,7 @@ impl PlanStatus {
             PlanStatus::UnsupportedTask => "unsupported-task",
             PlanStatus::Infeasible => "infeasible",
             PlanStatus::Aborted => "aborted",
+            PlanStatus::GaveUp => "gave-up",
         }
     }
 }

@@ -350,6 +350,16 @@ pub enum Pusher {
         /// Thickness (m).
         thickness: f64,
     },
+    /// Three round fingers in a row along the local y axis, pushing along the local x axis:
+    /// the pusher of Song et al. (IROS 2020; \[20\] in paper 002), which sweeps several
+    /// objects at once. The middle finger sits at the pose; the outer ones `spacing` to
+    /// either side.
+    ThreeFinger {
+        /// Radius of each finger (m).
+        radius: f64,
+        /// Distance between neighbouring finger centres (m).
+        spacing: f64,
+    },
 }
 
 impl Default for Pusher {
@@ -359,9 +369,49 @@ impl Default for Pusher {
 }
 
 impl Pusher {
-    /// The pusher's footprint at `pose` as a convex part.
+    /// A three-finger pusher sized for 2.5 cm cubes: 6 mm fingers 3 cm apart, so the 1.8 cm
+    /// gaps between them are narrower than a cube and the row sweeps what it meets.
+    pub const THREE_FINGER: Pusher = Pusher::ThreeFinger {
+        radius: 0.006,
+        spacing: 0.03,
+    };
+
+    /// The pusher's footprint at `pose`: one convex part, or one per finger.
+    pub fn parts(&self, pose: &Pose2) -> Vec<Convex> {
+        match self {
+            Pusher::ThreeFinger { radius, spacing } => [-1.0, 0.0, 1.0]
+                .iter()
+                .map(|k| Convex::Circle {
+                    center: pose.transform_point(Vec2::new(0.0, k * spacing)),
+                    radius: *radius,
+                })
+                .collect(),
+            _ => vec![self.convex(pose)],
+        }
+    }
+
+    /// Radius of the smallest circle about the pose that holds the footprint (m).
+    pub fn reach(&self) -> f64 {
+        match self {
+            Pusher::Disk { radius } => *radius,
+            Pusher::Fence { width, thickness } => 0.5 * width.hypot(*thickness),
+            Pusher::ThreeFinger { radius, spacing } => spacing + radius,
+        }
+    }
+
+    /// The pusher's footprint at `pose` as one convex part (the convex hull of the fingers
+    /// for the three-finger pusher; use [`Pusher::parts`] for contact).
     pub fn convex(&self, pose: &Pose2) -> Convex {
         match self {
+            Pusher::ThreeFinger { radius, spacing } => {
+                let (hx, hy) = (*radius, spacing + radius);
+                Convex::Polygon(vec![
+                    pose.transform_point(Vec2::new(-hx, -hy)),
+                    pose.transform_point(Vec2::new(hx, -hy)),
+                    pose.transform_point(Vec2::new(hx, hy)),
+                    pose.transform_point(Vec2::new(-hx, hy)),
+                ])
+            }
             Pusher::Disk { radius } => Convex::Circle {
                 center: pose.position(),
                 radius: *radius,
@@ -383,6 +433,7 @@ impl Pusher {
         match self {
             Pusher::Disk { radius } => *radius,
             Pusher::Fence { thickness, .. } => thickness / 2.0,
+            Pusher::ThreeFinger { radius, .. } => *radius,
         }
     }
     /// Whether the dimensions are positive and finite.
@@ -391,6 +442,9 @@ impl Pusher {
             Pusher::Disk { radius } => radius.is_finite() && *radius > 0.0,
             Pusher::Fence { width, thickness } => {
                 width.is_finite() && thickness.is_finite() && *width > 0.0 && *thickness > 0.0
+            }
+            Pusher::ThreeFinger { radius, spacing } => {
+                radius.is_finite() && spacing.is_finite() && *radius > 0.0 && *spacing > 2.0 * radius
             }
         }
     }

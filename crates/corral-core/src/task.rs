@@ -978,7 +978,88 @@ fn min_gap(a: &Shape, pa: &Pose2, b: &Shape, pb: &Pose2) -> f64 {
     d
 }
 
+/// Prefix of the `name=value` overrides that change the task rather than the planner or the
+/// run (`--param task.pusher=three-finger`).
+pub const TASK_OPTION_PREFIX: &str = "task.";
+
 impl Task {
+    /// Applies the task options among `overrides` (`task.NAME=VALUE`) and returns the other
+    /// overrides. The one option is `task.pusher`: `disk` (the 1 cm default), `three-finger`
+    /// ([`Pusher::THREE_FINGER`], the sweeping pusher of \[20\] in paper 002), or a TOML
+    /// inline table as in a task file, e.g. `{ type = "fence", width = 0.06, thickness = 0.01 }`.
+    ///
+    /// ```
+    /// use corral_core::{scene::Pusher, task::Task};
+    /// let mut task = Task::load("test/sort-4", Some(0)).unwrap();
+    /// let rest = task
+    ///     .apply_options(&["task.pusher=three-finger".into(), "s_max=50".into()])
+    ///     .unwrap();
+    /// assert_eq!(task.pusher, Pusher::THREE_FINGER);
+    /// assert_eq!(rest, vec!["s_max=50".to_string()]);
+    /// ```
+    pub fn apply_options(
+        &mut self,
+        overrides: &[String],
+    ) -> Result<Vec<String>, crate::planner::ParamError> {
+        use crate::planner::ParamError;
+        let mut rest = Vec::new();
+        for o in overrides {
+            let Some((k, v)) = o.split_once('=') else {
+                rest.push(o.clone());
+                continue;
+            };
+            let (k, v) = (k.trim(), v.trim());
+            let Some(name) = k.strip_prefix(TASK_OPTION_PREFIX) else {
+                rest.push(o.clone());
+                continue;
+            };
+            let bad = |reason: String| ParamError::BadValue {
+                name: k.to_string(),
+                value: v.to_string(),
+                reason,
+            };
+            match name {
+                "pusher" => {
+                    let p = match v {
+                        "disk" => Pusher::default(),
+                        "three-finger" => Pusher::THREE_FINGER,
+                        table => {
+                            #[derive(Deserialize)]
+                            struct One {
+                                pusher: Pusher,
+                            }
+                            toml::from_str::<One>(&format!("pusher = {table}"))
+                                .map_err(|e| {
+                                    bad(format!(
+                                        "use `disk`, `three-finger` or a TOML table such as \
+                                         {{ type = \"fence\", width = 0.06, thickness = 0.01 }}: {}",
+                                        e.message()
+                                    ))
+                                })?
+                                .pusher
+                        }
+                    };
+                    if !p.is_valid() {
+                        return Err(bad(
+                            "pusher dimensions must be positive numbers of metres (three-finger: \
+                             spacing more than two radii)"
+                                .into(),
+                        ));
+                    }
+                    self.pusher = p;
+                }
+                _ => {
+                    return Err(ParamError::Unknown {
+                        planner: "task".into(),
+                        name: k.to_string(),
+                        known: vec!["task.pusher".into()],
+                    })
+                }
+            }
+        }
+        Ok(rest)
+    }
+
     /// Loads a task from a file path or a catalog name (see [`crate::catalog`]).
     pub fn load(name_or_path: &str, seed: Option<u64>) -> Result<Task, TaskError> {
         let path = Path::new(name_or_path);

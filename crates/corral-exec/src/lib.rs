@@ -169,6 +169,12 @@ impl RunSetup {
     /// parameters, creates the planner and, for OCP, measures the model gap against the
     /// planner's own Π.
     pub fn new(planner: &str, task: &Task, overrides: &[String]) -> Result<Self, SetupError> {
+        // task options (`task.*`) were applied to `task` by `Task::apply_options`
+        let overrides: Vec<String> = overrides
+            .iter()
+            .filter(|o| !o.trim_start().starts_with(corral_core::task::TASK_OPTION_PREFIX))
+            .cloned()
+            .collect();
         let (run_overrides, planner_overrides): (Vec<String>, Vec<String>) =
             overrides.iter().cloned().partition(|o| {
                 o.split_once('=')
@@ -179,6 +185,10 @@ impl RunSetup {
         match planner {
             "ocp" => params.model = corral_plan::registry::ocp_params(&planner_overrides)?.physics,
             "ils" => params.model = corral_plan::registry::ils_params(&planner_overrides)?.physics,
+            "kdrrf" => {
+                params.model = corral_plan::registry::kdrrf_params(&planner_overrides)?.physics
+            }
+            "mcts" => params.model = corral_plan::registry::mcts_params(&planner_overrides)?.physics,
             _ => {}
         }
         for o in &run_overrides {
@@ -321,6 +331,8 @@ pub enum StopReason {
     PlannerError,
     /// The observer's wall-clock deadline passed (e.g. a benchmark's per-trial time limit).
     Deadline,
+    /// The planner's own stopping rule declared the task failed ([`PlanStatus::GaveUp`]).
+    PlannerGaveUp,
 }
 
 /// The summary of a closed-loop run (`corral run --json`).
@@ -783,6 +795,10 @@ pub fn run_closed_loop_recorded(
         });
         if out.status == PlanStatus::UnsupportedTask {
             stop = StopReason::PlannerError;
+            break;
+        }
+        if out.status == PlanStatus::GaveUp && out.plan.is_empty() {
+            stop = StopReason::PlannerGaveUp;
             break;
         }
         // InvalidStart: an object is observed outside the workspace; the boundary guard

@@ -25,7 +25,7 @@
 //! `unsupported-task`, as paper 002 Sec. VII-C notes.
 
 use crate::params::IlsParams;
-use corral_core::math::{Pose2, Vec2};
+use crate::robot_actions::push_behind;
 use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
 use corral_core::planner::{
     invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
@@ -80,32 +80,6 @@ impl IlsPlanner {
             .unwrap_or(f64::INFINITY)
     }
 
-    /// A push on object `i` along world direction `dir` over `length` past first contact,
-    /// starting behind the object (its bounding circle, the pusher, the clearance) with
-    /// lateral offset `offset`.
-    fn push_for(
-        &self,
-        task: &Task,
-        s: &State,
-        i: usize,
-        dir: f64,
-        offset: f64,
-        length: f64,
-    ) -> RobotPush {
-        let p = s.position(i);
-        let u = Vec2::from_angle(dir);
-        let back =
-            task.objects[i].shape.bounding_radius() + task.pusher.depth() + self.params.clearance;
-        let start = p - u * back + u.perp() * offset;
-        // the pusher meets the object after about `back − half size`; push `length` beyond
-        let travel = back - task.objects[i].shape.size() / 2.0 + length;
-        RobotPush {
-            object: Some(task.objects[i].id),
-            start: Pose2::from_parts(start, dir),
-            path: vec![Pose2::from_parts(start + u * travel, dir)],
-        }
-    }
-
     /// Picks an object not at its goal, with probability proportional to its distance.
     fn pick(dist: &[f64], rng: &mut Rng) -> Option<usize> {
         let total: f64 = dist.iter().filter(|d| **d > 0.0).sum();
@@ -134,7 +108,15 @@ impl IlsPlanner {
         } else {
             (to_goal.norm() + self.params.overshoot * self.scale).min(max)
         };
-        Some(self.push_for(task, s, i, dir, off, length))
+        Some(push_behind(
+            task,
+            s,
+            i,
+            dir,
+            off,
+            length,
+            self.params.clearance,
+        ))
     }
 
     /// Greedy descent from the end of `seq` until no sampled push improves the cost or the

@@ -4,6 +4,8 @@
 //!
 //! * [`ocp`] — OCP, the object-centric planner of paper 002 (Alg. 2–3), with
 //!   [`soft_astar`] (Sec. V-D);
+//! * [`ils`], [`kdrrf`] and [`mcts`] — the robot-centric baselines of paper 002 Sec. VII
+//!   (\[22\], \[26\], \[20\]), searching over robot pushes in the robot-in-the-loop model;
 //! * [`model_loop`] — Alg. 1 run in the planning model Π;
 //! * [`registry`] — names to constructors and parameter lists.
 //!
@@ -17,13 +19,18 @@
 #![warn(missing_docs)]
 
 pub mod ils;
+pub mod kdrrf;
+pub mod mcts;
 pub mod model_loop;
 pub mod ocp;
 pub mod params;
 pub mod registry;
+pub mod robot_actions;
 pub mod soft_astar;
 
 pub use ils::IlsPlanner;
+pub use kdrrf::KdrrfPlanner;
+pub use mcts::MctsPlanner;
 pub use model_loop::{plan_in_model, ModelRun};
 pub use ocp::OcpPlanner;
-pub use params::{IlsParams, OcpParams};
+pub use params::{IlsParams, KdrrfParams, MctsParams, OcpParams};

@@ -96,7 +96,9 @@ pub fn plan_in_model(
         counters.add(&out.counters);
         cycle += 1;
         match out.status {
-            PlanStatus::InvalidStart | PlanStatus::UnsupportedTask => {
+            PlanStatus::InvalidStart | PlanStatus::UnsupportedTask | PlanStatus::GaveUp
+                if out.plan.is_empty() =>
+            {
                 return done(out.status, false, plan, state, counters, cycle, out.message);
             }
             _ => {}

@@ -162,6 +162,90 @@ define_params! {
     physics: physics
 }
 
+define_params! {
+    /// Parameters of kdRRF, the kinodynamic rapidly-exploring random forest of Ren et al.
+    /// (\[26\] in paper 002) with the dynamic planning horizon of \[25\]. Lengths marked
+    /// "× object size" are multiples of the task's mean object size.
+    KdrrfParams, "kdrrf" {
+        /// Trees in the forest.
+        trees: usize = 4, [1, 64], "trees", "most trees grown concurrently per cycle: one per class with off-goal objects (largest share first), plus one over all off-goal objects", "chosen 4: the sorting tasks have 2–4 classes";
+        /// Controls propagated per expansion.
+        controls: usize = 4, [1, 1000], "controls", "random robot controls simulated per expansion; the outcome closest to the sampled target is kept (kinodynamic RRT's best-of-M)", "chosen 4";
+        /// Probability of a goal-directed expansion.
+        goal_bias: f64 = 0.5, [0.0, 1.0], "probability", "probability that an expansion extends the tree's best node toward an object's goal instead of toward a uniform sample", "chosen 0.5: progress-guided, as [26] grows toward the goal";
+        /// Progress that ends a cycle.
+        progress: f64 = 0.03, [0.0, 1.0], "fraction of h", "a cycle ends at the first node that lowers the heuristic by this fraction of its value at the root; its path is executed", "chosen 0.03: [25] executes as soon as the plan makes progress";
+        /// Nodes added per cycle before the best is returned.
+        cycle_nodes: usize = 48, [1, 1000000], "nodes", "nodes added to the forest per cycle before it returns the path to the best node found", "chosen 48 (12 per tree)";
+        /// Initial planning horizon.
+        horizon: usize = 2, [1, 1000], "pushes", "initial dynamic planning horizon: deepest node (pushes from the root) the forest may grow", "chosen 2";
+        /// Largest planning horizon.
+        horizon_max: usize = 5, [1, 1000], "pushes", "the dynamic horizon grows up to this many pushes when the search stalls or predictions hold", "chosen 5";
+        /// Prediction error that shrinks the horizon.
+        deviation_tolerance: f64 = 0.01, [0.0, 1.0], "m", "the horizon shrinks by one when an object ends farther than this from where the last plan predicted", "chosen 1 cm: several times Γ's observation noise";
+        /// Shortest push.
+        min_push: f64 = 0.25, [0.0, 100.0], "× object size", "shortest sampled push, measured from first contact (speed × duration at Γ's push speed)", "chosen 0.25";
+        /// Longest push.
+        max_push: f64 = 2.0, [0.0, 100.0], "× object size", "longest sampled push, measured from first contact", "chosen 2, as OCP's l_max";
+        /// Range of the lateral contact offset.
+        offset_range: f64 = 0.4, [0.0, 2.0], "× object size", "the pusher's lateral offset from the line through the object's centre is uniform in ±this", "chosen 0.4: off-centre pushes turn the object";
+        /// Clearance between pusher and object at the push start.
+        clearance: f64 = 0.004, [0.0, 0.1], "m", "gap between the pusher and the object's bounding circle where the push starts", "as ILS: 4 mm clears 2 mm observation noise";
+    }
+    physics: physics
+}
+
+define_params! {
+    /// Parameters of MCTS, the UCT search over robot pushes of Song et al. (\[20\] in
+    /// paper 002), with a hand-written rollout policy. Lengths marked "× object size" are
+    /// multiples of the task's mean object size.
+    MctsParams, "mcts" {
+        /// Search iterations per action.
+        iterations: usize = 48, [1, 1000000], "iterations", "UCT iterations (selection, expansion, rollout, backup) per executed action", "chosen 48: [20] spends 2.16 s per action on 8 threads; 48 iterations of 1 + rollout_depth pushes keep corral near 0.1–0.3 s on one";
+        /// Pushes per rollout.
+        rollout_depth: usize = 3, [0, 1000], "pushes", "rollout-policy pushes simulated from a new node", "chosen 3";
+        /// UCB1 exploration constant.
+        exploration: f64 = 0.5, [0.0, 100.0], "-", "c of UCB1, Q/N + c·√(ln N_parent / N), for rewards in [−1, 1]", "chosen 0.5";
+        /// Discount per rollout push.
+        discount: f64 = 0.95, [0.0, 1.0], "-", "γ: a rollout's reward is γ^depth · R(s), so fewer pushes to the same arrangement score higher", "chosen 0.95";
+        /// Progressive-widening factor.
+        widen_c: f64 = 2.0, [0.1, 1000.0], "children", "a node visited N times may have ⌈widen_c · N^widen_alpha⌉ children", "chosen 2";
+        /// Progressive-widening exponent.
+        widen_alpha: f64 = 0.5, [0.0, 1.0], "-", "exponent of progressive widening", "chosen 0.5";
+        /// Most children per node.
+        max_children: usize = 10, [1, 10000], "children", "upper bound on a node's children", "chosen 10";
+        /// Redraws of an invalid expansion.
+        expansion_tries: usize = 3, [1, 100], "pushes", "policy pushes drawn until one is valid when a node grows a child", "chosen 3";
+        /// Candidate pushes the policy scores geometrically.
+        policy_candidates: usize = 4, [1, 1000], "pushes", "noisy pushes the hand-written policy draws for its object; it keeps the one whose swept band disturbs the fewest objects it should leave alone (geometry only)", "chosen 4";
+        /// Noise of rollout pushes relative to expansions.
+        rollout_noise: f64 = 0.5, [0.0, 10.0], "×", "the rollout policy's direction and offset noise as a fraction of the expansion policy's", "chosen 0.5: rollouts estimate the value of a good continuation, expansions explore";
+        /// σ of the policy's push direction.
+        direction_sigma: f64 = 0.4, [0.0, 3.2], "rad", "σ of the policy's push direction around the direction from the object to its goal or class centroid", "chosen 0.4 rad (23°)";
+        /// σ of the policy's contact offset.
+        offset_sigma: f64 = 0.25, [0.0, 2.0], "× object size", "σ of the policy's lateral contact offset", "chosen 0.25";
+        /// Longest push.
+        max_push: f64 = 3.0, [0.05, 100.0], "× object size", "longest policy push, measured from first contact", "chosen 3";
+        /// Overshoot beyond an explicit goal.
+        overshoot: f64 = 0.0, [0.0, 10.0], "× object size", "how far past an explicit goal target a policy push aims", "chosen 0: over 6 trials each, singulate-33 succeeded 6 times with 0 and twice with 0.25 (the target's 2 cm circle is smaller than the overshoot)";
+        /// Steps back when the pusher cannot be lowered behind the object.
+        approach_steps: usize = 4, [0, 100], "steps", "where the pusher's footprint overlaps something right behind the object, the start moves back along the push line by half an object size at a time, at most this often", "chosen 4 (up to two object sizes), for the 6.6 cm three-finger pusher among neighbours";
+        /// Stand-off from the class centroid for cluster goals.
+        cluster_standoff: f64 = 1.0, [0.0, 10.0], "× object size", "for sorting without goal regions a policy push stops this short of the rest of its class's centroid", "chosen 1: the object joins the cluster instead of scattering it";
+        /// Clearance between pusher and object at the push start.
+        clearance: f64 = 0.004, [0.0, 0.1], "m", "gap between the pusher and the object's bounding circle where the push starts", "as ILS: 4 mm";
+        /// Stopping rule: untouched actions.
+        stall_actions: usize = 15, [1, 1000000], "actions", "the planner gives up when no object was touched in this many consecutive executed actions", "paper 002 Sec. VII-C, after [20]: 15";
+        /// Displacement that counts as touched.
+        touch_tolerance: f64 = 0.003, [0.0, 1.0], "m", "an action touched an object when some object's observed position changed by more than this", "chosen 3 mm: above Γ's filtered observation noise";
+        /// Stopping rule: reward window.
+        reward_window: usize = 15, [0, 1000000], "actions", "window of the reward stopping rule (0 turns the rule off)", "not given by [20] or paper 002; chosen 15, the touch rule's window";
+        /// Stopping rule: relative reward change.
+        reward_threshold: f64 = 0.01, [0.0, 1.0], "fraction", "the planner gives up when the observed reward improved by less than this fraction over the last reward_window actions", "paper 002 Sec. VII-C: \"smaller than a threshold\"; chosen 1 %";
+    }
+    physics: physics
+}
+
 fn physics_describe(p: &PhysicsParams) -> Vec<ParamInfo> {
     vec![
         ParamInfo { name: "physics.dt", default: p.dt.to_string(), unit: "s", range: "(0, 0.1]", doc: "integration step of Π", source: "chosen 1/30 s: with 0.25 m/s drive, pushed cubes land 5.5 mm (mean) from a 1/120 s, 5 cm/s reference, at 2.5× the speed of 1/60 s (example model_accuracy)" },
@@ -229,6 +313,34 @@ impl OcpParams {
 
 impl IlsParams {
     /// Cross-parameter constraints: ILS's parameters are independent (each range is
+    /// checked by `set`), so every combination is valid.
+    fn check(&self) -> Result<(), ParamError> {
+        Ok(())
+    }
+}
+
+impl KdrrfParams {
+    fn check(&self) -> Result<(), ParamError> {
+        if self.horizon > self.horizon_max {
+            return Err(ParamError::BadValue {
+                name: "horizon".into(),
+                value: self.horizon.to_string(),
+                reason: format!("horizon must not exceed horizon_max = {}", self.horizon_max),
+            });
+        }
+        if self.min_push > self.max_push {
+            return Err(ParamError::BadValue {
+                name: "min_push".into(),
+                value: self.min_push.to_string(),
+                reason: format!("min_push must not exceed max_push = {}", self.max_push),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl MctsParams {
+    /// Cross-parameter constraints: MCTS's parameters are independent (each range is
     /// checked by `set`), so every combination is valid.
     fn check(&self) -> Result<(), ParamError> {
         Ok(())

@@ -1,8 +1,10 @@
 //! The planner registry: names to constructors with their parameter lists.
 
 use crate::ils::IlsPlanner;
+use crate::kdrrf::KdrrfPlanner;
+use crate::mcts::MctsPlanner;
 use crate::ocp::OcpPlanner;
-use crate::params::{IlsParams, OcpParams};
+use crate::params::{IlsParams, KdrrfParams, MctsParams, OcpParams};
 use corral_core::planner::{split_param, ParamError, ParamInfo, Planner};
 use corral_core::task::Task;
 use thiserror::Error;
@@ -33,6 +35,18 @@ pub fn planners() -> Vec<PlannerInfo> {
         description: "iterated local search over robot pushes: greedy descent of the summed object-goal distance in the robot-in-the-loop model, random perturbations when stuck (needs goal regions or poses)",
         paper: "Huang, Jia, Mason, ICRA 2019 ([22] in paper 002, Sec. VII)",
         params: IlsParams::describe,
+    },
+    PlannerInfo {
+        name: "kdrrf",
+        description: "kinodynamic rapidly-exploring random forest: trees focused on different object groups grown concurrently with random robot controls through physics, progress-guided, with a dynamic planning horizon",
+        paper: "Ren et al., ICRA 2023 ([26] in paper 002) and IROS 2022 ([25])",
+        params: KdrrfParams::describe,
+    },
+    PlannerInfo {
+        name: "mcts",
+        description: "Monte Carlo tree search (UCT, progressive widening) over robot pushes with a hand-written rollout policy; one push per cycle; gives up by the Sec. VII-C stopping rules",
+        paper: "Song et al., IROS 2020 ([20] in paper 002, Sec. VII)",
+        params: MctsParams::describe,
     }]
 }
 
@@ -72,6 +86,26 @@ pub fn ils_params(overrides: &[String]) -> Result<IlsParams, RegistryError> {
     Ok(p)
 }
 
+/// kdRRF's parameters with `name=value` overrides applied.
+pub fn kdrrf_params(overrides: &[String]) -> Result<KdrrfParams, RegistryError> {
+    let mut p = KdrrfParams::default();
+    for o in overrides {
+        let (k, v) = split_param(o)?;
+        p.set(k, v)?;
+    }
+    Ok(p)
+}
+
+/// MCTS's parameters with `name=value` overrides applied.
+pub fn mcts_params(overrides: &[String]) -> Result<MctsParams, RegistryError> {
+    let mut p = MctsParams::default();
+    for o in overrides {
+        let (k, v) = split_param(o)?;
+        p.set(k, v)?;
+    }
+    Ok(p)
+}
+
 /// Creates planner `name` for `task`, applying `name=value` parameter overrides.
 ///
 /// ```
@@ -89,6 +123,8 @@ pub fn create(
     match name {
         "ocp" => Ok(Box::new(OcpPlanner::new(task, ocp_params(overrides)?))),
         "ils" => Ok(Box::new(IlsPlanner::new(task, ils_params(overrides)?))),
+        "kdrrf" => Ok(Box::new(KdrrfPlanner::new(task, kdrrf_params(overrides)?))),
+        "mcts" => Ok(Box::new(MctsPlanner::new(task, mcts_params(overrides)?))),
         _ => Err(RegistryError::UnknownPlanner {
             name: name.to_string(),
             known: planners().iter().map(|p| p.name.to_string()).collect(),
@@ -104,6 +140,8 @@ pub fn resolved_params(
     match name {
         "ocp" => Ok(ocp_params(overrides)?.values()),
         "ils" => Ok(ils_params(overrides)?.values()),
+        "kdrrf" => Ok(kdrrf_params(overrides)?.values()),
+        "mcts" => Ok(mcts_params(overrides)?.values()),
         _ => Err(RegistryError::UnknownPlanner {
             name: name.to_string(),
             known: planners().iter().map(|p| p.name.to_string()).collect(),

@@ -44,7 +44,8 @@ fn every_planner_solves_a_tiny_task() {
 fn every_planner_stops_within_its_budget() {
     let task = Task::load("ocp/sort-goals-24", Some(0)).unwrap();
     for info in registry::planners() {
-        // a deterministic cap: a handful of expansions, far too few to solve the task
+        // a deterministic cap: two expansions, fewer than any planner's cycle needs (kdRRF
+        // simulates 4 controls per tree expansion, MCTS 48 iterations, ILS 12 candidates)
         let mut p = registry::create(info.name, &task, &[]).unwrap();
         let problem = Problem {
             task: &task,
@@ -54,11 +55,11 @@ fn every_planner_stops_within_its_budget() {
         };
         let out = p.solve(
             &problem,
-            &Budget::unlimited().with_max_expansions(5),
+            &Budget::unlimited().with_max_expansions(2),
             &mut (),
         );
         assert!(
-            out.counters.expansions <= 5,
+            out.counters.expansions <= 2,
             "{}: {} expansions",
             info.name,
             out.counters.expansions
@@ -87,6 +88,7 @@ fn small(planner: &str) -> Vec<String> {
     match planner {
         "ocp" => vec!["s_max=30".to_string()],
         "ils" => vec!["candidates=6".to_string(), "perturbations=1".to_string()],
+        "mcts" => vec!["iterations=12".to_string()],
         _ => Vec::new(),
     }
 }

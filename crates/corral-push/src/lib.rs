@@ -16,7 +16,6 @@ pub mod strategy;
 
 pub use strategy::{ClosedLoopPusher, ObjectPushModel, PushCommand, StrategyParams};
 
-use corral_core::geometry::Convex;
 use corral_core::math::{wrap_angle, Pose2, Vec2};
 use corral_core::scene::{Pusher, Shape, State};
 use corral_core::task::Task;
@@ -166,23 +165,18 @@ pub fn check_start(
             start: start.position(),
         });
     }
-    let reach = match foot {
-        Convex::Circle { radius, .. } => radius,
-        Convex::Polygon(ref v) => v
-            .iter()
-            .map(|p| p.dist(start.position()))
-            .fold(0.0, f64::max),
-    };
+    let reach = task.pusher.reach();
+    let feet = task.pusher.parts(&start);
     for (j, (o, p)) in task.objects.iter().zip(&s.poses).enumerate() {
         if j == object || p.position().dist(start.position()) > o.shape.bounding_radius() + reach {
             continue;
         }
-        if o.shape.overlaps_convex(p, &foot, 0.0) {
+        if feet.iter().any(|f| o.shape.overlaps_convex(p, f, 0.0)) {
             return Err(Infeasible::Occluded { by: j });
         }
     }
     for (k, ob) in task.obstacles.iter().enumerate() {
-        if ob.convex().overlaps(&foot, 0.0) {
+        if feet.iter().any(|f| ob.convex().overlaps(f, 0.0)) {
             return Err(Infeasible::Obstacle { index: k });
         }
     }

@@ -315,7 +315,7 @@ impl ExecutionWorld {
         if !self.lifted {
             return Ok(());
         }
-        let foot = self.pusher.convex(&self.pusher_pose);
+        let feet = self.pusher.parts(&self.pusher_pose);
         if !self
             .task
             .workspace
@@ -325,12 +325,12 @@ impl ExecutionWorld {
         }
         let s = self.true_state();
         for (j, (o, p)) in self.task.objects.iter().zip(&s.poses).enumerate() {
-            if o.shape.overlaps_convex(p, &foot, 0.0) {
+            if feet.iter().any(|f| o.shape.overlaps_convex(p, f, 0.0)) {
                 return Err(LowerError::Occupied(j));
             }
         }
         for (k, ob) in self.task.obstacles.iter().enumerate() {
-            if ob.convex().overlaps(&foot, 0.0) {
+            if feet.iter().any(|f| ob.convex().overlaps(f, 0.0)) {
                 return Err(LowerError::Obstacle(k));
             }
         }

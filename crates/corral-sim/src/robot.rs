@@ -171,22 +171,20 @@ impl RapierPushModel {
     /// Whether the pusher cannot be lowered at `pose`: its footprint overlaps an object or an
     /// obstacle (as the execution world's `lower` decides).
     pub fn blocked(&self, start: &State, pose: &Pose2) -> bool {
-        let foot = self.pusher.convex(pose);
-        self.shapes
-            .iter()
-            .zip(&start.poses)
-            .any(|(sh, p)| sh.overlaps_convex(p, &foot, 0.0))
-            || self
-                .obstacles
+        self.pusher.parts(pose).iter().any(|foot| {
+            self.shapes
                 .iter()
-                .any(|ob| ob.convex().overlaps(&foot, 0.0))
+                .zip(&start.poses)
+                .any(|(sh, p)| sh.overlaps_convex(p, foot, 0.0))
+                || self
+                    .obstacles
+                    .iter()
+                    .any(|ob| ob.convex().overlaps(foot, 0.0))
+        })
     }
 
     fn pusher_radius(&self) -> f64 {
-        match self.pusher {
-            Pusher::Disk { radius } => radius,
-            Pusher::Fence { width, thickness } => 0.5 * width.hypot(thickness),
-        }
+        self.pusher.reach()
     }
 }
 

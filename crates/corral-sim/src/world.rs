@@ -439,6 +439,17 @@ pub(crate) fn shared_shape_of_pusher(pusher: &corral_core::scene::Pusher) -> Sha
         corral_core::scene::Pusher::Fence { width, thickness } => {
             SharedShape::cuboid(thickness as f32 / 2.0, width as f32 / 2.0)
         }
+        corral_core::scene::Pusher::ThreeFinger { radius, spacing } => SharedShape::compound(
+            [-1.0f32, 0.0, 1.0]
+                .iter()
+                .map(|k| {
+                    (
+                        Pose::from_translation(Vector::new(0.0, k * spacing as f32)),
+                        SharedShape::ball(radius as f32),
+                    )
+                })
+                .collect(),
+        ),
     }
 }
 

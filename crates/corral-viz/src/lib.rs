@@ -73,6 +73,13 @@ pub enum PusherShape {
         /// Radius (m).
         radius: f64,
     },
+    /// Three disks in a row along the pose's local y axis, the middle one at the pose.
+    ThreeFinger {
+        /// Radius of each finger (m).
+        radius: f64,
+        /// Distance between neighbouring finger centres (m).
+        spacing: f64,
+    },
     /// A fence: a thin rectangle centred at the pose, its long side along the pose's
     /// local y axis.
     Fence {

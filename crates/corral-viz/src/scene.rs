@@ -623,11 +623,18 @@ pub(crate) fn build(task: &Task, frame: &Frame, opts: &RenderOptions, lay: &Layo
     // --- pusher
     if let Some(p) = &frame.pusher {
         if p.pose.is_finite() {
-            let geom = match p.shape {
-                PusherShape::Disk { radius } => Geom::Circle {
+            let geoms = match p.shape {
+                PusherShape::Disk { radius } => vec![Geom::Circle {
                     c: lay.px(p.pose.position()),
                     r: radius.abs() * lay.scale,
-                },
+                }],
+                PusherShape::ThreeFinger { radius, spacing } => [-1.0, 0.0, 1.0]
+                    .iter()
+                    .map(|k| Geom::Circle {
+                        c: lay.px(p.pose.transform_point(Vec2::new(0.0, k * spacing))),
+                        r: radius.abs() * lay.scale,
+                    })
+                    .collect(),
                 PusherShape::Fence { width, thickness } => {
                     let (hx, hy) = (thickness.abs() / 2.0, width.abs() / 2.0);
                     let corners = [
@@ -636,13 +643,13 @@ pub(crate) fn build(task: &Task, frame: &Frame, opts: &RenderOptions, lay: &Layo
                         Vec2::new(hx, hy),
                         Vec2::new(-hx, hy),
                     ];
-                    Geom::Poly {
+                    vec![Geom::Poly {
                         pts: corners
                             .iter()
                             .map(|c| lay.px(p.pose.transform_point(*c)))
                             .collect(),
                         closed: true,
-                    }
+                    }]
                 }
             };
             let style = if p.lifted {
@@ -657,7 +664,7 @@ pub(crate) fn build(task: &Task, frame: &Frame, opts: &RenderOptions, lay: &Layo
             };
             items.push(Item::Shape {
                 class: Some(if p.lifted { "pusher lifted" } else { "pusher" }),
-                geoms: vec![geom],
+                geoms,
                 style,
             });
         }
