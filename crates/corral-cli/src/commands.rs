@@ -363,11 +363,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
     }
     if let Some(p) = &a.render {
         // animate with the planner's own Π, so the frames show what was planned
-        let physics = if a.planner == "ocp" {
-            registry::ocp_params(&planner_params)?.physics
-        } else {
-            OcpParams::default().physics
-        };
+        let physics = registry::physics(&a.planner, &planner_params)?;
         let frames = plan_frames(&task, &task.initial, &run.plan, &physics, 240);
         write_picture(p, &task, &frames)?;
     }
@@ -386,14 +382,18 @@ pub fn plan(a: PlanArgs) -> Result<()> {
             task.name, a.planner, seed
         );
         println!(
-            "  {}: {}  {} motions  {}/{} objects at goal  h {:.3}",
+            "  {}: {}  {}  {}/{} objects at goal  h {:.3}",
             run.status.as_str(),
             if run.goal_reached {
                 "goal reached"
             } else {
                 "goal not reached"
             },
-            run.plan.motions(),
+            if run.plan.pushes() > 0 {
+                format!("{} robot pushes", run.plan.pushes())
+            } else {
+                format!("{} motions", run.plan.motions())
+            },
             report.objects_at_goal(),
             task.len(),
             run.heuristic

@@ -5,7 +5,10 @@ use anyhow::{bail, Context, Result};
 use corral_core::plan::{Plan, PlanStep};
 use corral_core::scene::State;
 use corral_core::task::Task;
-use corral_sim::{ObjectCentricModel, PhysicsParams, RapierObjectModel, Recording};
+use corral_sim::{
+    ObjectCentricModel, PhysicsParams, RapierObjectModel, RapierPushModel, Recording,
+    RobotCentricModel,
+};
 use corral_viz::{Frame, RenderOptions};
 use std::path::Path;
 
@@ -18,13 +21,38 @@ pub fn plan_frames(
     max_frames: usize,
 ) -> Vec<Frame> {
     let model = RapierObjectModel::new(task, physics.clone());
-    let motions = plan.motions().max(1);
+    let push_model = RapierPushModel::new(task, physics.clone());
+    let motions = (plan.motions() + plan.pushes()).max(1);
     // about `max_frames` in total, at least 2 per motion
     let per_motion = (max_frames / motions).clamp(2, 12) as u32;
     let mut frames = vec![Frame::new(start.clone()).with_caption(format!("{}  start", task.name))];
     let mut state = start.clone();
     let mut k = 0;
+    let mut pushes = 0;
     for step in &plan.steps {
+        // a robot push (the robot-centric planners): the pusher's path and the scene's
+        // response in the robot-in-the-loop model
+        if let PlanStep::Push(u) = &step.step {
+            pushes += 1;
+            let mut rec = Recording {
+                every: 4,
+                frames: Vec::new(),
+            };
+            let r = push_model.simulate_push(&state, u, Some(&mut rec));
+            let path: Vec<_> = std::iter::once(u.start.position())
+                .chain(u.path.iter().map(|w| w.position()))
+                .collect();
+            let active = u.object.and_then(|id| task.index_of(id));
+            let stride = rec.frames.len().div_ceil(per_motion as usize).max(1);
+            for s in rec.frames.into_iter().step_by(stride) {
+                let mut f = Frame::new(s).with_caption(format!("push {pushes}/{}", plan.pushes()));
+                f.active = active;
+                f.path = path.clone();
+                frames.push(f);
+            }
+            state = step.predicted.clone().unwrap_or(r.state);
+            continue;
+        }
         let PlanStep::Motion(m) = &step.step else {
             continue;
         };
@@ -62,9 +90,13 @@ pub fn plan_frames(
         state = step.predicted.clone().unwrap_or(r.state);
     }
     let report = task.goal.report(task, &state);
+    let actions = if plan.pushes() > 0 {
+        format!("{} pushes", plan.pushes())
+    } else {
+        format!("{} motions", plan.motions())
+    };
     frames.push(Frame::new(state).with_caption(format!(
-        "end  {} motions  {}/{} at goal{}",
-        plan.motions(),
+        "end  {actions}  {}/{} at goal{}",
         report.objects_at_goal(),
         task.len(),
         if report.satisfied {

@@ -444,7 +444,10 @@ impl Pusher {
                 width.is_finite() && thickness.is_finite() && *width > 0.0 && *thickness > 0.0
             }
             Pusher::ThreeFinger { radius, spacing } => {
-                radius.is_finite() && spacing.is_finite() && *radius > 0.0 && *spacing > 2.0 * radius
+                radius.is_finite()
+                    && spacing.is_finite()
+                    && *radius > 0.0
+                    && *spacing > 2.0 * radius
             }
         }
     }

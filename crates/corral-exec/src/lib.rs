@@ -172,7 +172,10 @@ impl RunSetup {
         // task options (`task.*`) were applied to `task` by `Task::apply_options`
         let overrides: Vec<String> = overrides
             .iter()
-            .filter(|o| !o.trim_start().starts_with(corral_core::task::TASK_OPTION_PREFIX))
+            .filter(|o| {
+                !o.trim_start()
+                    .starts_with(corral_core::task::TASK_OPTION_PREFIX)
+            })
             .cloned()
             .collect();
         let (run_overrides, planner_overrides): (Vec<String>, Vec<String>) =
@@ -181,16 +184,10 @@ impl RunSetup {
                     .is_some_and(|(k, _)| RunParams::is_run_param(k.trim()))
             });
         let created = corral_plan::registry::create(planner, task, &planner_overrides)?;
-        let mut params = RunParams::default();
-        match planner {
-            "ocp" => params.model = corral_plan::registry::ocp_params(&planner_overrides)?.physics,
-            "ils" => params.model = corral_plan::registry::ils_params(&planner_overrides)?.physics,
-            "kdrrf" => {
-                params.model = corral_plan::registry::kdrrf_params(&planner_overrides)?.physics
-            }
-            "mcts" => params.model = corral_plan::registry::mcts_params(&planner_overrides)?.physics,
-            _ => {}
-        }
+        let mut params = RunParams {
+            model: corral_plan::registry::physics(planner, &planner_overrides)?,
+            ..RunParams::default()
+        };
         for o in &run_overrides {
             let (k, v) = corral_core::planner::split_param(o)?;
             params.set(k, v).map_err(SetupError::RunParam)?;

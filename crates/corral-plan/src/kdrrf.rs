@@ -16,9 +16,11 @@
 //!    in the workspace, a uniform focus object, and the tree's node where that object lies
 //!    nearest the point.
 //! 2. **Propagate** `controls` random robot controls from that node — a pusher start pose
-//!    behind the object at a uniform angle and lateral offset, a straight push whose
-//!    length (speed × duration at Γ's push speed) is uniform in
-//!    \[`min_push`, `max_push`\] — through the robot-in-the-loop physics model.
+//!    behind the object at a uniform angle and lateral offset (moved back along the push
+//!    line, up to `approach_steps` half object sizes, where the pusher cannot be lowered:
+//!    then it pushes the neighbours in the way first), a straight push whose length
+//!    (speed × duration at Γ's push speed) is uniform in \[`min_push`, `max_push`\] —
+//!    through the robot-in-the-loop physics model.
 //! 3. **Keep** the outcome closest to the target (goal-directed: lowest heuristic) among
 //!    those that moved an object and left every object valid, as a new node.
 //!
@@ -26,7 +28,8 @@
 //! current horizon `H` (pushes from the root) lowers the heuristic h by the fraction
 //! `progress` (or reaches the goal); its path is the plan. If `cycle_nodes` nodes bring no
 //! such progress, the cycle returns the path to the best node found (if it lowers h at
-//! all). Between cycles `H` adapts, as \[25\] interleaves planning and execution: it grows
+//! all), and the next cycle may add twice as many nodes (up to 16 × `cycle_nodes` after
+//! four stalled cycles in a row). Between cycles `H` adapts, as \[25\] interleaves planning and execution: it grows
 //! by one (up to `horizon_max`) after a cycle that found no progress — the search stalled
 //! and must look further — and after a plan whose prediction held, and shrinks by one
 //! (down to 1) after a plan whose observed outcome deviated from the prediction by more
@@ -37,7 +40,7 @@
 //! kind, sorting without goal regions included.
 
 use crate::params::KdrrfParams;
-use crate::robot_actions::{max_deviation, off_goal, push_behind};
+use crate::robot_actions::{back_off_until_free, max_deviation, off_goal, push_behind};
 use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
 use corral_core::planner::{
     invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
@@ -89,6 +92,8 @@ pub struct KdrrfPlanner {
     horizon: usize,
     last_prediction: Option<State>,
     last_progress: bool,
+    /// Cycles in a row without progress.
+    stalls: u32,
 }
 
 impl KdrrfPlanner {
@@ -101,6 +106,7 @@ impl KdrrfPlanner {
             params,
             last_prediction: None,
             last_progress: true,
+            stalls: 0,
         }
     }
 
@@ -120,6 +126,7 @@ impl KdrrfPlanner {
             self.horizon = self.params.horizon;
             self.last_prediction = None;
             self.last_progress = true;
+            self.stalls = 0;
             return;
         }
         let deviated = self.last_prediction.as_ref().is_some_and(|p| {
@@ -168,7 +175,8 @@ impl KdrrfPlanner {
     }
 
     /// A random robot control on object `i`: a straight push from behind at a uniform
-    /// angle and offset, of uniform length.
+    /// angle and offset, of uniform length, started farther back where the pusher cannot
+    /// be lowered right behind the object.
     fn random_control(&self, task: &Task, s: &State, i: usize, rng: &mut Rng) -> RobotPush {
         let dir = rng.random_range(-PI..PI);
         let half = self.params.offset_range * self.scale;
@@ -186,7 +194,15 @@ impl KdrrfPlanner {
         } else {
             lo
         };
-        push_behind(task, s, i, dir, off, length, self.params.clearance)
+        let mut u = push_behind(task, s, i, dir, off, length, self.params.clearance);
+        back_off_until_free(
+            &self.model,
+            s,
+            &mut u,
+            0.5 * self.scale,
+            self.params.approach_steps,
+        );
+        u
     }
 
     /// One expansion of `tree`. Returns the new node's index, or `None` when no control
@@ -338,14 +354,17 @@ impl Planner for KdrrfPlanner {
             .collect();
         c.nodes += forest.len() as u64;
         let enough = h0 - (self.params.progress * h0).max(1e-9);
+        // a stalled search grows a larger forest next time: the node budget doubles with
+        // every cycle in a row without progress, up to 16 times
+        let node_cap = self.params.cycle_nodes << self.stalls.min(4);
         let mut found: Option<(usize, usize)> = None;
         let mut in_budget = true;
         let mut added = 0usize;
         let mut fruitless = 0usize;
-        'grow: while added < self.params.cycle_nodes && fruitless < 4 * self.params.cycle_nodes {
+        'grow: while added < node_cap && fruitless < 4 * node_cap {
             let mut any = false;
-            for t in 0..forest.len() {
-                let (new, ok) = self.expand(task, &mut forest[t], &mut rng, budget, &mut c);
+            for (t, tree) in forest.iter_mut().enumerate() {
+                let (new, ok) = self.expand(task, tree, &mut rng, budget, &mut c);
                 if !ok {
                     in_budget = false;
                     break 'grow;
@@ -356,12 +375,12 @@ impl Planner for KdrrfPlanner {
                 };
                 any = true;
                 added += 1;
-                let n = &forest[t].nodes[k];
+                let n = &tree.nodes[k];
                 if n.h <= enough || task.goal.satisfied(task, &n.state) {
                     found = Some((t, k));
                     break 'grow;
                 }
-                if added >= self.params.cycle_nodes {
+                if added >= node_cap {
                     break 'grow;
                 }
             }
@@ -380,9 +399,13 @@ impl Planner for KdrrfPlanner {
                 .map(|(t, k, _)| (t, k))
         });
         self.last_progress = found.is_some();
+        self.stalls = if found.is_some() { 0 } else { self.stalls + 1 };
         let steps = pick.map(|(t, k)| forest[t].path_to(k)).unwrap_or_default();
         self.last_prediction = steps.last().map(|(_, s)| s.clone());
-        let end = steps.last().map(|(_, s)| s.clone()).unwrap_or(start.clone());
+        let end = steps
+            .last()
+            .map(|(_, s)| s.clone())
+            .unwrap_or(start.clone());
         let reached = task.goal.satisfied(task, &end);
         let plan = Plan {
             steps: steps
@@ -438,7 +461,10 @@ mod tests {
         let h1 = task
             .goal
             .heuristic(&task, out.plan.final_prediction().unwrap());
-        assert!(h1 <= h0 * (1.0 - p.params().progress) + 1e-9, "{h0} -> {h1}");
+        assert!(
+            h1 <= h0 * (1.0 - p.params().progress) + 1e-9,
+            "{h0} -> {h1}"
+        );
         for s in &out.plan.steps {
             assert!(matches!(&s.step, PlanStep::Push(u) if u.object.is_some()));
         }

@@ -43,9 +43,8 @@
 //! so corral uses the touch rule's 15 and the best values, which Γ's noise does not move.
 
 use crate::params::MctsParams;
-use crate::robot_actions::{max_deviation, off_goal, push_behind};
+use crate::robot_actions::{back_off_until_free, max_deviation, off_goal, push_behind};
 use corral_core::goal::GoalTerm;
-use corral_core::math::Pose2;
 use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
 use corral_core::planner::{
     invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
@@ -140,7 +139,7 @@ impl MctsPlanner {
         let clustered = !task.goal.has_explicit_targets();
         let class = task.objects[i].class;
         let mut score = 0.0;
-        for j in 0..s.len() {
+        for (j, dj) in d.iter().enumerate() {
             if j == i {
                 continue;
             }
@@ -151,9 +150,9 @@ impl MctsPlanner {
                 continue;
             }
             let same = task.objects[j].class == class;
-            if (clustered && !same) || (!clustered && d[j] <= 0.0) {
+            if (clustered && !same) || (!clustered && *dj <= 0.0) {
                 score += 1.0;
-            } else if same && d[j] > 0.0 {
+            } else if same && *dj > 0.0 {
                 score -= 0.5;
             }
         }
@@ -173,8 +172,11 @@ impl MctsPlanner {
         let target = task.goal.attractor(task, s, i)?;
         let to = target - p;
         let n_dir = Normal::new(0.0, (self.params.direction_sigma * noise).max(1e-9)).ok()?;
-        let n_off = Normal::new(0.0, (self.params.offset_sigma * noise * self.scale).max(1e-9))
-            .ok()?;
+        let n_off = Normal::new(
+            0.0,
+            (self.params.offset_sigma * noise * self.scale).max(1e-9),
+        )
+        .ok()?;
         let dir = to.angle() + n_dir.sample(rng);
         let clustered = task
             .goal
@@ -196,15 +198,13 @@ impl MctsPlanner {
             length,
             self.params.clearance,
         );
-        // where the pusher cannot be lowered right behind the object (a wide pusher among
-        // neighbours), it is lowered farther back along the same line, as a robot would
-        let back = corral_core::math::Vec2::from_angle(dir) * (0.5 * self.scale);
-        for _ in 0..self.params.approach_steps {
-            if !self.model.blocked(s, &u.start) {
-                break;
-            }
-            u.start = Pose2::from_parts(u.start.position() - back, dir);
-        }
+        back_off_until_free(
+            &self.model,
+            s,
+            &mut u,
+            0.5 * self.scale,
+            self.params.approach_steps,
+        );
         Some(u)
     }
 
@@ -536,6 +536,7 @@ mod tests {
 
     #[test]
     fn the_three_finger_pusher_sweeps_several_objects() {
+        use corral_core::math::Pose2;
         use corral_core::scene::Pusher;
         let mut task = Task::load("ocp/sort-nogoal-L2-N20", Some(0)).unwrap();
         task.pusher = Pusher::THREE_FINGER;

@@ -191,6 +191,8 @@ define_params! {
         offset_range: f64 = 0.4, [0.0, 2.0], "× object size", "the pusher's lateral offset from the line through the object's centre is uniform in ±this", "chosen 0.4: off-centre pushes turn the object";
         /// Clearance between pusher and object at the push start.
         clearance: f64 = 0.004, [0.0, 0.1], "m", "gap between the pusher and the object's bounding circle where the push starts", "as ILS: 4 mm clears 2 mm observation noise";
+        /// Steps back when the pusher cannot be lowered behind the object.
+        approach_steps: usize = 4, [0, 100], "steps", "where the pusher's footprint overlaps something right behind the object, the start moves back along the push line by half an object size at a time, at most this often (the push then moves the neighbours in the way first)", "chosen 4 (up to two object sizes): an object enclosed by others can still be pushed out";
     }
     physics: physics
 }

@@ -132,6 +132,25 @@ pub fn create(
     }
 }
 
+/// The physics model parameters (`physics.*`) planner `name` plans with after overrides:
+/// Π for OCP, the robot-in-the-loop model for the others. Used to measure the model gap
+/// and to animate plans with the planner's own model.
+pub fn physics(
+    name: &str,
+    overrides: &[String],
+) -> Result<corral_sim::PhysicsParams, RegistryError> {
+    match name {
+        "ocp" => Ok(ocp_params(overrides)?.physics),
+        "ils" => Ok(ils_params(overrides)?.physics),
+        "kdrrf" => Ok(kdrrf_params(overrides)?.physics),
+        "mcts" => Ok(mcts_params(overrides)?.physics),
+        _ => Err(RegistryError::UnknownPlanner {
+            name: name.to_string(),
+            known: planners().iter().map(|p| p.name.to_string()).collect(),
+        }),
+    }
+}
+
 /// Resolved parameter values of planner `name` after overrides (for records and `--json`).
 pub fn resolved_params(
     name: &str,

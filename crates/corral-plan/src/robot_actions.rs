@@ -5,6 +5,7 @@ use corral_core::math::{Pose2, Vec2};
 use corral_core::plan::RobotPush;
 use corral_core::scene::State;
 use corral_core::task::Task;
+use corral_sim::RapierPushModel;
 
 /// A straight push on object `i` along world direction `dir`, `length` beyond first
 /// contact, starting behind the object — its bounding circle, the pusher's depth and
@@ -29,6 +30,31 @@ pub fn push_behind(
         start: Pose2::from_parts(start, dir),
         path: vec![Pose2::from_parts(start + u * travel, dir)],
     }
+}
+
+/// Where the pusher cannot be lowered at `u`'s start (its footprint overlaps an object or
+/// an obstacle: a wide pusher, or an object among neighbours), moves the start back along
+/// the push line by `step` at a time, at most `steps` times, as a robot approaching from
+/// farther away would; the path's end stays. Returns whether the start is free.
+pub fn back_off_until_free(
+    model: &RapierPushModel,
+    s: &State,
+    u: &mut RobotPush,
+    step: f64,
+    steps: usize,
+) -> bool {
+    let Some(end) = u.path.last() else {
+        return false;
+    };
+    let dir = (end.position() - u.start.position()).angle();
+    let back = Vec2::from_angle(dir) * step;
+    for _ in 0..steps {
+        if !model.blocked(s, &u.start) {
+            return true;
+        }
+        u.start = Pose2::from_parts(u.start.position() - back, u.start.theta);
+    }
+    !model.blocked(s, &u.start)
 }
 
 /// How far each object is from where the goal wants it (m): its goal distance
@@ -76,7 +102,11 @@ mod tests {
         // and ends `length` past first contact: the pusher's front then sits `length` beyond
         // where it met the object's near face
         let half = task.objects[0].shape.size() / 2.0;
-        assert!((end.dist(p) - (0.05 - half)).abs() < 1e-9, "{}", end.dist(p));
+        assert!(
+            (end.dist(p) - (0.05 - half)).abs() < 1e-9,
+            "{}",
+            end.dist(p)
+        );
     }
 
     #[test]
