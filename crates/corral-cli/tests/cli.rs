@@ -278,3 +278,33 @@ fn demo_writes_its_animation() {
     );
     assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
 }
+
+#[test]
+fn the_baselines_run_closed_loop_and_a_bad_task_option_is_named() {
+    for args in [
+        vec!["--planner", "kdrrf"],
+        vec!["--planner", "mcts", "--param", "task.pusher=three-finger"],
+    ] {
+        let mut a = vec!["run", "--task", "test/sort-4", "--seed", "2", "--json"];
+        a.extend(&args);
+        let (code, out, err) = corral(&a);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["success"], true, "{args:?}: {out}");
+        assert!(v["robot_pushes"].as_u64().unwrap() > 0);
+    }
+    let (code, _, err) = corral(&[
+        "run",
+        "--task",
+        "test/sort-4",
+        "--planner",
+        "mcts",
+        "--param",
+        "task.pusher=trident",
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("task.pusher") && err.contains("three-finger"),
+        "{err}"
+    );
+}

@@ -492,6 +492,44 @@ mod tests {
     use super::*;
 
     #[test]
+    fn three_fingers_sit_in_a_row_across_the_push_direction() {
+        let p = Pusher::THREE_FINGER;
+        let pose = Pose2::new(0.1, 0.2, std::f64::consts::FRAC_PI_2);
+        let parts = p.parts(&pose);
+        assert_eq!(parts.len(), 3);
+        // pushing along +y (θ = π/2): the fingers spread along x, 3 cm apart
+        let xs: Vec<f64> = parts
+            .iter()
+            .map(|c| match c {
+                Convex::Circle { center, radius } => {
+                    assert!((radius - 0.006).abs() < 1e-12);
+                    assert!((center.y - 0.2).abs() < 1e-12);
+                    center.x
+                }
+                _ => panic!("a finger is a circle"),
+            })
+            .collect();
+        for (x, want) in xs.iter().zip([0.13, 0.1, 0.07]) {
+            assert!((x - want).abs() < 1e-12, "{xs:?}");
+        }
+        assert!((p.reach() - 0.036).abs() < 1e-12);
+        assert_eq!(p.depth(), 0.006);
+        assert!(p.is_valid());
+        assert!(!Pusher::ThreeFinger {
+            radius: 0.02,
+            spacing: 0.03
+        }
+        .is_valid());
+        // a point between two fingers is outside the footprint, inside the hull
+        let gap = Convex::Circle {
+            center: Vec2::new(0.115, 0.2),
+            radius: 0.001,
+        };
+        assert!(!parts.iter().any(|c| c.overlaps(&gap, 0.0)));
+        assert!(p.convex(&pose).overlaps(&gap, 0.0));
+    }
+
+    #[test]
     fn cube_properties() {
         let s = Shape::cuboid(0.04, 0.04);
         assert_eq!(s.symmetry, 4);

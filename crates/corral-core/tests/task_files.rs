@@ -1130,3 +1130,46 @@ fn singulate_33_instantiates_for_seeds_whose_placement_jammed() {
     .unwrap();
     assert_eq!(spec.validate(Some(0)).unwrap().initial, a.initial);
 }
+
+#[test]
+fn the_three_finger_pusher_is_a_task_option_and_a_task_file_field() {
+    use corral_core::scene::Pusher;
+    let mut t = Task::load("test/sort-4", Some(0)).unwrap();
+    let rest = t
+        .apply_options(&[
+            "task.pusher={ type = \"three-finger\", radius = 0.005, spacing = 0.025 }".into(),
+            "iterations=10".into(),
+        ])
+        .unwrap();
+    assert_eq!(
+        t.pusher,
+        Pusher::ThreeFinger {
+            radius: 0.005,
+            spacing: 0.025
+        }
+    );
+    assert_eq!(rest, vec!["iterations=10".to_string()]);
+    t.apply_options(&["task.pusher=disk".into()]).unwrap();
+    assert_eq!(t.pusher, Pusher::default());
+    // bad values name the option and the fix
+    for (bad, needle) in [
+        ("task.pusher=trident", "three-finger"),
+        (
+            "task.pusher={ type = \"three-finger\", radius = 0.02, spacing = 0.03 }",
+            "two radii",
+        ),
+        ("task.colour=red", "task.pusher"),
+    ] {
+        let e = t.apply_options(&[bad.to_string()]).unwrap_err().to_string();
+        assert!(e.contains(needle), "{bad}: {e}");
+    }
+    // and the same pusher in a task file
+    let src = corral_core::catalog::source("test/sort-4").unwrap();
+    let with =
+        format!("pusher = {{ type = \"three-finger\", radius = 0.006, spacing = 0.03 }}\n{src}");
+    let t2 = TaskSpec::from_toml(&with, "inline")
+        .unwrap()
+        .validate(Some(0))
+        .unwrap();
+    assert_eq!(t2.pusher, Pusher::THREE_FINGER);
+}

@@ -131,3 +131,57 @@ fn a_push_whose_start_is_occupied_is_recorded_as_blocked() {
     assert_eq!(run.report.robot_pushes, 0);
     assert_eq!(run.report.pushes, 0);
 }
+
+#[test]
+fn a_planner_that_gives_up_stops_the_run_at_once() {
+    let task = Task::load("test/sort-4", Some(0)).unwrap();
+    struct Quitter(u32);
+    impl Planner for Quitter {
+        fn name(&self) -> &'static str {
+            "quitter"
+        }
+        fn solve(
+            &mut self,
+            p: &Problem<'_>,
+            _b: &Budget,
+            _o: &mut dyn PlanObserver,
+        ) -> PlanOutcome {
+            self.0 += 1;
+            PlanOutcome {
+                status: PlanStatus::GaveUp,
+                plan: Plan::default(),
+                heuristic: p.task.goal.heuristic(p.task, p.start),
+                counters: Counters::default(),
+                planning_time_s: 0.0,
+                message: Some("stopping rule".into()),
+            }
+        }
+    }
+    let mut q = Quitter(0);
+    let run = run_closed_loop(&mut q, &task, 1, 5.0, &RunParams::default(), &mut ());
+    assert_eq!(run.report.stop, StopReason::PlannerGaveUp);
+    assert_eq!(q.0, 1, "no replanning after giving up");
+    assert!(!run.report.success);
+}
+
+#[test]
+fn the_robot_centric_baselines_solve_a_small_task_closed_loop() {
+    let task = Task::load("test/sort-4", Some(2)).unwrap();
+    for (planner, overrides) in [
+        ("kdrrf", vec![]),
+        ("mcts", vec![]),
+        ("mcts", vec!["task.pusher=three-finger".to_string()]),
+    ] {
+        let mut t = task.clone();
+        let rest = t.apply_options(&overrides).unwrap();
+        let mut setup = corral_exec::RunSetup::new(planner, &t, &rest).unwrap();
+        let run = run_closed_loop(setup.planner.as_mut(), &t, 5, 30.0, &setup.params, &mut ());
+        assert!(
+            run.report.success,
+            "{planner} {overrides:?}: {:?}",
+            run.report
+        );
+        assert!(run.report.robot_pushes > 0 && run.report.motions == 0);
+        assert!(run.robot_pushes.iter().all(|p| p.predicted.is_some()));
+    }
+}
