@@ -108,7 +108,7 @@ pub struct TrialRecord {
     /// observed it, within every budget.
     pub success: bool,
     /// Why the trial ended: a run's stop reason (`goal`, `planning-budget`,
-    /// `execution-limit`, `motion-limit`, `stuck`, `planner-error`, `deadline`), `crash` (a
+    /// `execution-limit`, `motion-limit`, `stuck`, `planner-error`, `planner-gave-up`, `deadline`), `crash` (a
     /// panic, message in `crash_message`) or `error` (the trial could not be set up).
     pub status: String,
     /// Planning budget (s).

@@ -284,8 +284,24 @@ impl Service {
                     .object_motions()
                     .map(|m| json!({"object": m.object.0, "waypoints": m.waypoints.iter().map(|w| arr(*w)).collect::<Vec<_>>(), "mode": m.mode}))
                     .collect();
+                // robot-centric planners (kdrrf, mcts, ils) plan the pusher's own pushes: the
+                // robot lowers the pusher at `start` and follows `path`
+                let robot_pushes: Vec<Value> = out
+                    .plan
+                    .steps
+                    .iter()
+                    .filter_map(|st| match &st.step {
+                        corral_core::plan::PlanStep::Push(u) => Some(json!({
+                            "object": u.object.map(|o| o.0), "start": arr(u.start),
+                            "path": u.path.iter().map(|w| arr(*w)).collect::<Vec<_>>(),
+                            "predicted": st.predicted.as_ref().map(|p| p.poses.iter().map(|q| arr(*q)).collect::<Vec<_>>()),
+                        })),
+                        _ => None,
+                    })
+                    .collect();
                 Ok(json!({
                     "status": out.status, "goal_reached": self.task.goal.satisfied(&self.task, &end), "motions": motions,
+                    "robot_pushes": robot_pushes,
                     "planning_time_s": t0.elapsed().as_secs_f64(), "heuristic": out.heuristic, "message": out.message,
                 }))
             }
