@@ -93,7 +93,9 @@ fn main() {
         .and_then(|k| args.get(k + 1))
         .and_then(|s| s.parse().ok())
         .unwrap_or(10);
-    let only = args.iter().find(|a| !a.starts_with("--") && a.parse::<u64>().is_err());
+    let only = args
+        .iter()
+        .find(|a| !a.starts_with("--") && a.parse::<u64>().is_err());
     if only.is_none_or(|o| o == "pushes") {
         pushes();
     }
