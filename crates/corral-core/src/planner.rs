@@ -234,6 +234,51 @@ pub struct PlanOutcome {
     pub message: Option<String>,
 }
 
+impl PlanOutcome {
+    /// An outcome whose planning time runs from `t0` to now.
+    pub fn timed(
+        status: PlanStatus,
+        plan: Plan,
+        heuristic: f64,
+        counters: Counters,
+        t0: std::time::Instant,
+        message: Option<String>,
+    ) -> Self {
+        Self {
+            status,
+            plan,
+            heuristic,
+            counters,
+            planning_time_s: t0.elapsed().as_secs_f64(),
+            message,
+        }
+    }
+}
+
+/// What a planner answers before it searches, or `None` when there is something to plan:
+/// [`PlanStatus::InvalidStart`] with [`invalid_start`]'s reason, or [`PlanStatus::Exact`]
+/// with an empty plan when `start` already satisfies the goal.
+pub fn trivial_outcome(task: &Task, start: &State, t0: std::time::Instant) -> Option<PlanOutcome> {
+    let c = Counters {
+        cycles: 1,
+        ..Counters::default()
+    };
+    if let Some(msg) = invalid_start(task, start) {
+        return Some(PlanOutcome::timed(
+            PlanStatus::InvalidStart,
+            Plan::default(),
+            f64::INFINITY,
+            c,
+            t0,
+            Some(msg),
+        ));
+    }
+    task.goal.satisfied(task, start).then(|| {
+        let h = task.goal.heuristic(task, start);
+        PlanOutcome::timed(PlanStatus::Exact, Plan::default(), h, c, t0, None)
+    })
+}
+
 /// Why a planner cannot plan from `start` (its status is then [`PlanStatus::InvalidStart`]),
 /// or `None`: the arrangement must have one finite pose per object, each on the table.
 /// Objects observed outside the workspace but on the table are tolerated (the physics

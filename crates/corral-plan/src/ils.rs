@@ -220,14 +220,7 @@ impl Planner for IlsPlanner {
             cycles: 1,
             ..Counters::default()
         };
-        let finish = |status, plan: Plan, h: f64, c: Counters, msg: Option<String>| PlanOutcome {
-            status,
-            plan,
-            heuristic: h,
-            counters: c,
-            planning_time_s: t0.elapsed().as_secs_f64(),
-            message: msg,
-        };
+        let finish = |status, plan, h, c, msg| PlanOutcome::timed(status, plan, h, c, t0, msg);
         if let Some(msg) = invalid_start(task, start) {
             return finish(
                 PlanStatus::InvalidStart,

@@ -43,7 +43,7 @@ use crate::params::KdrrfParams;
 use crate::robot_actions::{back_off_until_free, max_deviation, off_goal, push_behind};
 use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
 use corral_core::planner::{
-    invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
+    trivial_outcome, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
 use corral_core::rng::{stream_with, weighted_index, Rng, Stream};
 use corral_core::scene::State;
@@ -314,27 +314,11 @@ impl Planner for KdrrfPlanner {
             cycles: 1,
             ..Counters::default()
         };
-        let finish = |status, plan: Plan, h: f64, c: Counters, msg: Option<String>| PlanOutcome {
-            status,
-            plan,
-            heuristic: h,
-            counters: c,
-            planning_time_s: t0.elapsed().as_secs_f64(),
-            message: msg,
-        };
-        if let Some(msg) = invalid_start(task, start) {
-            return finish(
-                PlanStatus::InvalidStart,
-                Plan::default(),
-                f64::INFINITY,
-                c,
-                Some(msg),
-            );
+        let finish = |status, plan, h, c, msg| PlanOutcome::timed(status, plan, h, c, t0, msg);
+        if let Some(out) = trivial_outcome(task, start, t0) {
+            return out;
         }
         let h0 = task.goal.heuristic(task, start);
-        if task.goal.satisfied(task, start) {
-            return finish(PlanStatus::Exact, Plan::default(), h0, c, None);
-        }
         self.adapt_horizon(problem.cycle, start);
         let mut rng = stream_with(problem.seed, Stream::Planner, problem.cycle);
         let root = Node {

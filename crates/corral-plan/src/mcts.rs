@@ -47,7 +47,7 @@ use crate::robot_actions::{back_off_until_free, max_deviation, off_goal, push_be
 use corral_core::goal::GoalTerm;
 use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
 use corral_core::planner::{
-    invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
+    trivial_outcome, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
 use corral_core::rng::{stream_with, weighted_index, Rng, Stream};
 use corral_core::scene::State;
@@ -300,27 +300,11 @@ impl Planner for MctsPlanner {
             cycles: 1,
             ..Counters::default()
         };
-        let finish = |status, plan: Plan, h: f64, c: Counters, msg: Option<String>| PlanOutcome {
-            status,
-            plan,
-            heuristic: h,
-            counters: c,
-            planning_time_s: t0.elapsed().as_secs_f64(),
-            message: msg,
-        };
-        if let Some(msg) = invalid_start(task, start) {
-            return finish(
-                PlanStatus::InvalidStart,
-                Plan::default(),
-                f64::INFINITY,
-                c,
-                Some(msg),
-            );
+        let finish = |status, plan, h, c, msg| PlanOutcome::timed(status, plan, h, c, t0, msg);
+        if let Some(out) = trivial_outcome(task, start, t0) {
+            return out;
         }
         let h_root = task.goal.heuristic(task, start);
-        if task.goal.satisfied(task, start) {
-            return finish(PlanStatus::Exact, Plan::default(), h_root, c, None);
-        }
         if let Some(reason) = self.stopping_rule(problem.cycle, task, start) {
             return finish(PlanStatus::GaveUp, Plan::default(), h_root, c, Some(reason));
         }
