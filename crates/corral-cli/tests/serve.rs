@@ -17,8 +17,12 @@ struct Svc {
 
 impl Svc {
     fn start(task: &str) -> Svc {
+        Self::start_with(task, &[])
+    }
+    fn start_with(task: &str, extra: &[&str]) -> Svc {
         let mut child = Command::new(env!("CARGO_BIN_EXE_corral"))
             .args(["serve", "--task", task, "--seed", "0"])
+            .args(extra)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -260,4 +264,22 @@ fn every_bad_input_gets_an_error_and_the_service_keeps_serving() {
     assert_eq!(r["objects"].as_array().unwrap().len(), task.len());
     svc.ok("shutdown", json!({}));
     assert!(svc.child.wait().unwrap().success());
+}
+
+#[test]
+fn a_robot_centric_planner_returns_its_pushes() {
+    let task = Task::load("test/sort-4", Some(0)).unwrap();
+    let mut svc = Svc::start_with("test/sort-4", &["--planner", "kdrrf"]);
+    let r = svc.ok(
+        "plan",
+        json!({"objects": objects_json(&task, &task.initial)}),
+    );
+    assert_eq!(r["motions"].as_array().unwrap().len(), 0, "{r}");
+    let pushes = r["robot_pushes"].as_array().unwrap();
+    assert!(!pushes.is_empty(), "{r}");
+    for p in pushes {
+        assert_eq!(p["start"].as_array().unwrap().len(), 3);
+        assert!(!p["path"].as_array().unwrap().is_empty());
+        assert_eq!(p["predicted"].as_array().unwrap().len(), task.len());
+    }
 }
