@@ -80,6 +80,20 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// A plan of robot pushes, each with the arrangement the planner's model predicts after
+    /// it (what the robot-centric planners return).
+    pub fn from_pushes(pushes: impl IntoIterator<Item = (RobotPush, State)>) -> Self {
+        Self {
+            steps: pushes
+                .into_iter()
+                .map(|(u, s)| PlannedStep {
+                    step: PlanStep::Push(u),
+                    predicted: Some(s),
+                })
+                .collect(),
+        }
+    }
+
     /// Number of object-centric motions.
     pub fn motions(&self) -> usize {
         self.steps

@@ -26,7 +26,7 @@
 
 use crate::params::IlsParams;
 use crate::robot_actions::push_behind;
-use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
+use corral_core::plan::{Plan, RobotPush};
 use corral_core::planner::{
     invalid_start, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
@@ -285,16 +285,7 @@ impl Planner for IlsPlanner {
         }
         let end = best.end(start).clone();
         let reached = task.goal.satisfied(task, &end);
-        let plan = Plan {
-            steps: best
-                .steps
-                .into_iter()
-                .map(|(u, s)| PlannedStep {
-                    step: PlanStep::Push(u),
-                    predicted: Some(s),
-                })
-                .collect(),
-        };
+        let plan = Plan::from_pushes(best.steps);
         let h = task.goal.heuristic(task, &end);
         observer.solution_found(&plan, h);
         let status = if reached {
@@ -311,6 +302,7 @@ impl Planner for IlsPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use corral_core::plan::PlanStep;
 
     #[test]
     fn sorting_without_goal_regions_is_unsupported_with_a_reason() {

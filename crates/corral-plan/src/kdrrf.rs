@@ -41,7 +41,7 @@
 
 use crate::params::KdrrfParams;
 use crate::robot_actions::{back_off_until_free, max_deviation, off_goal, push_behind};
-use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
+use corral_core::plan::{Plan, RobotPush};
 use corral_core::planner::{
     trivial_outcome, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
@@ -91,8 +91,7 @@ pub struct KdrrfPlanner {
     scale: f64,
     horizon: usize,
     last_prediction: Option<State>,
-    last_progress: bool,
-    /// Cycles in a row without progress.
+    /// Cycles in a row without progress (0: the last cycle made progress).
     stalls: u32,
 }
 
@@ -105,7 +104,6 @@ impl KdrrfPlanner {
             horizon: params.horizon,
             params,
             last_prediction: None,
-            last_progress: true,
             stalls: 0,
         }
     }
@@ -125,7 +123,6 @@ impl KdrrfPlanner {
         if cycle == 0 {
             self.horizon = self.params.horizon;
             self.last_prediction = None;
-            self.last_progress = true;
             self.stalls = 0;
             return;
         }
@@ -134,7 +131,7 @@ impl KdrrfPlanner {
         });
         if deviated {
             self.horizon = self.horizon.saturating_sub(1).max(1);
-        } else if !self.last_progress || self.last_prediction.is_some() {
+        } else if self.stalls > 0 || self.last_prediction.is_some() {
             self.horizon = (self.horizon + 1).min(self.params.horizon_max.max(1));
         }
     }
@@ -382,7 +379,6 @@ impl Planner for KdrrfPlanner {
                 .min_by(|a, b| a.2.total_cmp(&b.2))
                 .map(|(t, k, _)| (t, k))
         });
-        self.last_progress = found.is_some();
         self.stalls = if found.is_some() { 0 } else { self.stalls + 1 };
         let steps = pick.map(|(t, k)| forest[t].path_to(k)).unwrap_or_default();
         self.last_prediction = steps.last().map(|(_, s)| s.clone());
@@ -391,15 +387,7 @@ impl Planner for KdrrfPlanner {
             .map(|(_, s)| s.clone())
             .unwrap_or(start.clone());
         let reached = task.goal.satisfied(task, &end);
-        let plan = Plan {
-            steps: steps
-                .into_iter()
-                .map(|(u, s)| PlannedStep {
-                    step: PlanStep::Push(u),
-                    predicted: Some(s),
-                })
-                .collect(),
-        };
+        let plan = Plan::from_pushes(steps);
         let h = task.goal.heuristic(task, &end);
         if !plan.is_empty() {
             observer.solution_found(&plan, h);
@@ -420,6 +408,7 @@ impl Planner for KdrrfPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use corral_core::plan::PlanStep;
 
     fn solve(p: &mut KdrrfPlanner, task: &Task, start: &State, cycle: u64) -> PlanOutcome {
         p.solve(
@@ -487,7 +476,7 @@ mod tests {
         assert_eq!(p.horizon(), (h - 1).max(1));
         // no plan and no progress: the horizon grows
         p.last_prediction = None;
-        p.last_progress = false;
+        p.stalls = 1;
         p.adapt_horizon(2, &task.initial);
         assert_eq!(p.horizon(), h.min(p.params().horizon_max));
         // a new run (cycle 0) resets it

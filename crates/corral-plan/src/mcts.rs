@@ -45,7 +45,7 @@
 use crate::params::MctsParams;
 use crate::robot_actions::{back_off_until_free, max_deviation, off_goal, push_behind};
 use corral_core::goal::GoalTerm;
-use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
+use corral_core::plan::{Plan, RobotPush};
 use corral_core::planner::{
     trivial_outcome, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
@@ -106,11 +106,11 @@ impl MctsPlanner {
         let i = weighted_index(&d, total, rng)?;
         let mut best: Option<(RobotPush, f64)> = None;
         for _ in 0..self.params.policy_candidates.max(1) {
-            let u = self.candidate(task, s, i, noise, rng)?;
-            let score = if self.model.blocked(s, &u.start) {
-                f64::INFINITY
-            } else {
+            let (u, free) = self.candidate(task, s, i, noise, rng)?;
+            let score = if free {
                 Self::sweep_score(task, s, i, &u, &d)
+            } else {
+                f64::INFINITY
             };
             if best.as_ref().is_none_or(|b| score < b.1) {
                 best = Some((u, score));
@@ -159,7 +159,8 @@ impl MctsPlanner {
         score
     }
 
-    /// One noisy push of object `i` toward its goal or class centroid.
+    /// One noisy push of object `i` toward its goal or class centroid, and whether the
+    /// pusher can be lowered at its start.
     fn candidate(
         &self,
         task: &Task,
@@ -167,7 +168,7 @@ impl MctsPlanner {
         i: usize,
         noise: f64,
         rng: &mut Rng,
-    ) -> Option<RobotPush> {
+    ) -> Option<(RobotPush, bool)> {
         let p = s.position(i);
         let target = task.goal.attractor(task, s, i)?;
         let to = target - p;
@@ -198,14 +199,14 @@ impl MctsPlanner {
             length,
             self.params.clearance,
         );
-        back_off_until_free(
+        let free = back_off_until_free(
             &self.model,
             s,
             &mut u,
             0.5 * self.scale,
             self.params.approach_steps,
         );
-        Some(u)
+        Some((u, free))
     }
 
     /// `R(s)`: the relative heuristic improvement over the root, clipped to \[−1, 1\].
@@ -422,19 +423,9 @@ impl Planner for MctsPlanner {
                 (x.value / x.visits.max(1) as f64).total_cmp(&(y.value / y.visits.max(1) as f64)),
             )
         });
-        let plan = match best {
-            Some(k) => Plan {
-                steps: vec![PlannedStep {
-                    step: PlanStep::Push(tree[k].push.clone().unwrap_or_else(|| RobotPush {
-                        object: None,
-                        start: start.poses[0],
-                        path: Vec::new(),
-                    })),
-                    predicted: Some(tree[k].state.clone()),
-                }],
-            },
-            None => Plan::default(),
-        };
+        let plan = Plan::from_pushes(
+            best.and_then(|k| Some((tree[k].push.clone()?, tree[k].state.clone()))),
+        );
         let end = plan.final_prediction().cloned().unwrap_or(start.clone());
         let h = task.goal.heuristic(task, &end);
         if !plan.is_empty() {
