@@ -7,9 +7,26 @@ use rusqlite::{params, Connection};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-/// Schema version stored in SQLite's `user_version`; a database with another version is
-/// refused with a message instead of being misread.
-pub const SCHEMA_VERSION: i64 = 1;
+/// Schema version stored in SQLite's `user_version`; a database with a newer version is
+/// refused with a message instead of being misread. Version 1 databases (without the
+/// [`V2_COLUMNS`]) are migrated when opened for writing and read with those columns NULL
+/// when opened read-only.
+pub const SCHEMA_VERSION: i64 = 2;
+
+/// The oldest schema version this build still reads.
+pub const OLDEST_READABLE_VERSION: i64 = 1;
+
+/// Trial columns added by schema version 2 (paper 000's metrics), with their SQL types; all
+/// nullable, NULL in rows of older databases.
+pub const V2_COLUMNS: [(&str, &str); 7] = [
+    ("model_success", "INTEGER"),
+    ("goal_pose_objects", "INTEGER"),
+    ("placed_position_2cm", "INTEGER"),
+    ("placed_rotation_15deg", "INTEGER"),
+    ("placed_1cm_10deg", "INTEGER"),
+    ("push_travel_m", "REAL"),
+    ("transit_m", "REAL"),
+];
 
 const SCHEMA: &str = "
 CREATE TABLE IF NOT EXISTS experiments (
@@ -60,6 +77,13 @@ CREATE TABLE IF NOT EXISTS trials (
     wall_time_s                 REAL NOT NULL,
     crash_message               TEXT,
     at_goal_series              TEXT NOT NULL,
+    model_success               INTEGER,
+    goal_pose_objects           INTEGER,
+    placed_position_2cm         INTEGER,
+    placed_rotation_15deg       INTEGER,
+    placed_1cm_10deg            INTEGER,
+    push_travel_m               REAL,
+    transit_m                   REAL,
     UNIQUE (suite, task, config, trial)
 );
 ";
@@ -145,6 +169,25 @@ pub struct TrialRecord {
     /// (execution time s, share of objects at goal), from the start to the end; stored as
     /// its corners ([`compact_series`]).
     pub at_goal_series: Vec<(f64, f64)>,
+    /// Whether the first planning cycle's plan reached the goal in the planner's own model
+    /// (paper 000's "success in the model"); `None` for open-loop trials and older rows.
+    pub model_success: Option<bool>,
+    /// Objects with a goal pose (those the `placed_*` counts are out of); `None` when the
+    /// task has no goal poses, for open-loop trials and older rows.
+    pub goal_pose_objects: Option<u64>,
+    /// Objects whose true final position is within 2 cm of their goal pose (paper 000
+    /// Table I, "position").
+    pub placed_position_2cm: Option<u64>,
+    /// Objects whose true final rotation is within 15° of their goal pose (Table I,
+    /// "rotation").
+    pub placed_rotation_15deg: Option<u64>,
+    /// Objects within 1 cm and 10° of their goal pose (paper 000's simulation criterion of a
+    /// successful placement).
+    pub placed_1cm_10deg: Option<u64>,
+    /// Pusher path length while pushing (m).
+    pub push_travel_m: Option<f64>,
+    /// Pusher transit length above the table (m).
+    pub transit_m: Option<f64>,
 }
 
 impl TrialRecord {
@@ -252,26 +295,77 @@ impl ResultsDb {
             db.conn
                 .execute_batch(&format!("PRAGMA user_version = {SCHEMA_VERSION}"))
                 .map_err(&err)?;
+        } else if (OLDEST_READABLE_VERSION..SCHEMA_VERSION).contains(&version) {
+            db.migrate()?;
         }
-        db.check_version()?;
+        let version = db.check_version()?;
+        if version != SCHEMA_VERSION {
+            return Err(BenchError::Db {
+                path: path.to_path_buf(),
+                message: format!("still at schema version {version} after migrating"),
+            });
+        }
         Ok(db)
     }
 
-    fn check_version(&self) -> Result<(), BenchError> {
+    /// Brings an older database to [`SCHEMA_VERSION`]: adds the missing nullable trial
+    /// columns (older rows read NULL there), in one transaction so that two processes
+    /// opening the same file do not both migrate it.
+    fn migrate(&self) -> Result<(), BenchError> {
+        let err = sql_err(&self.path);
+        self.conn.execute_batch("BEGIN IMMEDIATE").map_err(&err)?;
+        let out = (|| -> Result<(), BenchError> {
+            let version: i64 = self
+                .conn
+                .query_row("PRAGMA user_version", [], |r| r.get(0))
+                .map_err(&err)?;
+            if version >= SCHEMA_VERSION {
+                return Ok(());
+            }
+            let have = self.trial_columns()?;
+            for (name, ty) in V2_COLUMNS {
+                if !have.iter().any(|c| c == name) {
+                    self.conn
+                        .execute_batch(&format!("ALTER TABLE trials ADD COLUMN {name} {ty}"))
+                        .map_err(&err)?;
+                }
+            }
+            self.conn
+                .execute_batch(&format!("PRAGMA user_version = {SCHEMA_VERSION}"))
+                .map_err(&err)
+        })();
+        let end = if out.is_ok() { "COMMIT" } else { "ROLLBACK" };
+        let ended = self.conn.execute_batch(end).map_err(&err);
+        out.and(ended)
+    }
+
+    /// The columns of the `trials` table.
+    fn trial_columns(&self) -> Result<Vec<String>, BenchError> {
+        let err = sql_err(&self.path);
+        let mut st = self
+            .conn
+            .prepare("SELECT name FROM pragma_table_info('trials')")
+            .map_err(&err)?;
+        let rows = st.query_map([], |r| r.get(0)).map_err(&err)?;
+        rows.collect::<Result<_, _>>().map_err(&err)
+    }
+
+    /// The database's schema version, if this build reads it.
+    fn check_version(&self) -> Result<i64, BenchError> {
         let version: i64 = self
             .conn
             .query_row("PRAGMA user_version", [], |r| r.get(0))
             .map_err(sql_err(&self.path))?;
-        if version != SCHEMA_VERSION {
+        if !(OLDEST_READABLE_VERSION..=SCHEMA_VERSION).contains(&version) {
             return Err(BenchError::Db {
                 path: self.path.clone(),
                 message: format!(
-                    "not a corral results database of schema version {SCHEMA_VERSION} (found \
-                     user_version {version}); use a new file for --db"
+                    "not a corral results database of schema version {OLDEST_READABLE_VERSION} \
+                     to {SCHEMA_VERSION} (found user_version {version}); use a new file for --db"
                 ),
             });
         }
-        Ok(())
+        Ok(version)
     }
 
     /// The file.
@@ -389,16 +483,30 @@ impl ResultsDb {
     /// trial) order.
     pub fn trials(&self) -> Result<Vec<(i64, i64, TrialRecord)>, BenchError> {
         let err = sql_err(&self.path);
+        // an older database opened read-only lacks the newer columns: read them as NULL
+        let have = self.trial_columns()?;
+        let v2 = V2_COLUMNS
+            .iter()
+            .map(|(c, _)| {
+                if have.iter().any(|h| h == c) {
+                    c.to_string()
+                } else {
+                    format!("NULL AS {c}")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
         let mut st = self
             .conn
-            .prepare(
+            .prepare(&format!(
                 "SELECT experiment_id, config_id, suite, task, config, planner, trial, seed, arrangement,
                     success, status, planning_budget_s, execution_budget_s, planning_time_s,
                     planning_time_per_action_s, execution_time_s, actions, pushes, travel_m,
                     objects_at_goal, objects, cycles, model_gap_m, final_heuristic, wall_time_s,
-                    crash_message, at_goal_series
+                    crash_message, at_goal_series, {}
                  FROM trials ORDER BY suite, task, config, trial",
-            )
+                v2
+            ))
             .map_err(&err)?;
         let u = |v: Option<i64>| v.map(|x| x.max(0) as u64);
         let rows = st
@@ -433,6 +541,13 @@ impl ResultsDb {
                         wall_time_s: r.get(24)?,
                         crash_message: r.get(25)?,
                         at_goal_series: serde_json::from_str(&series).unwrap_or_default(),
+                        model_success: r.get(27)?,
+                        goal_pose_objects: u(r.get(28)?),
+                        placed_position_2cm: u(r.get(29)?),
+                        placed_rotation_15deg: u(r.get(30)?),
+                        placed_1cm_10deg: u(r.get(31)?),
+                        push_travel_m: r.get(32)?,
+                        transit_m: r.get(33)?,
                     },
                 ))
             })
@@ -563,9 +678,11 @@ fn insert_trial(
                 "INSERT OR IGNORE INTO trials (experiment_id, config_id, suite, task, config, planner, trial, seed,
                     arrangement, success, status, planning_budget_s, execution_budget_s, planning_time_s,
                     planning_time_per_action_s, execution_time_s, actions, pushes, travel_m, objects_at_goal,
-                    objects, cycles, model_gap_m, final_heuristic, wall_time_s, crash_message, at_goal_series)
+                    objects, cycles, model_gap_m, final_heuristic, wall_time_s, crash_message, at_goal_series,
+                    model_success, goal_pose_objects, placed_position_2cm, placed_rotation_15deg,
+                    placed_1cm_10deg, push_travel_m, transit_m)
                  VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
-                    ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27)",
+                    ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31, ?32, ?33, ?34)",
                 params![
                     experiment_id,
                     config_id,
@@ -594,6 +711,13 @@ fn insert_trial(
                     t.wall_time_s,
                     t.crash_message,
                     series,
+                    t.model_success,
+                    t.goal_pose_objects.map(|v| v as i64),
+                    t.placed_position_2cm.map(|v| v as i64),
+                    t.placed_rotation_15deg.map(|v| v as i64),
+                    t.placed_1cm_10deg.map(|v| v as i64),
+                    t.push_travel_m,
+                    t.transit_m,
                 ],
             )
             .map_err(sql_err(path))?;
@@ -603,6 +727,167 @@ fn insert_trial(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn tmp(name: &str) -> PathBuf {
+        let p = std::env::temp_dir().join(format!(
+            "corral-bench-db-{}-{name}.sqlite",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_file(&p);
+        p
+    }
+
+    fn experiment() -> Experiment {
+        Experiment {
+            id: 0,
+            suite: "nrs-paper".into(),
+            version: "0".into(),
+            git_commit: "unknown".into(),
+            host: "h".into(),
+            cpu: "c".into(),
+            threads: 1,
+            date: "2026-01-01T00:00:00Z".into(),
+            parameters: "{}".into(),
+        }
+    }
+
+    fn record(trial: u32) -> TrialRecord {
+        TrialRecord {
+            suite: "nrs-paper".into(),
+            task: "nrs/inside-box-3".into(),
+            config: "nrs".into(),
+            planner: "nrs".into(),
+            trial,
+            seed: 42 + trial as u64,
+            arrangement: "per-trial".into(),
+            success: true,
+            status: "goal".into(),
+            planning_budget_s: Some(600.0),
+            execution_budget_s: Some(900.0),
+            planning_time_s: Some(3.5),
+            planning_time_per_action_s: Some(0.5),
+            execution_time_s: Some(80.0),
+            actions: Some(7),
+            pushes: Some(7),
+            travel_m: Some(2.5),
+            objects_at_goal: Some(3),
+            objects: Some(3),
+            cycles: Some(1),
+            model_gap_m: Some(0.004),
+            final_heuristic: Some(0.0),
+            wall_time_s: 4.0,
+            crash_message: None,
+            at_goal_series: vec![(0.0, 0.0), (80.0, 1.0)],
+            model_success: Some(true),
+            goal_pose_objects: Some(3),
+            placed_position_2cm: Some(3),
+            placed_rotation_15deg: Some(2),
+            placed_1cm_10deg: Some(2),
+            push_travel_m: Some(1.0),
+            transit_m: Some(1.5),
+        }
+    }
+
+    fn write(path: &Path, trials: &[TrialRecord]) {
+        let db = ResultsDb::open(path).unwrap();
+        let e = db.insert_experiment(&experiment()).unwrap();
+        let c = db.config_id("nrs", "nrs", "[]", "{}").unwrap();
+        for t in trials {
+            assert!(db.insert_trial(e, c, t).unwrap());
+        }
+    }
+
+    /// Turns a database into what schema version 1 wrote: no paper-000 columns.
+    fn downgrade_to_v1(path: &Path) {
+        let conn = Connection::open(path).unwrap();
+        for (c, _) in V2_COLUMNS {
+            conn.execute_batch(&format!("ALTER TABLE trials DROP COLUMN {c}"))
+                .unwrap();
+        }
+        conn.execute_batch("PRAGMA user_version = 1").unwrap();
+    }
+
+    fn stored(path: &Path) -> Vec<TrialRecord> {
+        ResultsDb::open_existing(path)
+            .unwrap()
+            .trials()
+            .unwrap()
+            .into_iter()
+            .map(|t| t.2)
+            .collect()
+    }
+
+    #[test]
+    fn paper_000_columns_round_trip() {
+        let p = tmp("roundtrip");
+        let mut open_loop = record(1);
+        open_loop.model_success = None;
+        open_loop.goal_pose_objects = None;
+        open_loop.placed_position_2cm = None;
+        open_loop.placed_rotation_15deg = None;
+        open_loop.placed_1cm_10deg = None;
+        open_loop.push_travel_m = None;
+        open_loop.transit_m = None;
+        write(&p, &[record(0), open_loop.clone()]);
+        assert_eq!(stored(&p), vec![record(0), open_loop]);
+        let _ = std::fs::remove_file(&p);
+    }
+
+    #[test]
+    fn version_1_databases_stay_readable_mergeable_and_resumable() {
+        let old = tmp("v1");
+        write(&old, &[record(0)]);
+        downgrade_to_v1(&old);
+        let blank = TrialRecord {
+            model_success: None,
+            goal_pose_objects: None,
+            placed_position_2cm: None,
+            placed_rotation_15deg: None,
+            placed_1cm_10deg: None,
+            push_travel_m: None,
+            transit_m: None,
+            ..record(0)
+        };
+        // read-only (corral report): the new columns read NULL, the file is unchanged
+        assert_eq!(stored(&old), vec![blank.clone()]);
+        let version = |p: &Path| -> i64 {
+            Connection::open(p)
+                .unwrap()
+                .query_row("PRAGMA user_version", [], |r| r.get(0))
+                .unwrap()
+        };
+        assert_eq!(version(&old), 1);
+        // merged into a new database (corral bench merge): NULL there too
+        let merged = tmp("merged");
+        let stats = ResultsDb::open(&merged).unwrap().merge_from(&old).unwrap();
+        assert_eq!(stats.trials, 1);
+        assert_eq!(stored(&merged), vec![blank.clone()]);
+        // opened for writing (a resumed bench): migrated in place, old rows NULL, new rows full
+        let db = ResultsDb::open(&old).unwrap();
+        assert_eq!(version(&old), SCHEMA_VERSION);
+        assert_eq!(db.done_budgets("nrs-paper").unwrap().len(), 1);
+        let c = db.config_id("nrs", "nrs", "[]", "{}").unwrap();
+        assert!(!db.insert_trial(1, c, &record(0)).unwrap(), "already there");
+        assert!(db.insert_trial(1, c, &record(1)).unwrap());
+        drop(db);
+        // a second open finds nothing to migrate
+        drop(ResultsDb::open(&old).unwrap());
+        assert_eq!(stored(&old), vec![blank, record(1)]);
+        // a newer schema is refused, not misread
+        Connection::open(&merged)
+            .unwrap()
+            .execute_batch("PRAGMA user_version = 99")
+            .unwrap();
+        for r in [
+            ResultsDb::open_existing(&merged).err(),
+            ResultsDb::open(&merged).err(),
+        ] {
+            let msg = r.expect("refused").to_string();
+            assert!(msg.contains("found user_version 99"), "{msg}");
+        }
+        let _ = std::fs::remove_file(&old);
+        let _ = std::fs::remove_file(&merged);
+    }
 
     #[test]
     fn series_keep_their_corners() {

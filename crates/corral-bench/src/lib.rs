@@ -7,7 +7,7 @@
 //!   per-trial wall-clock limit, resumes from a database;
 //! - [`db`]: the SQLite schema (`docs/benchmarks.md`), resume keys and merging of shards;
 //! - [`report`]: Markdown tables with the published numbers beside corral's, and plots;
-//! - [`paper`]: the published numbers of paper 002.
+//! - [`paper`]: the published numbers of paper 002 (OCP) and paper 000 (NRS).
 //!
 //! ```no_run
 //! use corral_bench::{db::ResultsDb, runner, suite};

@@ -1,6 +1,10 @@
 //! The published numbers of paper 002 (Ren et al., Object-Centric Kinodynamic Planning),
 //! transcribed from its Fig. 10, Fig. 11 and Sec. VII-C / VII-D text, for the report's
 //! "paper" columns. Methods: `MCTS [20]`, `kdRRF [26]`, `ILS [22]`, `OCP`.
+//!
+//! And those of paper 000 (Song and Boularias, nested rearrangement search, NRS): Table I
+//! and what Sec. V-C states about Fig. 5 and Fig. 6 (whose values are only plotted), in
+//! [`nrs`].
 
 use std::fmt;
 
@@ -310,6 +314,93 @@ pub fn result(task: &str, method: &str) -> Option<&'static PaperResult> {
         .find(|p| p.task == task && p.method == method)
 }
 
+/// Paper 000 (NRS, Song and Boularias): Sec. V's thresholds, Table I and the text's claims.
+pub mod nrs {
+    /// Table I's position threshold of a successful placement on the real robot (m): "2cm
+    /// for translation errors".
+    pub const TABLE1_POSITION_M: f64 = 0.02;
+    /// Table I's rotation threshold (rad): "15° for rotation errors".
+    pub const TABLE1_ROTATION_RAD: f64 = 15.0 * std::f64::consts::PI / 180.0;
+    /// Position threshold of a successful placement in simulation (m): "within 1cm and 10°
+    /// of the final desired pose" (Sec. V-C).
+    pub const SIM_POSITION_M: f64 = 0.01;
+    /// Rotation threshold of a successful placement in simulation (rad).
+    pub const SIM_ROTATION_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+    /// One row of Table I ("Success rates in the real robot experiment", inside-box with two
+    /// to seven objects, 96 real scenes): the share of objects placed within 2 cm
+    /// (position) and within 15° (rotation), mean and standard deviation in %.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Table1Row {
+        /// corral's planner name.
+        pub planner: &'static str,
+        /// The paper's method name.
+        pub method: &'static str,
+        /// Position: mean, std (%).
+        pub position_pct: (f64, f64),
+        /// Rotation: mean, std (%).
+        pub rotation_pct: (f64, f64),
+    }
+
+    /// Table I in the paper's row order. mono-NRS's standard deviations are printed
+    /// "(±03)" and "(±06)".
+    pub const TABLE1: [Table1Row; 4] = [
+        Table1Row {
+            planner: "plrs",
+            method: "plRS [2]",
+            position_pct: (85.2, 10.9),
+            rotation_pct: (82.4, 12.2),
+        },
+        Table1Row {
+            planner: "krrt",
+            method: "Kinodynamic RRT [25]",
+            position_pct: (85.2, 10.9),
+            rotation_pct: (76.9, 14.3),
+        },
+        Table1Row {
+            planner: "mono-nrs",
+            method: "mono-NRS",
+            position_pct: (85.2, 3.0),
+            rotation_pct: (81.5, 6.0),
+        },
+        Table1Row {
+            planner: "nrs",
+            method: "NRS",
+            position_pct: (88.0, 5.6),
+            rotation_pct: (86.1, 8.2),
+        },
+    ];
+
+    /// The paper's name of one of corral's NRS-family planners.
+    pub fn method(planner: &str) -> Option<&'static str> {
+        TABLE1
+            .iter()
+            .find(|r| r.planner == planner)
+            .map(|r| r.method)
+    }
+
+    /// Table I's row of a planner.
+    pub fn table1(planner: &str) -> Option<&'static Table1Row> {
+        TABLE1.iter().find(|r| r.planner == planner)
+    }
+
+    /// What Sec. V-C says of Fig. 5 (travelled end-effector distance; values only plotted).
+    pub const FIG5_CLAIM: &str = "nested pushes reduce the end-effector's travel: NRS travels \
+        less than mono-NRS and plRS, the advantage grows with the number of objects, and it is \
+        clearest in open-space (in the cramped inside-box, pushing several objects at once is \
+        harder, and mono-NRS's collisions sometimes place objects by accident)";
+    /// What Sec. V-C says of success in simulation.
+    pub const SIM_SUCCESS_CLAIM: &str =
+        "within the 10-minute limit all methods achieved a 100 % success rate in simulation";
+    /// What Sec. V-C says of Fig. 6 (execution time on the real robot, inside-box with 2–7
+    /// objects; values only plotted).
+    pub const FIG6_CLAIM: &str =
+        "execution time is significantly smaller when NRS is used, which confirms the simulation results";
+    /// What Sec. V-C says of Table I.
+    pub const TABLE1_CLAIM: &str = "all methods achieved a reasonable success rate, with no \
+        significant difference between the methods";
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -337,5 +428,15 @@ mod tests {
             Some(MeanStd(117.5, 26.1))
         );
         assert_eq!(format!("{}", AtLeast(904.0)), "> 904");
+    }
+
+    #[test]
+    fn nrs_table1_has_every_planner_of_the_suite() {
+        for p in crate::suite::NRS_PLANNERS {
+            assert!(nrs::table1(p).is_some(), "{p}");
+        }
+        assert_eq!(nrs::table1("nrs").unwrap().rotation_pct, (86.1, 8.2));
+        assert_eq!(nrs::method("krrt"), Some("Kinodynamic RRT [25]"));
+        assert!((nrs::TABLE1_ROTATION_RAD.to_degrees() - 15.0).abs() < 1e-12);
     }
 }

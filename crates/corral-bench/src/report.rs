@@ -1,14 +1,20 @@
 //! `corral report`: Markdown tables shaped like paper 002's Fig. 9, Fig. 10, Fig. 11 and the
 //! benchmark-scene table, with the published numbers in adjacent columns, and plots (SVG and
 //! PNG) of success, actions, pushes, planning time per action, the Fig. 9 parameter curves
-//! and Fig. 14 (bottom): the share of objects at their goals over execution time.
+//! and Fig. 14 (bottom): the share of objects at their goals over execution time. For the
+//! `nrs/…` tasks, the "Paper 000 (NRS)" section: Fig. 5 (end-effector travel over the number
+//! of objects, per task family), success in Γ and in the model, Table I (placement by
+//! position and rotation, beside the paper's), Fig. 6 (execution time) and planning time.
 //!
 //! Means and standard deviations are over successful trials (the paper's protocol, Sec.
 //! VIII); success rates are over all trials, crashes included.
 
 use crate::db::{Experiment, ResultsDb, TrialRecord};
 use crate::paper::{self, Published};
-use crate::suite::{FIG10_TASKS, FIG11_TASKS, FIG9_P_ASTAR, FIG9_S_MAX};
+use crate::suite::{
+    nrs_task, FIG10_TASKS, FIG11_TASKS, FIG9_P_ASTAR, FIG9_S_MAX, NRS_FAMILIES,
+    NRS_INSIDE_BOX_SIZES, NRS_PLANNERS,
+};
 use crate::BenchError;
 use corral_viz::chart::{BarChart, BarSeries, Chart, LineChart, Series};
 use std::collections::BTreeMap;
@@ -889,6 +895,496 @@ fn fig9_charts(
     )
 }
 
+// ---------------------------------------------------------------------------------------
+// Paper 000 (NRS): Fig. 5, success rates, Table I, Fig. 6, planning time
+
+/// (family, number of objects) of a paper 000 task name: `nrs/open-space-12` →
+/// `("open-space", 12)`; `None` for other tasks.
+pub fn nrs_point(task: &str) -> Option<(&'static str, u32)> {
+    let rest = task.strip_prefix("nrs/")?;
+    let (family, n) = rest.rsplit_once('-')?;
+    let family = NRS_FAMILIES.iter().find(|f| f.0 == family)?.0;
+    Some((family, n.parse().ok()?))
+}
+
+/// Paper 000's metrics of one cell.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct NrsStats {
+    /// The usual statistics (travel, execution and planning time over successful trials).
+    pub cell: CellStats,
+    /// Pusher travel while pushing (m), successful trials.
+    pub push_travel_m: MeanStd,
+    /// Transit above the table (m), successful trials.
+    pub transit_m: MeanStd,
+    /// Trials whose first plan reached the goal in the planner's model.
+    pub model_successes: usize,
+    /// Trials that recorded model success (closed loop, schema 2).
+    pub model_trials: usize,
+    /// Share of objects within 1 cm and 10° (%), every trial with goal poses.
+    pub placed_sim_pct: MeanStd,
+    /// Share of objects within 2 cm (%), every trial with goal poses.
+    pub position_pct: MeanStd,
+    /// Share of objects within 15° (%), every trial with goal poses.
+    pub rotation_pct: MeanStd,
+}
+
+impl NrsStats {
+    /// Of some trials.
+    pub fn of(trials: &[&TrialRecord]) -> Self {
+        let ok = || trials.iter().filter(|t| t.success);
+        let share = |f: &dyn Fn(&TrialRecord) -> Option<u64>| {
+            MeanStd::of(trials.iter().filter_map(|t| {
+                let n = t.goal_pose_objects.filter(|&n| n > 0)?;
+                Some(100.0 * f(t)? as f64 / n as f64)
+            }))
+        };
+        Self {
+            cell: CellStats::of(trials),
+            push_travel_m: MeanStd::of(ok().filter_map(|t| t.push_travel_m)),
+            transit_m: MeanStd::of(ok().filter_map(|t| t.transit_m)),
+            model_successes: trials
+                .iter()
+                .filter(|t| t.model_success == Some(true))
+                .count(),
+            model_trials: trials.iter().filter(|t| t.model_success.is_some()).count(),
+            placed_sim_pct: share(&|t| t.placed_1cm_10deg),
+            position_pct: share(&|t| t.placed_position_2cm),
+            rotation_pct: share(&|t| t.placed_rotation_15deg),
+        }
+    }
+
+    /// Success in the model in %, if recorded.
+    pub fn model_pct(&self) -> Option<f64> {
+        (self.model_trials > 0)
+            .then(|| 100.0 * self.model_successes as f64 / self.model_trials as f64)
+    }
+}
+
+/// `mean % (± std)` as Table I prints it, or `–`.
+fn pct_pm(m: &MeanStd) -> String {
+    if m.n == 0 {
+        "–".into()
+    } else {
+        format!("{:.1} % (± {:.1})", m.mean, m.std)
+    }
+}
+
+/// `mean ± std (n = k)`, or `–`.
+fn with_n(m: &MeanStd, digits: usize) -> String {
+    if m.n == 0 {
+        "–".into()
+    } else {
+        format!("{} (n = {})", m.show(digits), m.n)
+    }
+}
+
+/// The paper 000 cells of a database: its columns (suite, configuration, label), planners
+/// first in the paper's order, and the sizes of every family present.
+struct NrsView<'a> {
+    cells: &'a Cells<'a>,
+    cols: Vec<(String, String, String)>,
+    /// The planner of each column.
+    planners: Vec<String>,
+    families: Vec<(&'static str, Vec<u32>)>,
+}
+
+impl<'a> NrsView<'a> {
+    fn new(cells: &'a Cells<'a>) -> Option<Self> {
+        let tasks: Vec<&str> = cells
+            .keys()
+            .filter(|k| nrs_point(&k.1).is_some())
+            .map(|k| k.1.as_str())
+            .collect();
+        let mut cols = columns(cells, &tasks, "nrs-paper");
+        if cols.is_empty() {
+            return None;
+        }
+        let planner_of = |suite: &str, config: &str| {
+            cells
+                .iter()
+                .find(|(k, _)| k.0 == suite && k.2 == config && nrs_point(&k.1).is_some())
+                .and_then(|(_, v)| v.first())
+                .map(|t| t.planner.clone())
+                .unwrap_or_default()
+        };
+        let rank = |p: &str| {
+            NRS_PLANNERS
+                .iter()
+                .position(|q| *q == p)
+                .unwrap_or(NRS_PLANNERS.len())
+        };
+        cols.sort_by_key(|(s, c, label)| {
+            (rank(&planner_of(s, c)), s != "nrs-paper", label.clone())
+        });
+        let planners = cols.iter().map(|(s, c, _)| planner_of(s, c)).collect();
+        let mut families = Vec::new();
+        for (family, _) in NRS_FAMILIES {
+            let mut sizes: Vec<u32> = tasks
+                .iter()
+                .filter_map(|t| nrs_point(t))
+                .filter(|(f, _)| *f == family)
+                .map(|(_, n)| n)
+                .collect();
+            sizes.sort_unstable();
+            sizes.dedup();
+            if !sizes.is_empty() {
+                families.push((family, sizes));
+            }
+        }
+        Some(Self {
+            cells,
+            cols,
+            planners,
+            families,
+        })
+    }
+
+    fn trials(&self, col: usize, family: &str, n: u32) -> Option<&'a Vec<&'a TrialRecord>> {
+        let (s, c, _) = &self.cols[col];
+        cell(self.cells, s, &nrs_task(family, n), c)
+    }
+
+    fn stats(&self, col: usize, family: &str, n: u32) -> Option<NrsStats> {
+        self.trials(col, family, n).map(|v| NrsStats::of(v))
+    }
+
+    /// A column's cell text, `–` without trials, `unsupported` when the planner refused.
+    fn show(&self, col: usize, family: &str, n: u32, f: &dyn Fn(&NrsStats) -> String) -> String {
+        match self.trials(col, family, n) {
+            None => "–".into(),
+            Some(v) if unsupported(v) => "unsupported".into(),
+            Some(v) => f(&NrsStats::of(v)),
+        }
+    }
+
+    /// The columns of a planner.
+    fn of_planner(&self, planner: &str) -> Vec<usize> {
+        (0..self.cols.len())
+            .filter(|&k| self.planners[k] == planner)
+            .collect()
+    }
+
+    /// A table with one row per (family, size) and one column per configuration.
+    fn size_table(
+        &self,
+        md: &mut String,
+        families: &[(&'static str, Vec<u32>)],
+        what: &str,
+        f: &dyn Fn(&NrsStats) -> String,
+    ) {
+        let mut head = String::from("| task | objects |");
+        let mut rule = String::from("| --- | --- |");
+        for (_, _, label) in &self.cols {
+            let _ = write!(head, " `{label}` {what} |");
+            rule.push_str(" --- |");
+        }
+        let _ = writeln!(md, "{head}\n{rule}");
+        for (family, sizes) in families {
+            for &n in sizes {
+                let mut row = format!("| {family} | {n} |");
+                for k in 0..self.cols.len() {
+                    let _ = write!(row, " {} |", self.show(k, family, n, f));
+                }
+                let _ = writeln!(md, "{row}");
+            }
+        }
+        md.push('\n');
+    }
+
+    /// A line chart over the number of objects, one line (± std band) per configuration.
+    fn size_chart(
+        &self,
+        family: &str,
+        sizes: &[u32],
+        title: &str,
+        y_label: &str,
+        metric: &dyn Fn(&NrsStats) -> MeanStd,
+    ) -> Chart {
+        let series = (0..self.cols.len())
+            .filter_map(|k| {
+                let pts: Vec<(f64, MeanStd)> = sizes
+                    .iter()
+                    .filter_map(|&n| self.stats(k, family, n).map(|s| (n as f64, metric(&s))))
+                    .filter(|(_, m)| m.n > 0)
+                    .collect();
+                (!pts.is_empty()).then(|| Series {
+                    label: self.cols[k].2.clone(),
+                    color: None,
+                    points: pts.iter().map(|(x, m)| (*x, m.mean)).collect(),
+                    band: pts
+                        .iter()
+                        .map(|(x, m)| (*x, m.mean - m.std, m.mean + m.std))
+                        .collect(),
+                    faint: false,
+                    markers: true,
+                })
+            })
+            .collect();
+        Chart::Line(LineChart {
+            title: title.into(),
+            x_label: "number of objects".into(),
+            y_label: y_label.into(),
+            series,
+            x_range: None,
+            y_range: None,
+            log_y: false,
+        })
+    }
+
+    /// At how many sizes of `family` the mean of planner `a`'s first column is below `b`'s
+    /// (sizes where both have successful trials): (below, compared).
+    fn below(
+        &self,
+        family: &str,
+        sizes: &[u32],
+        a: &str,
+        b: &str,
+        metric: &dyn Fn(&NrsStats) -> MeanStd,
+    ) -> Option<(usize, usize)> {
+        let (&ka, &kb) = (self.of_planner(a).first()?, self.of_planner(b).first()?);
+        let mut below = 0;
+        let mut compared = 0;
+        for &n in sizes {
+            let (Some(x), Some(y)) = (self.stats(ka, family, n), self.stats(kb, family, n)) else {
+                continue;
+            };
+            let (x, y) = (metric(&x), metric(&y));
+            if x.n > 0 && y.n > 0 {
+                compared += 1;
+                below += (x.mean < y.mean) as usize;
+            }
+        }
+        (compared > 0).then_some((below, compared))
+    }
+}
+
+fn nrs_section(
+    cells: &Cells,
+    out: &Path,
+    md: &mut String,
+    files: &mut Vec<String>,
+) -> Result<(), BenchError> {
+    let Some(v) = NrsView::new(cells) else {
+        return Ok(());
+    };
+    let _ = writeln!(
+        md,
+        "## Paper 000 (NRS)\n\nNested rearrangement search (Song and Boularias, paper 000 \
+         Sec. V) on the `nrs/open-space-N`, `nrs/tabletop-N` and `nrs/inside-box-N` tasks of \
+         this database (suite `nrs-paper`: a random scene per trial, 10 min planning limit), \
+         closed loop in Γ unless a configuration says `open-loop`. Planners: `nrs` (NRS), \
+         `mono-nrs` (one object per push), `plrs` (plRS [2] extended to pushing), `krrt` \
+         (NRS with kinodynamic RRT [25] as PUSH). Means ± sample std over successful trials \
+         unless stated; rates over all trials. Fig. 5 and Fig. 6 of the paper are plots \
+         without numbers, so those tables have no paper columns.\n"
+    );
+    let travel = |s: &NrsStats| s.cell.travel_m;
+    // Fig. 5
+    let _ = writeln!(
+        md,
+        "### Fig. 5: end-effector travel\n\nPusher path length, pushes plus transits (m), \
+         per planner and number of objects; `push / transit` splits the mean. The paper \
+         (Sec. V-C): {}.\n",
+        paper::nrs::FIG5_CLAIM
+    );
+    for (family, sizes) in &v.families {
+        let _ = writeln!(md, "#### Fig. 5: {family}\n");
+        let mut head = String::from("| objects |");
+        let mut rule = String::from("| --- |");
+        for (_, _, label) in &v.cols {
+            let _ = write!(
+                head,
+                " `{label}` travel (m) | `{label}` push / transit (m) |"
+            );
+            rule.push_str(" --- | --- |");
+        }
+        let _ = writeln!(md, "{head}\n{rule}");
+        for &n in sizes {
+            let mut row = format!("| {n} |");
+            for k in 0..v.cols.len() {
+                let t = v.show(k, family, n, &|s| with_n(&s.cell.travel_m, 2));
+                let split = v.show(k, family, n, &|s| {
+                    if s.push_travel_m.n == 0 {
+                        "–".into()
+                    } else {
+                        format!("{:.2} / {:.2}", s.push_travel_m.mean, s.transit_m.mean)
+                    }
+                });
+                let _ = write!(row, " {t} | {split} |");
+            }
+            let _ = writeln!(md, "{row}");
+        }
+        md.push('\n');
+        let checks: Vec<String> = ["mono-nrs", "plrs", "krrt"]
+            .iter()
+            .filter_map(|b| {
+                v.below(family, sizes, "nrs", b, &travel)
+                    .map(|(k, m)| format!("below `{b}`'s at {k} of {m} sizes"))
+            })
+            .collect();
+        if !checks.is_empty() {
+            let _ = writeln!(
+                md,
+                "corral: `nrs`'s mean travel is {}.\n",
+                checks.join(", ")
+            );
+        }
+        write_chart(
+            &v.size_chart(
+                family,
+                sizes,
+                &format!("Fig. 5: end-effector travel, {family} (band: +/- 1 std)"),
+                "travel (m)",
+                &travel,
+            ),
+            out,
+            &format!("nrs-fig5-travel-{family}"),
+            md,
+            files,
+        )?;
+    }
+    // success in Γ and in the model
+    let _ = writeln!(
+        md,
+        "### Success rates\n\nEach cell: success in Γ (the goal holds on the true final \
+         arrangement and the robot observed it; successes / trials) / success in the model \
+         (the first planning cycle's plan reached the goal in the planner's own model; NRS \
+         plans open loop) / objects placed within 1 cm and 10° of their goal pose (the \
+         paper's simulation criterion, mean share over all trials). The paper: {}.\n",
+        paper::nrs::SIM_SUCCESS_CLAIM
+    );
+    v.size_table(md, &v.families, "Γ / model / placed", &|s| {
+        format!(
+            "{} ({}/{}) / {} / {}",
+            pct(&s.cell),
+            s.cell.successes,
+            s.cell.trials,
+            s.model_pct()
+                .map(|p| format!("{p:.0} %"))
+                .unwrap_or("–".into()),
+            if s.placed_sim_pct.n > 0 {
+                format!("{:.0} %", s.placed_sim_pct.mean)
+            } else {
+                "–".into()
+            }
+        )
+    });
+    // Table I
+    let box_sizes: Vec<u32> = v
+        .families
+        .iter()
+        .find(|f| f.0 == "inside-box")
+        .map(|f| {
+            f.1.iter()
+                .copied()
+                .filter(|n| NRS_INSIDE_BOX_SIZES.contains(n))
+                .collect()
+        })
+        .unwrap_or_default();
+    if !box_sizes.is_empty() {
+        let _ = writeln!(
+            md,
+            "### Table I: placement by position and rotation (inside-box, 2–7 objects)\n\n\
+             Share of objects whose true final pose is within 2 cm (position) and within 15° \
+             (rotation) of its goal pose, mean ± std over all trials of inside-box with {} \
+             objects pooled. The paper's values are from the real robot (96 scenes, its \
+             vision's pose errors); corral's come from Γ's randomised friction and mass and \
+             observation noise. The paper: {}.\n",
+            box_sizes
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            paper::nrs::TABLE1_CLAIM
+        );
+        let _ = writeln!(
+            md,
+            "| method | config | trials | position (paper, real robot) | rotation (paper, real robot) | position (corral, Γ) | rotation (corral, Γ) |\n| --- | --- | --- | --- | --- | --- | --- |"
+        );
+        let pooled = |k: usize| -> Vec<&TrialRecord> {
+            box_sizes
+                .iter()
+                .filter_map(|&n| v.trials(k, "inside-box", n))
+                .flatten()
+                .copied()
+                .collect()
+        };
+        let paper_pct = |p: (f64, f64)| format!("{:.1} % (± {:.1})", p.0, p.1);
+        for (k, (_, _, label)) in v.cols.iter().enumerate() {
+            let trials = pooled(k);
+            if trials.is_empty() {
+                continue;
+            }
+            let s = NrsStats::of(&trials);
+            let row = paper::nrs::table1(&v.planners[k]);
+            let _ = writeln!(
+                md,
+                "| {} | `{label}` | {} | {} | {} | {} | {} |",
+                row.map(|r| r.method).unwrap_or("–"),
+                trials.len(),
+                row.map(|r| paper_pct(r.position_pct)).unwrap_or("–".into()),
+                row.map(|r| paper_pct(r.rotation_pct)).unwrap_or("–".into()),
+                pct_pm(&s.position_pct),
+                pct_pm(&s.rotation_pct),
+            );
+        }
+        md.push('\n');
+        let _ = writeln!(md, "Per size (corral, Γ): position / rotation.\n");
+        v.size_table(
+            md,
+            &[("inside-box", box_sizes.clone())],
+            "position / rotation",
+            &|s| {
+                if s.position_pct.n == 0 {
+                    "–".into()
+                } else {
+                    format!(
+                        "{:.1} % / {:.1} %",
+                        s.position_pct.mean, s.rotation_pct.mean
+                    )
+                }
+            },
+        );
+    }
+    // Fig. 6
+    let exec = |s: &NrsStats| s.cell.execution_time_s;
+    let _ = writeln!(
+        md,
+        "### Fig. 6: execution time\n\nSimulated robot time (s: pushing, transit, lifting) \
+         per planner and number of objects. The paper (Fig. 6: the real robot on inside-box \
+         with 2–7 objects): {}.\n",
+        paper::nrs::FIG6_CLAIM
+    );
+    v.size_table(md, &v.families, "execution (s)", &|s| {
+        with_n(&s.cell.execution_time_s, 1)
+    });
+    for (family, sizes) in &v.families {
+        write_chart(
+            &v.size_chart(
+                family,
+                sizes,
+                &format!("Fig. 6: execution time, {family} (band: +/- 1 std)"),
+                "execution time (s)",
+                &exec,
+            ),
+            out,
+            &format!("nrs-fig6-execution-{family}"),
+            md,
+            files,
+        )?;
+    }
+    // planning time
+    let _ = writeln!(
+        md,
+        "### Planning time\n\nTotal planner wall time per trial (s), per planner and number \
+         of objects (the paper does not report it; its limit is 10 minutes per task).\n"
+    );
+    v.size_table(md, &v.families, "planning (s)", &|s| {
+        with_n(&s.cell.planning_time_s, 2)
+    });
+    Ok(())
+}
+
 fn experiments_table(exps: &[Experiment], trials: &[(i64, i64, TrialRecord)], md: &mut String) {
     let _ = writeln!(
         md,
@@ -962,6 +1458,7 @@ pub fn write_report(db: &ResultsDb, out: &Path) -> Result<ReportSummary, BenchEr
     fig11(&cells, &mut md);
     let f9 = fig9(&cells, &mut md);
     scenes(&cells, &mut md, &packing_factor);
+    nrs_section(&cells, out, &mut md, &mut files)?;
     all_cells(&cells, &mut md);
     failures(&cells, &mut md);
     let _ = writeln!(md, "## Plots\n");
@@ -1013,6 +1510,250 @@ mod tests {
         assert_eq!(fig9_point("ocp s_max=500 p_astar=0.8"), Some((500, 0.8)));
         assert_eq!(fig9_point("ocp"), None);
         assert_eq!(fig9_point("ocp s_max=20 p_astar=0 sigma=1"), None);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn nrs_trial(
+        task: &str,
+        planner: &str,
+        trial: u32,
+        success: bool,
+        travel: (f64, f64),
+        exec_s: f64,
+        plan_s: f64,
+        placed: (u64, u64, u64, u64),
+        model: Option<bool>,
+    ) -> TrialRecord {
+        TrialRecord {
+            suite: "nrs-paper".into(),
+            task: task.into(),
+            config: planner.into(),
+            planner: planner.into(),
+            trial,
+            seed: trial as u64,
+            arrangement: "per-trial".into(),
+            success,
+            status: if success { "goal" } else { "planning-budget" }.into(),
+            planning_budget_s: Some(600.0),
+            execution_budget_s: Some(900.0),
+            planning_time_s: Some(plan_s),
+            planning_time_per_action_s: Some(plan_s / 4.0),
+            execution_time_s: Some(exec_s),
+            actions: Some(4),
+            pushes: Some(4),
+            travel_m: Some(travel.0 + travel.1),
+            objects_at_goal: Some(placed.3),
+            objects: Some(placed.0),
+            cycles: Some(1),
+            model_gap_m: Some(0.005),
+            final_heuristic: Some(0.0),
+            wall_time_s: plan_s + 1.0,
+            crash_message: None,
+            at_goal_series: Vec::new(),
+            model_success: model,
+            goal_pose_objects: Some(placed.0),
+            placed_position_2cm: Some(placed.1),
+            placed_rotation_15deg: Some(placed.2),
+            placed_1cm_10deg: Some(placed.3),
+            push_travel_m: Some(travel.0),
+            transit_m: Some(travel.1),
+        }
+    }
+
+    #[test]
+    fn nrs_task_names() {
+        assert_eq!(nrs_point("nrs/open-space-12"), Some(("open-space", 12)));
+        assert_eq!(nrs_point("nrs/inside-box-7"), Some(("inside-box", 7)));
+        assert_eq!(nrs_point("nrs/tabletop-x"), None);
+        assert_eq!(nrs_point("nrs/elsewhere-3"), None);
+        assert_eq!(nrs_point("test/nrs-2"), None);
+        assert_eq!(nrs_point(&nrs_task("tabletop", 4)), Some(("tabletop", 4)));
+    }
+
+    #[test]
+    fn paper_000_section_from_a_synthetic_database() {
+        let dir = std::env::temp_dir().join(format!("corral-nrs-report-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let db = ResultsDb::open(&dir.join("r.sqlite")).unwrap();
+        let e = db
+            .insert_experiment(&Experiment {
+                id: 0,
+                suite: "nrs-paper".into(),
+                version: "0".into(),
+                git_commit: "unknown".into(),
+                host: "h".into(),
+                cpu: "c".into(),
+                threads: 1,
+                date: "2026-01-01T00:00:00Z".into(),
+                parameters: "{}".into(),
+            })
+            .unwrap();
+        let os = "nrs/open-space-2";
+        let ib = "nrs/inside-box-3";
+        let trials = [
+            // open-space, 2 objects: NRS travels 1 and 3 m, mono-NRS 4 m (and fails once)
+            nrs_trial(
+                os,
+                "nrs",
+                0,
+                true,
+                (0.4, 0.6),
+                30.0,
+                1.0,
+                (2, 2, 2, 2),
+                Some(true),
+            ),
+            nrs_trial(
+                os,
+                "nrs",
+                1,
+                true,
+                (1.0, 2.0),
+                50.0,
+                3.0,
+                (2, 2, 2, 1),
+                Some(false),
+            ),
+            nrs_trial(
+                os,
+                "mono-nrs",
+                0,
+                true,
+                (2.5, 1.5),
+                70.0,
+                2.0,
+                (2, 2, 2, 2),
+                Some(true),
+            ),
+            nrs_trial(
+                os,
+                "mono-nrs",
+                1,
+                false,
+                (9.0, 1.0),
+                99.0,
+                600.0,
+                (2, 0, 0, 0),
+                None,
+            ),
+            // inside-box, 3 objects: Table I shares
+            nrs_trial(
+                ib,
+                "nrs",
+                0,
+                true,
+                (1.0, 1.0),
+                40.0,
+                5.0,
+                (3, 3, 3, 3),
+                Some(true),
+            ),
+            nrs_trial(
+                ib,
+                "nrs",
+                1,
+                true,
+                (1.0, 2.0),
+                60.0,
+                7.0,
+                (3, 2, 3, 2),
+                Some(true),
+            ),
+            nrs_trial(
+                ib,
+                "plrs",
+                0,
+                false,
+                (3.0, 3.0),
+                90.0,
+                9.0,
+                (3, 1, 0, 0),
+                Some(false),
+            ),
+        ];
+        for t in &trials {
+            let c = db.config_id(&t.config, &t.planner, "[]", "{}").unwrap();
+            db.insert_trial(e, c, t).unwrap();
+        }
+        let out = dir.join("report");
+        let summary = write_report(&db, &out).unwrap();
+        let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+        for needle in [
+            "## Paper 000 (NRS)",
+            "### Fig. 5: end-effector travel",
+            "#### Fig. 5: open-space",
+            // NRS first, then mono-NRS, then plRS (no open-space trials: –)
+            "| objects | `nrs` travel (m) | `nrs` push / transit (m) | `mono-nrs` travel (m) |",
+            "| 2 | 2.00 ± 1.41 (n = 2) | 0.70 / 1.30 | 4.00 ± 0.00 (n = 1) | 2.50 / 1.50 | – | – |",
+            "corral: `nrs`'s mean travel is below `mono-nrs`'s at 1 of 1 sizes.",
+            "![nrs-fig5-travel-open-space](nrs-fig5-travel-open-space.svg)",
+            "NRS travels less than mono-NRS and plRS",
+            "### Success rates",
+            "| open-space | 2 | 100 % (2/2) / 50 % / 75 % | 50 % (1/2) / 100 % / 50 % | – |",
+            "| inside-box | 3 | 100 % (2/2) / 100 % / 83 % | – | 0 % (0/1) / 0 % / 0 % |",
+            "### Table I: placement by position and rotation (inside-box, 2–7 objects)",
+            "| NRS | `nrs` | 2 | 88.0 % (± 5.6) | 86.1 % (± 8.2) | 83.3 % (± 23.6) | 100.0 % (± 0.0) |",
+            "| plRS [2] | `plrs` | 1 | 85.2 % (± 10.9) | 82.4 % (± 12.2) | 33.3 % (± 0.0) | 0.0 % (± 0.0) |",
+            "| inside-box | 3 | 83.3 % / 100.0 % | – | 33.3 % / 0.0 % |",
+            "### Fig. 6: execution time",
+            "| open-space | 2 | 40.0 ± 14.1 (n = 2) | 70.0 ± 0.0 (n = 1) | – |",
+            "| inside-box | 3 | 50.0 ± 14.1 (n = 2) | – | – |",
+            "![nrs-fig6-execution-inside-box](nrs-fig6-execution-inside-box.svg)",
+            "### Planning time",
+            "| open-space | 2 | 2.00 ± 1.41 (n = 2) | 2.00 ± 0.00 (n = 1) | – |",
+            "| inside-box | 3 | 6.00 ± 1.41 (n = 2) | – | – |",
+        ] {
+            assert!(md.contains(needle), "report lacks {needle:?}:\n{md}");
+        }
+        // mono-NRS has no inside-box trials, so no Table I row; no tabletop trials, no plot
+        assert!(!md.contains("| mono-NRS |"), "{md}");
+        assert!(!md.contains("Kinodynamic RRT"), "{md}");
+        assert!(!md.contains("#### Fig. 5: tabletop"), "{md}");
+        for f in [
+            "nrs-fig5-travel-open-space",
+            "nrs-fig5-travel-inside-box",
+            "nrs-fig6-execution-open-space",
+            "nrs-fig6-execution-inside-box",
+        ] {
+            assert!(summary.files.contains(&format!("{f}.svg")), "{f}");
+            let png = std::fs::read(out.join(format!("{f}.png"))).unwrap();
+            assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}.png");
+            let svg = std::fs::read_to_string(out.join(format!("{f}.svg"))).unwrap();
+            assert!(svg.contains("nrs"), "{f}.svg");
+            // one line per planner with successes there
+            assert_eq!(
+                svg.contains("mono-nrs"),
+                f.ends_with("open-space"),
+                "{f}.svg"
+            );
+        }
+        assert!(!out.join("nrs-fig5-travel-tabletop.svg").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn no_paper_000_section_without_its_tasks() {
+        let t = nrs_trial(
+            "test/sort-4",
+            "ocp",
+            0,
+            true,
+            (1.0, 1.0),
+            1.0,
+            1.0,
+            (0, 0, 0, 0),
+            None,
+        );
+        let mut cells: Cells = BTreeMap::new();
+        cells
+            .entry((t.suite.clone(), t.task.clone(), t.config.clone()))
+            .or_default()
+            .push(&t);
+        let mut md = String::new();
+        let mut files = Vec::new();
+        nrs_section(&cells, Path::new("/nonexistent"), &mut md, &mut files).unwrap();
+        assert!(md.is_empty() && files.is_empty());
     }
 
     #[test]

@@ -114,7 +114,40 @@ fn blank_record(spec: &TrialSpec, status: &str, wall: f64) -> TrialRecord {
         wall_time_s: wall,
         crash_message: None,
         at_goal_series: Vec::new(),
+        model_success: None,
+        goal_pose_objects: None,
+        placed_position_2cm: None,
+        placed_rotation_15deg: None,
+        placed_1cm_10deg: None,
+        push_travel_m: None,
+        transit_m: None,
     }
+}
+
+/// How many `[position error m, rotation error rad]` pairs are within both `position_m` and
+/// `rotation_rad` (a bound of infinity ignores that error).
+pub fn placed_within(errors: &[[f64; 2]], position_m: f64, rotation_rad: f64) -> u64 {
+    errors
+        .iter()
+        .filter(|[p, r]| p.abs() <= position_m && r.abs() <= rotation_rad)
+        .count() as u64
+}
+
+/// Paper 000's placement counts of a run's goal-pose errors: (objects with a goal pose,
+/// within 2 cm, within 15°, within 1 cm and 10°); all `None` when no object has a goal pose.
+pub fn placement_counts(
+    errors: &[[f64; 2]],
+) -> (Option<u64>, Option<u64>, Option<u64>, Option<u64>) {
+    use crate::paper::nrs::*;
+    if errors.is_empty() {
+        return (None, None, None, None);
+    }
+    (
+        Some(errors.len() as u64),
+        Some(placed_within(errors, TABLE1_POSITION_M, f64::INFINITY)),
+        Some(placed_within(errors, f64::INFINITY, TABLE1_ROTATION_RAD)),
+        Some(placed_within(errors, SIM_POSITION_M, SIM_ROTATION_RAD)),
+    )
 }
 
 /// A record for a trial that produced no run (a crash or a setup error).
@@ -186,6 +219,8 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
         .unwrap_or_else(|| format!("{:?}", r.stop));
+    let (goal_poses, within_2cm, within_15deg, within_1cm_10deg) =
+        placement_counts(&r.goal_pose_errors);
     TrialRecord {
         success: r.success && r.stop == corral_exec::StopReason::Goal,
         planning_budget_s: Some(budget),
@@ -203,12 +238,20 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         model_gap_m: Some(r.model_gap_m),
         final_heuristic: Some(r.final_heuristic),
         at_goal_series: series,
+        model_success: Some(r.model_success),
+        goal_pose_objects: goal_poses,
+        placed_position_2cm: within_2cm,
+        placed_rotation_15deg: within_15deg,
+        placed_1cm_10deg: within_1cm_10deg,
+        push_travel_m: Some(r.push_travel_m),
+        transit_m: Some(r.transit_m),
         ..blank_record(spec, &status, t0.elapsed().as_secs_f64())
     }
 }
 
 /// An open-loop trial: the planner's model stands in for the world (`corral plan`'s loop),
-/// success is the goal in the model's final arrangement, actions are the plan's steps.
+/// success is the goal in the model's final arrangement, actions are the plan's steps. The
+/// closed-loop metrics (model success, placement counts, push / transit split) stay unset.
 fn run_in_model(
     spec: &TrialSpec,
     task: &Task,
@@ -223,18 +266,33 @@ fn run_in_model(
     let mut pushes = 0u64;
     let mut travel = 0.0;
     let mut at = None::<corral_core::math::Vec2>;
+    let mut walk = |at: &mut Option<corral_core::math::Vec2>, w: corral_core::math::Vec2| {
+        if let Some(prev) = *at {
+            travel += prev.dist(w);
+        }
+        *at = Some(w);
+    };
     for step in &run.plan.steps {
-        if let PlanStep::Push(u) = &step.step {
-            pushes += 1;
-            if let Some(prev) = at {
-                travel += prev.dist(u.start.position());
+        match &step.step {
+            PlanStep::Push(u) => {
+                pushes += 1;
+                for w in std::iter::once(&u.start).chain(&u.path) {
+                    walk(&mut at, w.position());
+                }
             }
-            let mut p = u.start.position();
-            for w in &u.path {
-                travel += p.dist(w.position());
-                p = w.position();
+            // a policy push travels its planar transit to the dock, then the policy's path
+            PlanStep::PolicyPush(p) => {
+                pushes += 1;
+                for w in p.transit.iter().chain([&p.dock]).chain(&p.ee_path) {
+                    walk(&mut at, w.position());
+                }
             }
-            at = Some(p);
+            PlanStep::Transit(t) => {
+                for w in &t.path {
+                    walk(&mut at, w.position());
+                }
+            }
+            PlanStep::Motion(_) => {}
         }
     }
     let actions = run
@@ -574,6 +632,21 @@ mod tests {
         assert_eq!(r.status, "deadline", "{r:?}");
         assert!(!r.success);
         assert!(r.wall_time_s < 5.0);
+    }
+
+    #[test]
+    fn placements_count_objects_within_the_papers_thresholds() {
+        let deg = std::f64::consts::PI / 180.0;
+        let e = [
+            [0.005, 5.0 * deg],  // within everything
+            [0.015, 5.0 * deg],  // 2 cm and 15°, not 1 cm
+            [0.019, 12.0 * deg], // 2 cm and 15°, neither 1 cm nor 10°
+            [0.03, 1.0 * deg],   // rotation only
+            [0.008, 20.0 * deg], // position only
+        ];
+        assert_eq!(placement_counts(&e), (Some(5), Some(4), Some(4), Some(1)));
+        assert_eq!(placement_counts(&[]), (None, None, None, None));
+        assert_eq!(placed_within(&e, 0.02, 10.0 * deg), 2);
     }
 
     #[test]

@@ -198,6 +198,32 @@ pub const PARAMS_PLANNING_BUDGET_S: f64 = 600.0;
 /// Planning budget of a benchmark-scene trial (s): Sec. VIII budgets execution time only.
 pub const SCENES_PLANNING_BUDGET_S: f64 = 600.0;
 
+/// Numbers of objects of the `nrs/open-space-N` tasks of the `nrs-paper` suite (paper 000,
+/// Fig. 5: a 2 m × 2 m workspace without obstacles).
+pub const NRS_OPEN_SPACE_SIZES: [u32; 8] = [2, 4, 6, 8, 10, 15, 20, 30];
+/// Numbers of objects of the `nrs/tabletop-N` tasks (paper 000, Fig. 5).
+pub const NRS_TABLETOP_SIZES: [u32; 5] = [2, 4, 6, 8, 10];
+/// Numbers of objects of the `nrs/inside-box-N` tasks (paper 000, Fig. 5, Fig. 6 and
+/// Table I: bins with two to seven objects).
+pub const NRS_INSIDE_BOX_SIZES: [u32; 6] = [2, 3, 4, 5, 6, 7];
+/// The task families of paper 000 with their sizes, in the paper's order.
+pub const NRS_FAMILIES: [(&str, &[u32]); 3] = [
+    ("open-space", &NRS_OPEN_SPACE_SIZES),
+    ("tabletop", &NRS_TABLETOP_SIZES),
+    ("inside-box", &NRS_INSIDE_BOX_SIZES),
+];
+/// The planners paper 000 compares (Sec. V-A): NRS, its one-object-per-push variant
+/// mono-NRS, plRS [2] extended to pushing, and NRS with kinodynamic RRT [25] as PUSH.
+pub const NRS_PLANNERS: [&str; 4] = ["nrs", "mono-nrs", "plrs", "krrt"];
+/// Planning budget of an `nrs-paper` trial (s): "The time limit for all methods is set to
+/// 10 minutes per task" (paper 000 Sec. V-C).
+pub const NRS_PLANNING_BUDGET_S: f64 = 600.0;
+
+/// The catalog name of an `nrs-paper` task, e.g. `nrs/open-space-12`.
+pub fn nrs_task(family: &str, n: u32) -> String {
+    format!("nrs/{family}-{n}")
+}
+
 /// The configuration name of one parameter-study cell.
 pub fn fig9_config(s_max: u32, p_astar: f64) -> PlannerConfig {
     PlannerConfig::with(
@@ -207,12 +233,13 @@ pub fn fig9_config(s_max: u32, p_astar: f64) -> PlannerConfig {
 }
 
 /// Names of the built-in suites.
-pub const SUITE_NAMES: [&str; 5] = [
+pub const SUITE_NAMES: [&str; 6] = [
     "smoke",
     "ocp-paper",
     "ocp-params",
     "benchmark-scenes",
     "shapes",
+    "nrs-paper",
 ];
 
 /// A built-in suite by name.
@@ -293,6 +320,29 @@ pub fn builtin(name: &str) -> Result<Suite, BenchError> {
                 SuiteTask::per_trial("shapes/mixed"),
             ],
             configs: ocp,
+            trials: 20,
+        },
+        "nrs-paper" => Suite {
+            name: name.into(),
+            description: "Paper 000 Sec. V (Song and Boularias, nested rearrangement search): \
+                          open-space N in {2..30}, tabletop N in {2..10}, inside-box N in \
+                          {2..7}, a random scene per trial, 10 min planning limit; NRS, \
+                          mono-NRS, plRS and kinodynamic RRT (Fig. 5 travel, Fig. 6 \
+                          execution time, Table I placement)."
+                .into(),
+            tasks: NRS_FAMILIES
+                .iter()
+                .flat_map(|&(family, sizes)| {
+                    sizes.iter().map(move |&n| {
+                        SuiteTask::per_trial(&nrs_task(family, n))
+                            .planning_budget(NRS_PLANNING_BUDGET_S)
+                    })
+                })
+                .collect(),
+            configs: NRS_PLANNERS
+                .iter()
+                .map(|p| PlannerConfig::plain(p))
+                .collect(),
             trials: 20,
         },
         other => {
@@ -528,12 +578,41 @@ mod tests {
             assert!(!s.tasks.is_empty() && !s.configs.is_empty() && s.trials > 0);
         }
         assert_eq!(builtin("ocp-params").unwrap().configs.len(), 25);
+        let nrs = builtin("nrs-paper").unwrap();
+        assert_eq!(nrs.tasks.len(), 8 + 5 + 6);
+        assert_eq!(nrs.trials, 20);
+        assert!(nrs
+            .tasks
+            .iter()
+            .all(|t| t.arrangement == Arrangement::PerTrial
+                && t.planning_budget_s == Some(600.0)
+                && t.execution_budget_s.is_none()));
+        assert_eq!(nrs.tasks[0].task, "nrs/open-space-2");
+        assert_eq!(nrs.tasks[7].task, "nrs/open-space-30");
+        assert_eq!(nrs.tasks[8].task, "nrs/tabletop-2");
+        assert_eq!(nrs.tasks[18].task, "nrs/inside-box-7");
+        let names: Vec<&str> = nrs.configs.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["nrs", "mono-nrs", "plrs", "krrt"]);
+        assert!(nrs
+            .configs
+            .iter()
+            .all(|c| c.world == TrialWorld::ClosedLoop));
         assert!(matches!(
             builtin("nope"),
             Err(BenchError::UnknownSuite { .. })
         ));
         let only = trial_specs(&builtin("smoke").unwrap(), 3, None, Some(1), None);
         assert!(only.iter().all(|t| t.trial == 1) && only.len() == 2);
+    }
+
+    #[test]
+    fn nrs_paper_tasks_are_in_the_catalog() {
+        for t in builtin("nrs-paper").unwrap().tasks {
+            let task = corral_core::task::Task::load(&t.task, Some(1))
+                .unwrap_or_else(|e| panic!("{}: {e}", t.task));
+            let n: usize = t.task.rsplit('-').next().unwrap().parse().unwrap();
+            assert_eq!(task.len(), n, "{}", t.task);
+        }
     }
 
     #[test]

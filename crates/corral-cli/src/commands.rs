@@ -308,6 +308,7 @@ fn plan_json(
             _ => None,
         })
         .collect();
+    let policy_pushes = policy_pushes_json(plan);
     json!({
         "task": task.name, "task_seed": task.seed, "planner": planner, "seed": seed,
         "params": params.iter().map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone()))).collect::<serde_json::Map<_, _>>(),
@@ -317,7 +318,28 @@ fn plan_json(
         "final": run.final_state.poses.iter().map(|q| [q.x, q.y, q.theta]).collect::<Vec<_>>(),
         "object_ids": task.objects.iter().map(|o| o.id.0).collect::<Vec<_>>(),
         "motions": motions,
+        "policy_pushes": policy_pushes,
     })
+}
+
+/// The policy pushes of a plan (NRS and its variants) as JSON: chain (rear first), docking
+/// pose, transit, the front object's waypoints and the end-effector path in the model.
+pub fn policy_pushes_json(plan: &Plan) -> Vec<serde_json::Value> {
+    let arr = |p: &corral_core::math::Pose2| [p.x, p.y, p.theta];
+    plan.steps
+        .iter()
+        .filter_map(|s| match &s.step {
+            PlanStep::PolicyPush(p) => Some(json!({
+                "chain": p.chain.iter().map(|o| o.0).collect::<Vec<_>>(),
+                "dock": arr(&p.dock),
+                "transit": p.transit.iter().map(arr).collect::<Vec<_>>(),
+                "path": p.path.iter().map(arr).collect::<Vec<_>>(),
+                "ee_path": p.ee_path.iter().map(arr).collect::<Vec<_>>(),
+                "predicted": s.predicted.as_ref().map(|q| q.poses.iter().map(arr).collect::<Vec<_>>()),
+            })),
+            _ => None,
+        })
+        .collect()
 }
 
 pub fn plan(a: PlanArgs) -> Result<()> {
@@ -370,7 +392,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
     if a.json {
         let v = json!({
             "task": task.name, "planner": a.planner, "seed": seed, "budget_s": budget_s,
-            "goal_reached": run.goal_reached, "status": run.status, "motions": run.plan.motions(),
+            "goal_reached": run.goal_reached, "status": run.status, "motions": run.plan.motions(), "pushes": run.plan.pushes(),
             "planning_time_s": run.planning_time_s, "nodes": run.counters.nodes, "cycles": run.cycles,
             "rollouts": run.counters.rollouts, "heuristic": run.heuristic, "objects_at_goal": report.objects_at_goal(),
             "objects": task.len(), "message": run.message,

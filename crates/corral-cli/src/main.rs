@@ -2,6 +2,7 @@
 
 mod bench;
 mod commands;
+mod mdp;
 mod render;
 mod run;
 mod serve;
@@ -40,6 +41,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Write Markdown tables (with the papers' numbers) and plots from a results database.
     Report(bench::ReportArgs),
+    /// Paper 000's MDP pushing policy: `train` a lookup table, `show` a policy file's header.
+    #[command(subcommand)]
+    Mdp(mdp::MdpCommand),
 }
 
 fn main() {
@@ -54,6 +58,7 @@ fn main() {
         Command::Planners(a) => commands::planners(a),
         Command::Bench(a) => bench::bench(a),
         Command::Report(a) => bench::report(a),
+        Command::Mdp(c) => mdp::mdp(c),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -53,6 +53,29 @@ pub fn plan_frames(
             state = step.predicted.clone().unwrap_or(r.state);
             continue;
         }
+        // a policy push (NRS): its end-effector path in the planner's model and the
+        // arrangement it predicts
+        if let PlanStep::PolicyPush(p) = &step.step {
+            pushes += 1;
+            let mut f = Frame::new(step.predicted.clone().unwrap_or_else(|| state.clone()))
+                .with_caption(format!(
+                    "push {pushes}/{}  chain {:?}",
+                    plan.pushes(),
+                    p.chain.iter().map(|o| o.0).collect::<Vec<_>>()
+                ));
+            f.active = p.chain.last().and_then(|id| task.index_of(*id));
+            f.path = p
+                .transit
+                .iter()
+                .chain(&p.ee_path)
+                .map(|w| w.position())
+                .collect();
+            frames.push(f);
+            if let Some(s) = &step.predicted {
+                state = s.clone();
+            }
+            continue;
+        }
         let PlanStep::Motion(m) = &step.step else {
             continue;
         };

@@ -273,6 +273,7 @@ impl Service {
                         start: &s,
                         seed: self.seed,
                         cycle: self.cycle,
+                        pusher: None,
                     },
                     &Budget::seconds(budget_s),
                     &mut (),
@@ -299,9 +300,12 @@ impl Service {
                         _ => None,
                     })
                     .collect();
+                // NRS and its variants plan policy pushes: the robot docks behind the chain
+                // and runs the pushing policy so the front object follows `path`
+                let policy_pushes = crate::commands::policy_pushes_json(&out.plan);
                 Ok(json!({
                     "status": out.status, "goal_reached": self.task.goal.satisfied(&self.task, &end), "motions": motions,
-                    "robot_pushes": robot_pushes,
+                    "robot_pushes": robot_pushes, "policy_pushes": policy_pushes,
                     "planning_time_s": t0.elapsed().as_secs_f64(), "heuristic": out.heuristic, "message": out.message,
                 }))
             }

@@ -80,6 +80,11 @@ fn smoke_suite_resume_shards_merge_and_report() {
         assert!(t.actions.unwrap() > 0 && t.pushes.unwrap() >= t.actions.unwrap());
         assert!(t.planning_time_s.unwrap() > 0.0 && t.execution_time_s.unwrap() > 0.0);
         assert!(t.crash_message.is_none());
+        // paper 000's columns: filled by every closed-loop run; sort-4's goals are regions,
+        // not poses, so there are no placement counts
+        assert!(t.model_success.is_some(), "{t:?}");
+        let (push, transit) = (t.push_travel_m.unwrap(), t.transit_m.unwrap());
+        assert!((push + transit - t.travel_m.unwrap()).abs() < 1e-9, "{t:?}");
         // the Fig. 14 series runs from the start to a complete arrangement
         assert_eq!(t.at_goal_series.first().unwrap().0, 0.0);
         assert_eq!(t.at_goal_series.last().unwrap().1, 1.0);
@@ -245,6 +250,9 @@ fn bench_list_and_dry_run() {
         "benchmark-scenes",
         "ocp s_max=500 p_astar=1",
         "bench/scene-3",
+        "nrs-paper",
+        "nrs/inside-box-7",
+        "mono-nrs",
     ] {
         assert!(out.contains(n), "{n} missing:\n{out}");
     }
@@ -260,4 +268,19 @@ fn bench_list_and_dry_run() {
     ]);
     assert_eq!(code, 0);
     assert_eq!(out.lines().count(), 10, "{out}");
+    // paper 000: 8 + 5 + 6 sizes × NRS, mono-NRS, plRS, kinodynamic RRT
+    let (code, out, err) = corral(&[
+        "bench",
+        "--suite",
+        "nrs-paper",
+        "--trials",
+        "1",
+        "--dry-run",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 19 * 4, "{out}");
+    assert!(
+        out.contains("nrs/open-space-30") && out.contains("krrt"),
+        "{out}"
+    );
 }

@@ -32,6 +32,18 @@ pub enum TaskError {
         /// What is wrong and how to fix it.
         message: String,
     },
+    /// A sized catalog family (`nrs/open-space-N`, …) asked for a size it does not have.
+    #[error("`{name}`: the catalog family `{family}-N` takes N (the number of objects) from {min} to {max}; ask for e.g. `{family}-{max}`")]
+    CatalogSize {
+        /// What was asked for.
+        name: String,
+        /// The family, e.g. `nrs/open-space`.
+        family: String,
+        /// Smallest N.
+        min: u32,
+        /// Largest N.
+        max: u32,
+    },
     /// Neither a file nor a catalog name.
     #[error("`{name}` is neither a task file nor a catalog name; catalog names are: {}", known.join(", "))]
     NotFound {

@@ -50,6 +50,31 @@ pub struct Transit {
     pub lifted: bool,
 }
 
+/// A push executed by a closed-loop pushing policy (paper 000's PUSH, Alg. 6): the
+/// end-effector reaches a docking pose behind the chain's rear object, then the policy drives
+/// it so that the chain's front object follows `path`, one small horizon per waypoint.
+///
+/// A chain of one object is a single push; longer chains are nested pushes (Alg. 3): the
+/// rear object pushes the next one, and so on to the front.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PolicyPush {
+    /// The pushed objects in chain order, rear (touching the end-effector) first and the
+    /// front object last (paper 000's list L).
+    pub chain: Vec<ObjectId>,
+    /// The end-effector's path to the docking pose, planned in the planner's model: a
+    /// collision-free planar path where the task forbids lifting, otherwise the straight
+    /// lifted move (then just the docking pose).
+    pub transit: Vec<Pose2>,
+    /// Docking pose of the end-effector, behind the rear object.
+    pub dock: Pose2,
+    /// The front object's waypoints π(t + 1/H), t = 0, 1/H, …; the last is where the push
+    /// must bring it.
+    pub path: Vec<Pose2>,
+    /// The end-effector poses the policy produced in the planner's model (for rendering and
+    /// travel; execution re-runs the policy on observations).
+    pub ee_path: Vec<Pose2>,
+}
+
 /// One step of a plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
@@ -60,6 +85,8 @@ pub enum PlanStep {
     Push(RobotPush),
     /// Pusher transit.
     Transit(Transit),
+    /// A push (possibly nested) by a closed-loop pushing policy.
+    PolicyPush(PolicyPush),
 }
 
 /// A step with the arrangement the planner's model predicts after it.
@@ -101,11 +128,11 @@ impl Plan {
             .filter(|s| matches!(s.step, PlanStep::Motion(_)))
             .count()
     }
-    /// Number of robot pushes.
+    /// Number of robot pushes (planned pushes and policy pushes).
     pub fn pushes(&self) -> usize {
         self.steps
             .iter()
-            .filter(|s| matches!(s.step, PlanStep::Push(_)))
+            .filter(|s| matches!(s.step, PlanStep::Push(_) | PlanStep::PolicyPush(_)))
             .count()
     }
     /// The object motions in order.

@@ -23,6 +23,10 @@ pub struct Problem<'a> {
     pub seed: u64,
     /// Index of this planning cycle in a closed loop (0 for the first).
     pub cycle: u64,
+    /// The end-effector's pose, when the caller knows it (a closed loop does; planners
+    /// whose cost includes the end-effector's travel, such as NRS, start from it). `None`:
+    /// the planner assumes the robot's home pose.
+    pub pusher: Option<crate::math::Pose2>,
 }
 
 /// A termination condition: wall-clock deadline, expansion and simulation-step caps, and an

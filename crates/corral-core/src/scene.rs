@@ -333,6 +333,26 @@ impl Obstacle {
     }
 }
 
+/// How the pusher gets from the end of one push to the start of the next (the task file's
+/// top-level `transit`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TransitMode {
+    /// The pusher lifts above the table and moves in a straight line (paper 002 Sec. VII).
+    #[default]
+    Lifted,
+    /// The pusher stays on the table between pushes and moves along collision-free planar
+    /// paths (paper 000's TRANSIT); planners plan those paths.
+    Planar,
+}
+
+impl TransitMode {
+    /// Whether this is the default, [`TransitMode::Lifted`].
+    pub fn is_lifted(&self) -> bool {
+        *self == TransitMode::Lifted
+    }
+}
+
 /// The robot's pusher (end-effector footprint on the table).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]

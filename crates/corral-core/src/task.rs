@@ -9,7 +9,8 @@ use crate::goal::{ClusterGoal, Goal, GoalTerm, PoseTarget, Region, RegionGroup, 
 use crate::math::{Pose2, Vec2};
 use crate::rng::{stream, stream_with, Stream};
 use crate::scene::{
-    Class, ClassId, Object, ObjectId, Obstacle, Part, Primitive, Pusher, Shape, State, Workspace,
+    Class, ClassId, Object, ObjectId, Obstacle, Part, Primitive, Pusher, Shape, State, TransitMode,
+    Workspace,
 };
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -51,6 +52,13 @@ pub struct TaskSpec {
     /// Planning budget the source paper uses for this task (s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub budget_s: Option<f64>,
+    /// How the pusher moves between pushes: `"lifted"` (default) or `"planar"`.
+    #[serde(default, skip_serializing_if = "TransitMode::is_lifted")]
+    pub transit: TransitMode,
+    /// Where the pusher's centre may be, `[[xmin, ymin], [xmax, ymax]]` (default: the whole
+    /// table): the robot's reachable region ∩ the camera's field of view.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reachable: Option<[[f64; 2]; 2]>,
     /// The table.
     pub workspace: WorkspaceSpec,
     /// Object classes.
@@ -247,7 +255,78 @@ pub struct GoalSpec {
     /// `[goal.clusters]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clusters: Option<ClusterSpec>,
+    /// `[goal.slots]`: a list of goal poses, one object each.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slots: Option<SlotsSpec>,
+    /// `[goal.random_poses]`: seeded random, non-overlapping goal poses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random_poses: Option<RandomPosesSpec>,
 }
+
+/// How `[goal.slots]` gives each object its slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SlotAssign {
+    /// Once, when the task is built: the one-to-one assignment of objects to slots with the
+    /// least summed distance from the objects' initial positions (paper 000's inside-box).
+    #[default]
+    Nearest,
+    /// The k-th constrained object gets the k-th slot.
+    InOrder,
+}
+
+/// `[goal.slots]`: goal poses that are assigned to the objects once, when the task is built.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlotsSpec {
+    /// Slot poses `[[x, y, theta], …]`, at least one per constrained object.
+    pub poses: Vec<[f64; 3]>,
+    /// `"nearest"` (default) or `"in-order"`.
+    #[serde(default)]
+    pub assign: SlotAssign,
+    /// The constrained object ids (default: every object, in task order).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objects: Option<Vec<u32>>,
+    /// Position tolerance (m, default 0.01).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_tolerance: Option<f64>,
+    /// Rotation tolerance (rad, default 10°).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation_tolerance: Option<f64>,
+}
+
+/// `[goal.random_poses]`: a random goal pose per object, drawn from the task seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RandomPosesSpec {
+    /// Rectangle `[[xmin, ymin], [xmax, ymax]]` the goal footprints lie in (default: the
+    /// inner workspace; clipped to it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<[[f64; 2]; 2]>,
+    /// Least distance between goal footprints, and to obstacles and other goal poses (m,
+    /// default 0.01).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gap: Option<f64>,
+    /// The constrained object ids (default: every object).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objects: Option<Vec<u32>>,
+    /// Position tolerance (m, default 0.01).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_tolerance: Option<f64>,
+    /// Rotation tolerance (rad, default 10°).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation_tolerance: Option<f64>,
+}
+
+/// Default position tolerance of pose goals (m): paper 000's success threshold, 1 cm.
+pub const DEFAULT_POSITION_TOLERANCE: f64 = 0.01;
+/// Default rotation tolerance of pose goals (rad): paper 000's 10°.
+pub const DEFAULT_ROTATION_TOLERANCE: f64 = 10.0 * (std::f64::consts::PI / 180.0);
+/// Default gap between random goal poses (m).
+pub const DEFAULT_GOAL_GAP: f64 = 0.01;
+/// Sub-streams of [`Stream::TaskGeneration`] from this one on draw `[goal.random_poses]`
+/// (one per fresh start), apart from the object placement's (0 and its restarts 1…31).
+const GOAL_SUBSTREAM: u64 = 0x4000_0000;
 
 /// `[[goal.regions]]`: the objects of a class (or listed ids) must lie in these regions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -336,6 +415,11 @@ pub struct Task {
     pub budget_s: Option<f64>,
     /// The robot's pusher.
     pub pusher: Pusher,
+    /// How the pusher moves between pushes.
+    pub transit: TransitMode,
+    /// Where the pusher's centre may be `(min, max)`, if the task limits it (within the
+    /// workspace); see [`Task::pusher_may_be_at`].
+    pub reachable: Option<(Vec2, Vec2)>,
     /// Seed used for generated objects.
     pub seed: u64,
     /// The spec this task was built from.
@@ -878,30 +962,290 @@ impl TaskSpec {
                 mode: r.mode,
             }));
         }
-        if !self.goal.poses.is_empty() {
-            let mut targets = Vec::new();
-            for (k, p) in self.goal.poses.iter().enumerate() {
-                let f = format!("goal.poses[{k}]");
-                let i = index_of(p.object).ok_or_else(|| {
-                    invalid(
-                        format!("{f}.object"),
-                        format!("unknown object id {}", p.object),
-                    )
-                })?;
-                finite(&format!("{f}.pose"), &p.pose)?;
-                let pt = p.position_tolerance.unwrap_or(0.01);
-                let rt = p.rotation_tolerance.unwrap_or(10f64.to_radians());
-                if !(pt > 0.0 && rt > 0.0 && pt.is_finite() && rt.is_finite()) {
-                    return Err(invalid(f, "tolerances must be positive"));
+        // pose goals: `[[goal.poses]]`, `[goal.random_poses]` and `[goal.slots]` make one
+        // term; an object may have one goal pose only
+        let mut posed: BTreeMap<usize, String> = BTreeMap::new();
+        let mut claim = |i: usize, source: String, f: String| -> Result<(), TaskError> {
+            match posed.get(&i) {
+                Some(first) => Err(invalid(
+                    f,
+                    format!(
+                        "object {} already has a goal pose ({first}); give each object one goal pose (list the others in `objects`)",
+                        objects[i].id
+                    ),
+                )),
+                None => {
+                    posed.insert(i, source);
+                    Ok(())
                 }
-                targets.push(PoseTarget {
+            }
+        };
+        let tolerances = |pt: Option<f64>, rt: Option<f64>, f: &str| {
+            let pt = pt.unwrap_or(DEFAULT_POSITION_TOLERANCE);
+            let rt = rt.unwrap_or(DEFAULT_ROTATION_TOLERANCE);
+            if pt > 0.0 && rt > 0.0 && pt.is_finite() && rt.is_finite() {
+                Ok((pt, rt))
+            } else {
+                Err(invalid(
+                    f,
+                    "tolerances must be positive: position_tolerance in metres, rotation_tolerance in radians",
+                ))
+            }
+        };
+        // the objects a slots / random-poses section constrains, as task indices
+        let members_of = |list: &Option<Vec<u32>>, f: &str| -> Result<Vec<usize>, TaskError> {
+            match list {
+                None => Ok((0..objects.len()).collect()),
+                Some(ids) => {
+                    let mut v: Vec<usize> = Vec::with_capacity(ids.len());
+                    for id in ids {
+                        let i = index_of(*id).ok_or_else(|| {
+                            invalid(
+                                format!("{f}.objects"),
+                                format!("unknown object id {id}; list ids of [[objects]] or generated objects"),
+                            )
+                        })?;
+                        if v.contains(&i) {
+                            return Err(invalid(
+                                format!("{f}.objects"),
+                                format!("object id {id} is listed twice"),
+                            ));
+                        }
+                        v.push(i);
+                    }
+                    if v.is_empty() {
+                        return Err(invalid(
+                            format!("{f}.objects"),
+                            "the list is empty; name at least one object or leave `objects` out (all objects)",
+                        ));
+                    }
+                    Ok(v)
+                }
+            }
+        };
+        let mut explicit_targets = Vec::new();
+        for (k, p) in self.goal.poses.iter().enumerate() {
+            let f = format!("goal.poses[{k}]");
+            let i = index_of(p.object).ok_or_else(|| {
+                invalid(
+                    format!("{f}.object"),
+                    format!("unknown object id {}", p.object),
+                )
+            })?;
+            finite(&format!("{f}.pose"), &p.pose)?;
+            let (pt, rt) = tolerances(p.position_tolerance, p.rotation_tolerance, &f)?;
+            claim(i, f.clone(), f)?;
+            explicit_targets.push(PoseTarget {
+                object: i,
+                pose: Pose2::from(p.pose),
+                position_tolerance: pt,
+                rotation_tolerance: rt,
+                symmetry: p.symmetry.unwrap_or(objects[i].shape.symmetry),
+            });
+        }
+        let mut slot_targets = Vec::new();
+        if let Some(sl) = &self.goal.slots {
+            let f = "goal.slots";
+            let members = members_of(&sl.objects, f)?;
+            let (pt, rt) = tolerances(sl.position_tolerance, sl.rotation_tolerance, f)?;
+            if sl.poses.len() < members.len() {
+                return Err(invalid(
+                    format!("{f}.poses"),
+                    format!(
+                        "{} objects but {} slots: give at least one slot per object, or list fewer in `objects`",
+                        members.len(),
+                        sl.poses.len()
+                    ),
+                ));
+            }
+            let mut slots = Vec::with_capacity(sl.poses.len());
+            for (j, p) in sl.poses.iter().enumerate() {
+                let fj = format!("{f}.poses[{j}]");
+                finite(&fj, p)?;
+                let q = Pose2::from(*p);
+                if !workspace.contains(q.position()) {
+                    let (lo, hi) = workspace.inner();
+                    return Err(invalid(
+                        fj,
+                        format!(
+                            "slot at ({:.3}, {:.3}) is off the table: goal positions must lie in [{:.3}, {:.3}] × [{:.3}, {:.3}]; move it inwards",
+                            q.x, q.y, lo.x, hi.x, lo.y, hi.y
+                        ),
+                    ));
+                }
+                slots.push(q);
+            }
+            let chosen: Vec<usize> = match sl.assign {
+                SlotAssign::InOrder => (0..members.len()).collect(),
+                SlotAssign::Nearest => {
+                    let m = slots.len();
+                    let mut cost = Vec::with_capacity(members.len() * m);
+                    for &i in &members {
+                        let p = poses[i].position();
+                        cost.extend(slots.iter().map(|q| p.dist(q.position())));
+                    }
+                    crate::assignment::min_cost_assignment(&cost, members.len(), m)
+                }
+            };
+            for (&i, &j) in members.iter().zip(&chosen) {
+                claim(i, f.to_string(), format!("{f}.objects"))?;
+                slot_targets.push((
+                    j,
+                    PoseTarget {
+                        object: i,
+                        pose: slots[j],
+                        position_tolerance: pt,
+                        rotation_tolerance: rt,
+                        symmetry: objects[i].shape.symmetry,
+                    },
+                ));
+            }
+            // the objects must fit at their slots together
+            for (a, (ja, ta)) in slot_targets.iter().enumerate() {
+                let sa = &objects[ta.object].shape;
+                for (jb, tb) in &slot_targets[..a] {
+                    if sa.overlaps(
+                        &ta.pose,
+                        &objects[tb.object].shape,
+                        &tb.pose,
+                        OVERLAP_TOLERANCE,
+                    ) {
+                        return Err(invalid(
+                            format!("{f}.poses[{ja}]"),
+                            format!(
+                                "object {} at this slot would overlap object {} at slot {jb}; space the slots so the objects fit side by side",
+                                objects[ta.object].id, objects[tb.object].id
+                            ),
+                        ));
+                    }
+                }
+                for (k, ob) in obstacle_parts.iter().enumerate() {
+                    if sa.overlaps_convex(&ta.pose, ob, OVERLAP_TOLERANCE) {
+                        return Err(invalid(
+                            format!("{f}.poses[{ja}]"),
+                            format!(
+                                "object {} at this slot would overlap obstacles[{k}]; move the slot off the obstacle",
+                                objects[ta.object].id
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        let mut random_targets = Vec::new();
+        if let Some(rp) = &self.goal.random_poses {
+            let f = "goal.random_poses";
+            let members = members_of(&rp.objects, f)?;
+            let (pt, rt) = tolerances(rp.position_tolerance, rp.rotation_tolerance, f)?;
+            for &i in &members {
+                claim(i, f.to_string(), format!("{f}.objects"))?;
+            }
+            let gap = rp.gap.unwrap_or(DEFAULT_GOAL_GAP);
+            finite(&format!("{f}.gap"), &[gap])?;
+            if gap < 0.0 {
+                return Err(invalid(
+                    format!("{f}.gap"),
+                    format!("the gap must be ≥ 0 m, got {gap}; goal poses must not overlap"),
+                ));
+            }
+            let (ilo, ihi) = workspace.inner();
+            let (lo, hi) = match rp.region {
+                Some(r) => {
+                    finite(
+                        &format!("{f}.region"),
+                        &[r[0][0], r[0][1], r[1][0], r[1][1]],
+                    )?;
+                    if r[1][0] <= r[0][0] || r[1][1] <= r[0][1] {
+                        return Err(invalid(
+                            format!("{f}.region"),
+                            "write the region as [[xmin, ymin], [xmax, ymax]] with min < max",
+                        ));
+                    }
+                    (
+                        Vec2::new(r[0][0].max(ilo.x), r[0][1].max(ilo.y)),
+                        Vec2::new(r[1][0].min(ihi.x), r[1][1].min(ihi.y)),
+                    )
+                }
+                None => (ilo, ihi),
+            };
+            // goal poses already fixed (explicit and slots) are kept clear of too
+            let fixed: Vec<(&Shape, Pose2)> = explicit_targets
+                .iter()
+                .chain(slot_targets.iter().map(|(_, t)| t))
+                .map(|t| (&objects[t.object].shape, t.pose))
+                .collect();
+            let mut placed: Vec<(&Shape, Pose2)> = Vec::new();
+            'goal_restarts: for restart in 0..GENERATION_RESTARTS {
+                let mut rng = stream_with(
+                    seed,
+                    Stream::TaskGeneration,
+                    GOAL_SUBSTREAM + restart as u64,
+                );
+                placed.clear();
+                for (n, &i) in members.iter().enumerate() {
+                    let shape = &objects[i].shape;
+                    let m = shape.bounding_radius();
+                    let (a, b) = (Vec2::new(lo.x + m, lo.y + m), Vec2::new(hi.x - m, hi.y - m));
+                    if b.x <= a.x || b.y <= a.y {
+                        return Err(invalid(
+                            format!("{f}.region"),
+                            format!(
+                                "the region is smaller than object {}; enlarge it (it is clipped to the inner workspace)",
+                                objects[i].id
+                            ),
+                        ));
+                    }
+                    let mut found = None;
+                    for _attempt in 0..20_000 {
+                        let p = Pose2::new(
+                            rng.random_range(a.x..=b.x),
+                            rng.random_range(a.y..=b.y),
+                            rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                        );
+                        let clash = placed.iter().chain(&fixed).any(|(s2, q)| {
+                            p.position().dist(q.position()) < m + s2.bounding_radius() + gap
+                                && min_gap(shape, &p, s2, q) <= gap
+                        }) || obstacle_parts
+                            .iter()
+                            .any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
+                        if !clash {
+                            found = Some(p);
+                            break;
+                        }
+                    }
+                    match found {
+                        Some(p) => placed.push((shape, p)),
+                        None if restart + 1 < GENERATION_RESTARTS => continue 'goal_restarts,
+                        None => {
+                            return Err(invalid(
+                                f,
+                                format!(
+                                    "could only place {n} of {} goal poses without overlap (seed {seed}, {GENERATION_RESTARTS} fresh starts); enlarge `region`, lower `gap` or constrain fewer objects",
+                                    members.len()
+                                ),
+                            ))
+                        }
+                    }
+                }
+                break;
+            }
+            for (&i, (_, p)) in members.iter().zip(&placed) {
+                random_targets.push(PoseTarget {
                     object: i,
-                    pose: Pose2::from(p.pose),
+                    pose: *p,
                     position_tolerance: pt,
                     rotation_tolerance: rt,
-                    symmetry: p.symmetry.unwrap_or(objects[i].shape.symmetry),
+                    symmetry: objects[i].shape.symmetry,
                 });
             }
+        }
+        // file order of `instance_spec`: explicit poses (the random ones become explicit), then slots
+        let targets: Vec<PoseTarget> = explicit_targets
+            .into_iter()
+            .chain(random_targets)
+            .chain(slot_targets.into_iter().map(|(_, t)| t))
+            .collect();
+        if !targets.is_empty() {
             terms.push(GoalTerm::Poses { targets });
         }
         if let Some(c) = &self.goal.clusters {
@@ -931,7 +1275,7 @@ impl TaskSpec {
         if terms.is_empty() {
             return Err(invalid(
                 "goal",
-                "empty goal: add [[goal.regions]], [[goal.poses]] or [goal.clusters]",
+                "empty goal: add [[goal.regions]], [[goal.poses]], [goal.slots], [goal.random_poses] or [goal.clusters]",
             ));
         }
         if let Some(b) = self.budget_s {
@@ -942,6 +1286,30 @@ impl TaskSpec {
                 ));
             }
         }
+        let reachable = match self.reachable {
+            None => None,
+            Some(r) => {
+                finite("reachable", &[r[0][0], r[0][1], r[1][0], r[1][1]])?;
+                let (lo, hi) = (Vec2::new(r[0][0], r[0][1]), Vec2::new(r[1][0], r[1][1]));
+                if hi.x <= lo.x || hi.y <= lo.y {
+                    return Err(invalid(
+                        "reachable",
+                        "write the rectangle as [[xmin, ymin], [xmax, ymax]] with min < max",
+                    ));
+                }
+                let (wl, wh) = (workspace.min, workspace.max);
+                if lo.x < wl.x || lo.y < wl.y || hi.x > wh.x || hi.y > wh.y {
+                    return Err(invalid(
+                        "reachable",
+                        format!(
+                            "the rectangle must lie on the table [{:.3}, {:.3}] × [{:.3}, {:.3}] (the workspace, band included); shrink it",
+                            wl.x, wh.x, wl.y, wh.y
+                        ),
+                    ));
+                }
+                Some((lo, hi))
+            }
+        };
         let pusher = self.pusher.unwrap_or_default();
         if !pusher.is_valid() {
             return Err(invalid(
@@ -951,6 +1319,8 @@ impl TaskSpec {
         }
         Ok(Task {
             pusher,
+            transit: self.transit,
+            reachable,
             name: self.name.clone(),
             description: self.description.clone(),
             workspace,
@@ -1065,13 +1435,9 @@ impl Task {
         let path = Path::new(name_or_path);
         let spec = if path.is_file() {
             TaskSpec::load(path)?
-        } else if let Some(text) = crate::catalog::source(name_or_path) {
-            TaskSpec::from_toml(text, &format!("catalog:{name_or_path}"))?
         } else {
-            return Err(TaskError::NotFound {
-                name: name_or_path.to_string(),
-                known: crate::catalog::names(),
-            });
+            let text = crate::catalog::lookup(name_or_path)?;
+            TaskSpec::from_toml(text, &format!("catalog:{name_or_path}"))?
         };
         let origin = if path.is_file() {
             path.display().to_string()
@@ -1101,6 +1467,15 @@ impl Task {
     pub fn packing_factor(&self) -> f64 {
         self.objects.iter().map(|o| o.shape.area()).sum::<f64>() / self.workspace.inner_area()
     }
+    /// Whether the pusher's centre may be at `p`: on the table (the workspace's outer
+    /// rectangle) and, where the task sets `reachable`, inside that rectangle.
+    pub fn pusher_may_be_at(&self, p: Vec2) -> bool {
+        self.workspace.contains_outer(p)
+            && self
+                .reachable
+                .is_none_or(|(lo, hi)| p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y)
+    }
+
     /// Whether every object position in `s` is inside the workspace (paper 002 Eq. 3e).
     pub fn valid(&self, s: &State) -> bool {
         s.poses
@@ -1109,11 +1484,35 @@ impl Task {
     }
 
     /// This task with its initial arrangement made explicit (no generators): the file
-    /// `corral tasks generate` writes.
+    /// `corral tasks generate` writes. Random goal poses become `[[goal.poses]]`.
     pub fn instance_spec(&self) -> TaskSpec {
         let mut spec = self.spec.clone();
         spec.generate.clear();
         spec.seed = None;
+        if spec.goal.random_poses.take().is_some() {
+            // the random targets follow the explicit ones in the pose term (see `validate`)
+            let explicit = spec.goal.poses.len();
+            let slots = self.spec.goal.slots.as_ref().map_or(0, |sl| {
+                sl.objects.as_ref().map_or(self.objects.len(), |v| v.len())
+            });
+            if let Some(GoalTerm::Poses { targets }) = self
+                .goal
+                .terms
+                .iter()
+                .find(|t| matches!(t, GoalTerm::Poses { .. }))
+            {
+                let end = targets.len().saturating_sub(slots);
+                for t in targets.get(explicit..end).unwrap_or_default() {
+                    spec.goal.poses.push(PoseGoalSpec {
+                        object: self.objects[t.object].id.0,
+                        pose: [round6(t.pose.x), round6(t.pose.y), round6(t.pose.theta)],
+                        position_tolerance: Some(t.position_tolerance),
+                        rotation_tolerance: Some(t.rotation_tolerance),
+                        symmetry: None,
+                    });
+                }
+            }
+        }
         spec.objects = self
             .objects
             .iter()

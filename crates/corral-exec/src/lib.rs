@@ -18,15 +18,18 @@
 #![warn(missing_docs)]
 
 use corral_core::math::{symmetric_angle_diff, Pose2};
-use corral_core::plan::{MotionMode, ObjectMotion, PlanStep, RobotPush};
+use corral_core::plan::{MotionMode, ObjectMotion, PlanStep, PolicyPush, RobotPush, Transit};
 use corral_core::planner::{Budget, PlanOutcome, PlanStatus, Planner, Problem};
-use corral_core::scene::State;
+use corral_core::scene::{ObjectId, State, TransitMode};
 use corral_core::task::Task;
+use corral_mdp::{follow_path, FollowEnd, FollowParams, Policy};
+use corral_plan::paths::{home_pose, transit_path, Blockers, TransitParams};
 use corral_push::{ClosedLoopPusher, PushCommand, PushParams, StrategyParams};
 use corral_sim::{
     ExecutionWorld, LowerError, ObjectCentricModel, PhysicsParams, RapierObjectModel, WorldParams,
 };
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Execution parameters (Alg. 4 and the loop around it).
@@ -91,6 +94,30 @@ impl Default for ExecParams {
     }
 }
 
+/// The pushing policy that executes a planner's policy pushes in Γ (paper 000's MDP policy,
+/// [`PlanStep::PolicyPush`]), with the parameters of Alg. 6's execution.
+#[derive(Clone)]
+pub struct PolicyHandle {
+    /// The policy table.
+    pub policy: Arc<Policy>,
+    /// How it follows a path.
+    pub follow: FollowParams,
+}
+
+impl std::fmt::Debug for PolicyHandle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PolicyHandle")
+            .field("max_chain", &self.policy.max_chain())
+            .finish_non_exhaustive()
+    }
+}
+
+impl PartialEq for PolicyHandle {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.policy, &other.policy)
+    }
+}
+
 /// Everything a closed-loop run is configured by.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunParams {
@@ -104,6 +131,9 @@ pub struct RunParams {
     pub exec: ExecParams,
     /// Π used to measure the model gap (should match the planner's).
     pub model: PhysicsParams,
+    /// The pushing policy for policy pushes (set by [`RunSetup`] for the NRS family).
+    #[serde(skip)]
+    pub pushing_policy: Option<PolicyHandle>,
 }
 
 impl RunParams {
@@ -124,8 +154,9 @@ impl RunParams {
         let parsed: serde_json::Value = serde_json::from_str(value)
             .map_err(|_| format!("`{name}`: `{value}` is not a number, boolean or JSON value"))?;
         *slot = parsed;
-        let updated: RunParams =
+        let mut updated: RunParams =
             serde_json::from_value(root).map_err(|e| format!("`{name}` = `{value}`: {e}"))?;
+        updated.pushing_policy = self.pushing_policy.take();
         *self = updated;
         Ok(())
     }
@@ -192,6 +223,17 @@ impl RunSetup {
             let (k, v) = corral_core::planner::split_param(o)?;
             params.set(k, v).map_err(SetupError::RunParam)?;
         }
+        if corral_plan::registry::uses_pushing_policy(planner) {
+            let (p, policy, _) = corral_plan::registry::nrs_setup(&planner_overrides)?;
+            params.pushing_policy = Some(PolicyHandle {
+                policy,
+                follow: FollowParams {
+                    steps_per_horizon: p.steps_per_horizon,
+                    epsilon: p.epsilon,
+                    ..FollowParams::default()
+                },
+            });
+        }
         Ok(Self {
             planner: created,
             params,
@@ -249,6 +291,31 @@ pub struct RobotPushRecord {
     pub time_s: f64,
     /// Objects at goal after (observed).
     pub objects_at_goal: usize,
+    /// For a policy push: the chain, rear first (empty for a planned push).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub chain: Vec<ObjectId>,
+    /// For a policy push: whether the policy brought the front object to its last waypoint
+    /// within the final tolerances (a failed placement makes the loop replan).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub placed: Option<bool>,
+}
+
+/// `[position error, rotation error]` of every object with an explicit goal pose, in `s`.
+pub fn goal_pose_errors(task: &Task, s: &State) -> Vec<[f64; 2]> {
+    let mut out = Vec::new();
+    for t in &task.goal.terms {
+        if let corral_core::goal::GoalTerm::Poses { targets } = t {
+            for g in targets {
+                if let Some(p) = s.poses.get(g.object) {
+                    out.push([
+                        p.position().dist(g.pose.position()),
+                        symmetric_angle_diff(p.theta, g.pose.theta, g.symmetry).abs(),
+                    ]);
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Mean distance between `predicted` and `actual` over the objects that moved (more than
@@ -379,6 +446,15 @@ pub struct RunReport {
     pub final_heuristic: f64,
     /// (execution time s, share of objects at goal) after each motion.
     pub at_goal_over_time: Vec<(f64, f64)>,
+    /// Whether the first planning cycle's plan reached the goal in the planner's own model
+    /// (status `exact`): "success in the model" for the planners that plan open-loop (NRS).
+    #[serde(default)]
+    pub model_success: bool,
+    /// For every object with a goal pose: `[position error m, rotation error rad]` of the
+    /// true final arrangement (rotation modulo the goal's symmetry), in object order. Paper
+    /// 000's Table I counts successes by position and by rotation from these.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub goal_pose_errors: Vec<[f64; 2]>,
 }
 
 /// A complete run: summary, per-cycle and per-motion records, and recorded frames.
@@ -426,6 +502,12 @@ pub struct Executor<'a> {
     pub params: ExecParams,
     model: RapierObjectModel,
     track_orientation: bool,
+    pushing: Option<PolicyHandle>,
+}
+
+/// Why a push planned for a planar-transit task could not start in Γ.
+fn no_transit() -> LowerError {
+    LowerError::NoTransitPath
 }
 
 impl<'a> Executor<'a> {
@@ -442,6 +524,11 @@ impl<'a> Executor<'a> {
         if track_orientation && strategy.params.orientation_weight == 0.0 {
             strategy.params.orientation_weight = 1.0;
         }
+        let mut world = world;
+        if task.transit == TransitMode::Planar {
+            // the end-effector never lifts: it starts down at the robot's home pose
+            let _ = world.place_lowered(home_pose(task));
+        }
         Self {
             task,
             world,
@@ -449,7 +536,119 @@ impl<'a> Executor<'a> {
             params: params.exec.clone(),
             model: RapierObjectModel::new(task, params.model.clone()),
             track_orientation,
+            pushing: params.pushing_policy.clone(),
         }
+    }
+
+    /// Moves the end-effector to `target`: lifted in a straight line, or along a planar
+    /// collision-free path planned from the observation `obs` where the task forbids lifting
+    /// (then it stays down). Returns whether it got there and is down.
+    fn move_to(&mut self, obs: &State, target: Pose2) -> Result<(), LowerError> {
+        if self.task.transit != TransitMode::Planar {
+            self.world.transit_to(target);
+            return self.world.lower();
+        }
+        if self.world.is_lifted() {
+            self.world.place_lowered(self.world.pusher_pose())?;
+        }
+        let all: Vec<usize> = (0..self.task.len()).collect();
+        let blockers = Blockers {
+            task: self.task,
+            state: obs,
+            objects: &all,
+        };
+        let path = transit_path(
+            &blockers,
+            &self.world.pusher_pose(),
+            &target,
+            &TransitParams::default(),
+        )
+        .ok_or_else(no_transit)?;
+        self.world.slide_path(path.get(1..).unwrap_or(&[]));
+        Ok(())
+    }
+
+    /// Executes a planned transit step: to its last pose (lifted, or along a planar path
+    /// re-planned from the observation).
+    pub fn execute_transit(&mut self, t: &Transit, obs: &State) -> bool {
+        match t.path.last() {
+            Some(p) if self.task.transit == TransitMode::Planar => self.move_to(obs, *p).is_ok(),
+            Some(p) => {
+                self.world.transit_to(*p);
+                true
+            }
+            None => true,
+        }
+    }
+
+    /// Executes a policy push (paper 000 Alg. 6 in Γ): the end-effector docks behind the
+    /// observed rear object — the docking pose recomputed from the observation, the transit
+    /// re-planned — and the pushing policy drives the chain along the planned path, acting
+    /// on noisy observations.
+    pub fn execute_policy_push(
+        &mut self,
+        cycle: u64,
+        push: &PolicyPush,
+        predicted: Option<&State>,
+        obs: &mut State,
+    ) -> RobotPushRecord {
+        let before = self.world.true_state();
+        let chain: Vec<usize> = push
+            .chain
+            .iter()
+            .filter_map(|id| self.task.index_of(*id))
+            .collect();
+        let front = push.chain.last().copied();
+        let record = |ex: &mut Self,
+                      executed: bool,
+                      blocked,
+                      placed,
+                      ee_path: Vec<Pose2>,
+                      obs: &mut State| {
+            let actual = ex.world.true_state();
+            *obs = ex.world.observe();
+            RobotPushRecord {
+                cycle,
+                push: RobotPush {
+                    object: front,
+                    start: push.dock,
+                    path: ee_path,
+                },
+                executed,
+                blocked,
+                model_gap_m: predicted.map(|p| model_gap(&before, p, &actual)),
+                before: before.clone(),
+                predicted: predicted.cloned(),
+                actual,
+                time_s: ex.world.totals().time_s,
+                objects_at_goal: ex.task.goal.report(ex.task, obs).objects_at_goal(),
+                chain: push.chain.clone(),
+                placed: Some(placed),
+            }
+        };
+        let (Some(handle), Some(&rear), Some(first)) =
+            (self.pushing.clone(), chain.first(), push.path.first())
+        else {
+            return record(self, false, None, false, Vec::new(), obs);
+        };
+        if chain.len() != push.chain.len() {
+            return record(self, false, None, false, Vec::new(), obs);
+        }
+        let heading = (first.position() - obs.poses[rear].position()).angle();
+        let dock = handle.policy.dock_pose(&obs.poses[rear], heading);
+        if let Err(e) = self.move_to(obs, dock) {
+            return record(self, false, Some(e), false, Vec::new(), obs);
+        }
+        self.world.count_push();
+        let out = follow_path(
+            &mut self.world,
+            &handle.policy,
+            &chain,
+            &push.path,
+            &handle.follow,
+        );
+        let placed = out.end == FollowEnd::Reached;
+        record(self, true, None, placed, out.ee_path, obs)
     }
 
     fn reached(&self, pose: &Pose2, wp: &Pose2, last: bool, symmetry: u32) -> bool {
@@ -598,8 +797,7 @@ impl<'a> Executor<'a> {
         obs: &mut State,
     ) -> RobotPushRecord {
         let before = self.world.true_state();
-        self.world.transit_to(push.start);
-        let blocked = self.world.lower().err();
+        let blocked = self.move_to(obs, push.start).err();
         if blocked.is_none() {
             self.world.push_path(&push.path);
         }
@@ -616,6 +814,8 @@ impl<'a> Executor<'a> {
             actual,
             time_s: self.world.totals().time_s,
             objects_at_goal: self.task.goal.report(self.task, obs).objects_at_goal(),
+            chain: Vec::new(),
+            placed: None,
         }
     }
     /// Indices of the objects closer to the workspace boundary than the guard margin.
@@ -778,6 +978,7 @@ pub fn run_closed_loop_recorded(
                 start: &obs,
                 seed,
                 cycle,
+                pusher: Some(ex.world.pusher_pose()),
             },
             &budget,
             &mut (),
@@ -827,9 +1028,29 @@ pub fn run_closed_loop_recorded(
                     over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
                     robot_pushes.push(rec);
                 }
-                // the pusher lifts between pushes, so a planned transit is implied by the
-                // next push's start
-                PlanStep::Transit(_) => continue,
+                PlanStep::PolicyPush(p) => {
+                    let rec = ex.execute_policy_push(cycle, p, step.predicted.as_ref(), &mut obs);
+                    changed |= rec.executed
+                        && rec
+                            .before
+                            .poses
+                            .iter()
+                            .zip(&rec.actual.poses)
+                            .any(|(a, b)| a.position().dist(b.position()) > 1e-3);
+                    let failed = rec.placed != Some(true);
+                    observer.push_executed(&rec, task);
+                    over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
+                    robot_pushes.push(rec);
+                    // paper 000 plans open-loop: a placement that fails in Γ invalidates the
+                    // rest of the plan, so the loop replans from the observation
+                    if failed {
+                        break;
+                    }
+                }
+                PlanStep::Transit(t) => {
+                    ex.execute_transit(t, &obs);
+                    continue;
+                }
             }
             // the boundary is monitored throughout execution (Sec. VI), not only between cycles
             for g in ex.guard_motions(&obs) {
@@ -900,6 +1121,10 @@ pub fn run_closed_loop_recorded(
         cycles: cycle,
         final_heuristic: report_true.heuristic,
         at_goal_over_time: over_time,
+        model_success: cycles
+            .first()
+            .is_some_and(|c| c.status == PlanStatus::Exact),
+        goal_pose_errors: goal_pose_errors(task, &truth),
     };
     let frames = std::mem::take(&mut ex.world.frames);
     Run {

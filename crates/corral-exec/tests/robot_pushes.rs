@@ -185,3 +185,35 @@ fn the_robot_centric_baselines_solve_a_small_task_closed_loop() {
         assert!(run.robot_pushes.iter().all(|p| p.predicted.is_some()));
     }
 }
+
+#[test]
+fn nrs_plans_open_loop_and_its_policy_pushes_place_both_cuboids_in_the_execution_world() {
+    let task = Task::load("test/nrs-2", Some(0)).unwrap();
+    for planner in ["nrs", "mono-nrs", "plrs"] {
+        let setup = corral_exec::RunSetup::new(planner, &task, &[]).unwrap();
+        assert!(setup.params.pushing_policy.is_some(), "{planner}");
+        let mut p = setup.planner;
+        let run = run_closed_loop(p.as_mut(), &task, 3, 60.0, &setup.params, &mut ());
+        assert!(run.report.success, "{planner}: {:?}", run.report.stop);
+        assert_eq!(run.report.stop, StopReason::Goal);
+        // the first plan reached the goal in NRS's model, and was executed push by push
+        assert!(run.report.model_success, "{planner}");
+        assert!(!run.robot_pushes.is_empty());
+        for r in &run.robot_pushes {
+            assert!(
+                !r.chain.is_empty(),
+                "{planner}: a policy push names its chain"
+            );
+            assert!(r.placed.is_some());
+        }
+        // every object within 1 cm / 10° on the true arrangement, after planar transits
+        assert_eq!(run.report.goal_pose_errors.len(), 2);
+        for e in &run.report.goal_pose_errors {
+            assert!(
+                e[0] <= 0.01 && e[1] <= 10f64.to_radians(),
+                "{planner}: {e:?}"
+            );
+        }
+        assert!(run.report.transit_m > 0.0);
+    }
+}

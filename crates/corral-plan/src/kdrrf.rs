@@ -417,6 +417,7 @@ mod tests {
                 start,
                 seed: 4,
                 cycle,
+                pusher: None,
             },
             &Budget::seconds(30.0),
             &mut (),

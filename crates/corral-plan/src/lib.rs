@@ -6,6 +6,9 @@
 //!   [`soft_astar`] (Sec. V-D);
 //! * [`ils`], [`kdrrf`] and [`mcts`] — the robot-centric baselines of paper 002 Sec. VII
 //!   (\[22\], \[26\], \[20\]), searching over robot pushes in the robot-in-the-loop model;
+//! * [`nrs`] — NRS of paper 000 (Alg. 1–6) and its variants mono-NRS and kinodynamic RRT,
+//!   pushing chains of objects with the MDP policy of `corral-mdp` along paths from
+//!   [`paths`];
 //! * [`model_loop`] — Alg. 1 run in the planning model Π;
 //! * [`registry`] — names to constructors and parameter lists.
 //!
@@ -22,8 +25,11 @@ pub mod ils;
 pub mod kdrrf;
 pub mod mcts;
 pub mod model_loop;
+pub mod nrs;
 pub mod ocp;
 pub mod params;
+pub mod paths;
+pub mod plrs;
 pub mod registry;
 pub mod robot_actions;
 pub mod soft_astar;
@@ -32,5 +38,6 @@ pub use ils::IlsPlanner;
 pub use kdrrf::KdrrfPlanner;
 pub use mcts::MctsPlanner;
 pub use model_loop::{plan_in_model, ModelRun};
+pub use nrs::{NrsPlanner, NrsVariant};
 pub use ocp::OcpPlanner;
-pub use params::{IlsParams, KdrrfParams, MctsParams, OcpParams};
+pub use params::{IlsParams, KdrrfParams, MctsParams, NrsParams, OcpParams};

@@ -457,6 +457,7 @@ mod tests {
                 start: &task.initial,
                 seed: 1,
                 cycle: 0,
+                pusher: None,
             },
             &Budget::seconds(30.0),
             &mut (),

@@ -90,6 +90,7 @@ pub fn plan_in_model(
             start: &state,
             seed,
             cycle,
+            pusher: None,
         };
         let out = planner.solve(&problem, budget, observer);
         observer.cycle_finished(cycle, &out);

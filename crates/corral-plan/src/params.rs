@@ -34,19 +34,21 @@ macro_rules! define_params {
         $(#[$meta:meta])* $name:ident, $planner:literal {
             $( $(#[$fmeta:meta])* $field:ident : $ty:ty = $default:expr, [$lo:expr, $hi:expr], $unit:literal, $doc:literal, $source:literal; )*
         }
-        physics: $phys:ident
+        $( physics: $phys:ident )?
     ) => {
         $(#[$meta])*
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         pub struct $name {
             $( $(#[$fmeta])* pub $field: $ty, )*
+            $(
             /// Physics model parameters (`physics.*`).
             pub $phys: PhysicsParams,
+            )?
         }
 
         impl Default for $name {
             fn default() -> Self {
-                Self { $( $field: $default, )* $phys: PhysicsParams::default() }
+                Self { $( $field: $default, )* $( $phys: PhysicsParams::default(), )? }
             }
         }
 
@@ -54,6 +56,7 @@ macro_rules! define_params {
             /// Every parameter with its default, unit, range, meaning and source.
             pub fn describe() -> Vec<ParamInfo> {
                 let d = Self::default();
+                #[allow(unused_mut)]
                 let mut v = vec![ $( ParamInfo {
                     name: stringify!($field),
                     default: d.$field.to_string(),
@@ -62,7 +65,7 @@ macro_rules! define_params {
                     doc: $doc,
                     source: $source,
                 }, )* ];
-                v.extend(physics_describe(&d.$phys));
+                $( v.extend(physics_describe(&d.$phys)); )?
                 v
             }
 
@@ -72,9 +75,10 @@ macro_rules! define_params {
                 match name {
                     $( stringify!($field) => { self.$field = parse_in::<$ty>(name, value, $lo, $hi)?; } )*
                     other => {
-                        if let Some(p) = other.strip_prefix("physics.") {
+                        let _ = other;
+                        $( if let Some(p) = other.strip_prefix("physics.") {
                             return physics_set(&mut self.$phys, p, value);
-                        }
+                        } )?
                         return Err(ParamError::Unknown {
                             planner: $planner.to_string(),
                             name: name.to_string(),
@@ -87,8 +91,9 @@ macro_rules! define_params {
 
             /// Current values as `(name, value)` pairs, for records.
             pub fn values(&self) -> Vec<(String, String)> {
+                #[allow(unused_mut)]
                 let mut v = vec![ $( (stringify!($field).to_string(), self.$field.to_string()), )* ];
-                v.extend(physics_values(&self.$phys));
+                $( v.extend(physics_values(&self.$phys)); )?
                 v
             }
         }
@@ -309,6 +314,50 @@ impl OcpParams {
                 reason: format!("c_min must not exceed c_max = {}", self.c_max),
             });
         }
+        Ok(())
+    }
+}
+
+define_params! {
+    /// Parameters of NRS, the nested rearrangement search of paper 000 (Song and Boularias),
+    /// and of its variants `mono-nrs` and `krrt` (Sec. V-A). The model NRS plans in is the
+    /// execution world with the pushing policy's fitted friction and mass and no noise, so
+    /// there are no `physics.*` parameters; the pushing policy is chosen with
+    /// `policy=FILE` (default: the bundled table).
+    NrsParams, "nrs" {
+        /// Longest chain pushed together.
+        max_chain: usize = 2, [1, 2], "objects", "longest chain of objects pushed together (Alg. 3's N); the policy needs a table for each length", "paper 000 Sec. IV-B: nesting is practical only for chains of up to two";
+        /// Length of a small horizon.
+        horizon_length: f64 = 0.025, [0.005, 0.2], "m", "the front object's path is cut into waypoints π(t + 1/H) this far apart (Alg. 6)", "chosen 2.5 cm: inside the policy's ±3 cm target grid";
+        /// Policy actions per small horizon.
+        steps_per_horizon: u32 = 6, [1, 100], "actions", "policy actions per small horizon (Alg. 6's horizon)", "chosen 6: a 2.5 cm horizon takes 2–3 actions of 1–2 cm, the rest corrects errors";
+        /// ε of Alg. 6.
+        epsilon: f64 = 0.03, [0.001, 1.0], "m", "ε of Alg. 6: PUSH fails when the front object ends a small horizon farther than this from its waypoint", "chosen 3 cm, the policy grid's half-size";
+        /// Share of the goal tolerances a placement must reach in the model.
+        goal_margin: f64 = 0.75, [0.1, 1.0], "× tolerance", "a push to an object's goal pose succeeds in the model only within this share of the goal's position and rotation tolerances (7.5 mm and 7.5° for the nrs tasks)", "chosen 0.75: a margin for Γ's friction, mass and observation noise";
+        /// Docking attempts of Alg. 6.
+        max_attempts: usize = 4, [1, 100], "attempts", "docking attempts of Alg. 6 (max_attempts): the first docks path-oriented (Alg. 4), the others in random directions within ±45° of the path", "chosen 4 (Alg. 6 leaves it undeclared)";
+        /// Re-dockings within one PUSH.
+        max_redocks: usize = 2, [0, 100], "dockings", "when the policy loses the chain or strays beyond ε, PUSH docks again from where the objects are and follows a new path, at most this often, before it fails (Alg. 6 fails at once)", "chosen 2: the policy is trained for short horizons; re-docking is what a robot does when a push slips";
+        /// Subsets tried per level of the search.
+        max_branching: usize = 6, [1, 100000], "subsets", "subsets P tried per level of Alg. 1's recursion before it backtracks one level", "chosen 6: bounds the powerset search; pairs ordered by expected saving come first";
+        /// Smallest expected saving of a nested pair.
+        min_saving: f64 = 0.05, [0.0, 100.0], "m", "an ordered pair is tried as a nested push only when its expected saving in end-effector travel over two single pushes exceeds this", "chosen 5 cm, about half an object";
+        /// NEAREST-POSE by RRT* instead of projection.
+        nearest_rrt: bool = false, [false, true], "-", "NEAREST-POSE variant: false projects the new object onto π_main; true takes, among the path points nearest it, the one with the shortest RRT* path", "paper 000 Sec. IV-B offers both; projection is the faster";
+        /// RRT* samples per object path.
+        rrt_iterations: usize = 600, [1, 1000000], "samples", "RRT* samples per object path (Alg. 6 line 8); the straight path is tried first", "chosen 600";
+        /// RRT* steering step.
+        rrt_step: f64 = 0.08, [0.005, 10.0], "m", "RRT* steering step", "chosen 8 cm, under one object length";
+        /// Nodes of krrt's kinodynamic RRT.
+        krrt_nodes: usize = 400, [1, 1000000], "nodes", "krrt only: nodes of the kinodynamic RRT that replaces PUSH, per push", "chosen 400";
+        /// Controls per krrt expansion.
+        krrt_controls: usize = 4, [1, 1000], "controls", "krrt only: end-effector controls simulated per expansion — one steering the front object toward the sample, the others random; the outcome nearest the sample is kept", "chosen 4, as kdRRF";
+    }
+}
+
+impl NrsParams {
+    fn check(&self) -> Result<(), ParamError> {
         Ok(())
     }
 }

@@ -3,10 +3,13 @@
 use crate::ils::IlsPlanner;
 use crate::kdrrf::KdrrfPlanner;
 use crate::mcts::MctsPlanner;
+use crate::nrs::{NrsPlanner, NrsVariant};
 use crate::ocp::OcpPlanner;
-use crate::params::{IlsParams, KdrrfParams, MctsParams, OcpParams};
+use crate::params::{IlsParams, KdrrfParams, MctsParams, NrsParams, OcpParams};
 use corral_core::planner::{split_param, ParamError, ParamInfo, Planner};
 use corral_core::task::Task;
+use corral_mdp::{MdpError, Policy};
+use std::sync::{Arc, OnceLock};
 use thiserror::Error;
 
 /// A registered planner.
@@ -47,7 +50,103 @@ pub fn planners() -> Vec<PlannerInfo> {
         description: "Monte Carlo tree search (UCT, progressive widening) over robot pushes with a hand-written rollout policy; one push per cycle; gives up by the Sec. VII-C stopping rules",
         paper: "Song et al., IROS 2020 ([20] in paper 002, Sec. VII)",
         params: MctsParams::describe,
+    },
+    PlannerInfo {
+        name: "nrs",
+        description: "nested rearrangement search: depth-first search with backtracking over groups of objects pushed together along one RRT* path by the MDP pushing policy, docking and rendezvous poses, planar transits; plans open-loop in its model",
+        paper: "Song and Boularias, paper 000, Alg. 1–6",
+        params: nrs_describe,
+    },
+    PlannerInfo {
+        name: "mono-nrs",
+        description: "NRS pushing one object at a time (the powerset of Alg. 1 line 4 replaced by the singletons)",
+        paper: "Song and Boularias, paper 000, Sec. V-A",
+        params: nrs_describe,
+    },
+    PlannerInfo {
+        name: "plrs",
+        description: "plRS with pushing: tree search with backtracking over the order of single-object pushes along collision-free paths; objects blocking a path are first pushed to the nearest free pose",
+        paper: "Krontiris and Bekris, RSS 2015 ([2] in paper 000), extended to pushing as paper 000 Sec. V-A",
+        params: nrs_describe,
+    },
+    PlannerInfo {
+        name: "krrt",
+        description: "NRS with its PUSH replaced by a kinodynamic RRT over random end-effector controls simulated through physics",
+        paper: "King et al., ICRA 2015 ([25] in paper 000), as paper 000 Sec. V-A uses it",
+        params: nrs_describe,
     }]
+}
+
+/// The NRS family's parameters, with the `policy` file entry.
+fn nrs_describe() -> Vec<ParamInfo> {
+    let mut v = NrsParams::describe();
+    v.push(ParamInfo {
+        name: "policy",
+        default: "bundled".to_string(),
+        unit: "file",
+        range: "a file written by `corral mdp train`",
+        doc: "the MDP pushing-policy table PUSH uses (Sec. IV-C); `bundled` is policies/fence-cuboid.policy, trained for the fence pusher and the 9.5 × 6.5 cm cuboids of the nrs/* tasks",
+        source: "paper 000 Sec. IV-C (trained offline, stored as a lookup table)",
+    });
+    v
+}
+
+fn bundled_policy() -> Result<Arc<Policy>, MdpError> {
+    static BUNDLED: OnceLock<Arc<Policy>> = OnceLock::new();
+    if let Some(p) = BUNDLED.get() {
+        return Ok(p.clone());
+    }
+    let p = Arc::new(corral_mdp::bundled()?);
+    Ok(BUNDLED.get_or_init(|| p).clone())
+}
+
+/// The NRS family's parameters and pushing policy after `name=value` overrides:
+/// `policy=FILE` loads a table written by `corral mdp train` (`policy=bundled`, the default,
+/// is the one shipped with corral).
+pub fn nrs_setup(overrides: &[String]) -> Result<(NrsParams, Arc<Policy>, String), RegistryError> {
+    let mut p = NrsParams::default();
+    let mut policy = "bundled".to_string();
+    for o in overrides {
+        let (k, v) = split_param(o)?;
+        if k == "policy" {
+            policy = v.to_string();
+        } else {
+            p.set(k, v)?;
+        }
+    }
+    let table = if policy == "bundled" {
+        bundled_policy()?
+    } else {
+        Arc::new(Policy::load(std::path::Path::new(&policy))?)
+    };
+    if p.max_chain > table.max_chain() {
+        return Err(RegistryError::Param(ParamError::BadValue {
+            name: "max_chain".into(),
+            value: p.max_chain.to_string(),
+            reason: format!(
+                "the pushing policy `{policy}` has tables for chains of up to {} objects; train one with `corral mdp train --max-chain {}` or lower max_chain",
+                table.max_chain(),
+                p.max_chain
+            ),
+        }));
+    }
+    Ok((p, table, policy))
+}
+
+/// Whether planner `name` plans policy pushes that Γ executes with a pushing policy
+/// ([`nrs_setup`] gives it).
+pub fn uses_pushing_policy(name: &str) -> bool {
+    nrs_variant(name).is_some()
+}
+
+fn nrs_variant(name: &str) -> Option<NrsVariant> {
+    match name {
+        "nrs" => Some(NrsVariant::Nrs),
+        "mono-nrs" => Some(NrsVariant::MonoNrs),
+        "krrt" => Some(NrsVariant::Krrt),
+        "plrs" => Some(NrsVariant::Plrs),
+        _ => None,
+    }
 }
 
 /// Could not create a planner.
@@ -64,6 +163,15 @@ pub enum RegistryError {
     /// A bad parameter.
     #[error(transparent)]
     Param(#[from] ParamError),
+    /// The pushing policy could not be loaded (the message names the file).
+    #[error("pushing policy: {0}")]
+    Policy(MdpError),
+}
+
+impl From<MdpError> for RegistryError {
+    fn from(e: MdpError) -> Self {
+        RegistryError::Policy(e)
+    }
 }
 
 /// OCP's parameters with `name=value` overrides applied.
@@ -120,6 +228,10 @@ pub fn create(
     task: &Task,
     overrides: &[String],
 ) -> Result<Box<dyn Planner>, RegistryError> {
+    if let Some(v) = nrs_variant(name) {
+        let (p, policy, _) = nrs_setup(overrides)?;
+        return Ok(Box::new(NrsPlanner::new(v, p, policy)));
+    }
     match name {
         "ocp" => Ok(Box::new(OcpPlanner::new(task, ocp_params(overrides)?))),
         "ils" => Ok(Box::new(IlsPlanner::new(task, ils_params(overrides)?))),
@@ -144,6 +256,12 @@ pub fn physics(
         "ils" => Ok(ils_params(overrides)?.physics),
         "kdrrf" => Ok(kdrrf_params(overrides)?.physics),
         "mcts" => Ok(mcts_params(overrides)?.physics),
+        // the NRS family plans in the execution world with the policy's fitted parameters;
+        // its predictions are recorded with each step, so the default model stands in here
+        n if nrs_variant(n).is_some() => {
+            nrs_setup(overrides)?;
+            Ok(corral_sim::PhysicsParams::default())
+        }
         _ => Err(RegistryError::UnknownPlanner {
             name: name.to_string(),
             known: planners().iter().map(|p| p.name.to_string()).collect(),
@@ -161,6 +279,12 @@ pub fn resolved_params(
         "ils" => Ok(ils_params(overrides)?.values()),
         "kdrrf" => Ok(kdrrf_params(overrides)?.values()),
         "mcts" => Ok(mcts_params(overrides)?.values()),
+        n if nrs_variant(n).is_some() => {
+            let (p, _, policy) = nrs_setup(overrides)?;
+            let mut v = p.values();
+            v.push(("policy".to_string(), policy));
+            Ok(v)
+        }
         _ => Err(RegistryError::UnknownPlanner {
             name: name.to_string(),
             known: planners().iter().map(|p| p.name.to_string()).collect(),

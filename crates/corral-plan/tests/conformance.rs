@@ -10,10 +10,29 @@ fn tiny() -> Task {
     Task::load("test/sort-4", Some(0)).expect("catalog task test/sort-4")
 }
 
+/// The tiny task of a planner: NRS and its variants need a goal pose per object (paper
+/// 000's tasks), the others take the sorting task.
+fn tiny_for(planner: &str) -> Task {
+    if registry::uses_pushing_policy(planner) {
+        Task::load("test/nrs-2", Some(0)).expect("catalog task test/nrs-2")
+    } else {
+        tiny()
+    }
+}
+
+/// A task that takes a planner well over a second to solve (for the budget checks).
+fn hard_for(planner: &str) -> Task {
+    if registry::uses_pushing_policy(planner) {
+        Task::load("nrs/open-space-8", Some(0)).unwrap()
+    } else {
+        Task::load("ocp/sort-goals-24", Some(0)).unwrap()
+    }
+}
+
 #[test]
 fn every_planner_solves_a_tiny_task() {
-    let task = tiny();
     for info in registry::planners() {
+        let task = tiny_for(info.name);
         let mut p = registry::create(info.name, &task, &[]).unwrap();
         let run = corral_plan::plan_in_model(
             p.as_mut(),
@@ -42,8 +61,8 @@ fn every_planner_solves_a_tiny_task() {
 
 #[test]
 fn every_planner_stops_within_its_budget() {
-    let task = Task::load("ocp/sort-goals-24", Some(0)).unwrap();
     for info in registry::planners() {
+        let task = hard_for(info.name);
         // a deterministic cap: two expansions, fewer than any planner's cycle needs (kdRRF
         // simulates 4 controls per tree expansion, MCTS 48 iterations, ILS 12 candidates)
         let mut p = registry::create(info.name, &task, &[]).unwrap();
@@ -52,6 +71,7 @@ fn every_planner_stops_within_its_budget() {
             start: &task.initial,
             seed: 0,
             cycle: 0,
+            pusher: None,
         };
         let out = p.solve(
             &problem,
@@ -89,14 +109,19 @@ fn small(planner: &str) -> Vec<String> {
         "ocp" => vec!["s_max=30".to_string()],
         "ils" => vec!["candidates=6".to_string(), "perturbations=1".to_string()],
         "mcts" => vec!["iterations=12".to_string()],
+        "krrt" => vec!["krrt_nodes=100".to_string()],
         _ => Vec::new(),
     }
 }
 
 #[test]
 fn same_seed_gives_the_same_plan() {
-    let task = Task::load("ocp/sort-goals-24", Some(2)).unwrap();
     for info in registry::planners() {
+        let task = if registry::uses_pushing_policy(info.name) {
+            Task::load("test/nrs-2", Some(2)).unwrap()
+        } else {
+            Task::load("ocp/sort-goals-24", Some(2)).unwrap()
+        };
         let plan_once = |seed: u64| {
             let mut p = registry::create(info.name, &task, &small(info.name)).unwrap();
             // cycles capped by expansions, not time, so the result cannot depend on speed
@@ -109,6 +134,7 @@ fn same_seed_gives_the_same_plan() {
                     start: &state,
                     seed,
                     cycle,
+                    pusher: None,
                 };
                 let out = p.solve(&problem, &Budget::unlimited(), &mut ());
                 counters.add(&out.counters);
@@ -124,15 +150,19 @@ fn same_seed_gives_the_same_plan() {
         assert_eq!(a.0, b.0, "{}: same seed, different plans", info.name);
         assert_eq!(a.1, b.1);
         assert_eq!(a.2, b.2);
-        let c = plan_once(8);
-        assert_ne!(a.0, c.0, "{}: the seed has no effect", info.name);
+        // NRS, mono-NRS and plRS draw random numbers only where a straight object path or the
+        // path-oriented docking pose is blocked (RRT*, random docking); krrt always does
+        if !registry::uses_pushing_policy(info.name) || info.name == "krrt" {
+            let c = plan_once(8);
+            assert_ne!(a.0, c.0, "{}: the seed has no effect", info.name);
+        }
     }
 }
 
 #[test]
 fn invalid_start_is_reported_not_panicked() {
-    let task = tiny();
     for info in registry::planners() {
+        let task = tiny_for(info.name);
         let mut p = registry::create(info.name, &task, &[]).unwrap();
         let mut bad = task.initial.clone();
         bad.poses[0].x = 10.0;
@@ -142,6 +172,7 @@ fn invalid_start_is_reported_not_panicked() {
                 start: &bad,
                 seed: 0,
                 cycle: 0,
+                pusher: None,
             },
             &Budget::seconds(1.0),
             &mut (),
@@ -156,6 +187,7 @@ fn invalid_start_is_reported_not_panicked() {
                 start: &short,
                 seed: 0,
                 cycle: 0,
+                pusher: None,
             },
             &Budget::seconds(1.0),
             &mut (),

@@ -89,6 +89,7 @@ fn horizon_is_at_most_d_max() {
             start: &task.initial,
             seed: 0,
             cycle: 0,
+            pusher: None,
         },
         &Budget::unlimited(),
         &mut (),

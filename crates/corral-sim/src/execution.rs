@@ -4,7 +4,10 @@
 //!
 //! The pusher lifts above the table between pushes (then it cannot touch anything), moves in
 //! a straight line, and lowers only where its footprint is free; while down it is a kinematic
-//! body that pushes objects through contact and cannot pass through them.
+//! body that pushes objects through contact and cannot pass through them. Where a task
+//! forbids lifting (`transit = "planar"`, paper 000) the pusher is put down once
+//! ([`ExecutionWorld::place_lowered`]) and slides along planned transit paths
+//! ([`ExecutionWorld::slide_path`]), touching whatever such a path runs into.
 
 use crate::world::{
     apply_table_friction, empty_world, insert_object, object_templates, obstacle_shapes,
@@ -113,6 +116,11 @@ pub enum LowerError {
     Obstacle(usize),
     /// The pusher's centre is off the table.
     OffTable,
+    /// The pusher's centre is on the table but outside the task's `reachable` rectangle.
+    Unreachable,
+    /// The pusher stays on the table (planar transit) and no collision-free path leads to
+    /// the pose.
+    NoTransitPath,
 }
 
 /// Running totals of an episode.
@@ -122,12 +130,20 @@ pub struct WorldTotals {
     pub time_s: f64,
     /// Pusher path length while pushing (m).
     pub push_travel_m: f64,
-    /// Pusher path length above the table between pushes (m).
+    /// Pusher path length between pushes (m): above the table, or sliding on it along
+    /// planar transit paths ([`ExecutionWorld::slide_path`]).
     pub transit_travel_m: f64,
     /// Pushes executed.
     pub pushes: u64,
     /// Physics steps.
     pub steps: u64,
+}
+
+/// Which total a driven path length counts toward.
+#[derive(Clone, Copy)]
+enum Travel {
+    Push,
+    Transit,
 }
 
 /// The execution world Γ.
@@ -221,6 +237,10 @@ impl ExecutionWorld {
     pub fn materials(&self) -> &[DrawnMaterial] {
         &self.materials
     }
+    /// Counts one push made of several velocity commands (a pushing policy's actions).
+    pub fn count_push(&mut self) {
+        self.totals.pushes += 1;
+    }
     /// Totals so far.
     pub fn totals(&self) -> WorldTotals {
         self.totals
@@ -310,7 +330,61 @@ impl ExecutionWorld {
         d
     }
 
-    /// Lowers the pusher at its current pose if its footprint is free and on the table.
+    /// Puts the pusher down at `pose` without a transit: the lifting-free start of an
+    /// episode of a planar-transit task. The pusher is taken up if it is down (no time
+    /// counted), placed at `pose` (no travel counted) and lowered as by [`Self::lower`]; if
+    /// that fails it stays lifted at `pose`.
+    pub fn place_lowered(&mut self, pose: Pose2) -> Result<(), LowerError> {
+        if !pose.is_finite() {
+            return Err(LowerError::OffTable);
+        }
+        if !self.lifted {
+            self.lifted = true;
+            if let Some(c) = self.world.colliders.get_mut(self.pusher_collider) {
+                c.set_enabled(false);
+            }
+        }
+        self.pusher_pose = pose;
+        if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
+            b.set_position(to_pose(&pose), true);
+        }
+        self.lower()
+    }
+
+    /// Moves the lowered pusher along a planar transit path (paper 000's TRANSIT): straight
+    /// segments through `path`, turning toward each waypoint's heading, at the transit speed,
+    /// turning at most [`PUSH_ANGULAR_SPEED`] rad/s, then the scene settles. The pusher stays
+    /// a kinematic body on the table, so a path that runs into an object pushes it (a bad
+    /// path shows). Its length counts as transit travel, not push travel, and it is not a
+    /// push. The pusher stops before the first waypoint it may not be at (off the table or
+    /// outside `reachable`). Returns the length travelled; does nothing while lifted or for
+    /// a non-finite waypoint.
+    pub fn slide_path(&mut self, path: &[Pose2]) -> f64 {
+        if self.lifted || path.iter().any(|w| !w.is_finite()) {
+            return 0.0;
+        }
+        let speed = self.params.transit_speed;
+        let mut len = 0.0;
+        for wp in path {
+            if !self.task.pusher_may_be_at(wp.position()) {
+                break;
+            }
+            let d = wp.position() - self.pusher_pose.position();
+            let dth = wrap_angle(wp.theta - self.pusher_pose.theta);
+            let duration = (d.norm() / speed).max(dth.abs() / PUSH_ANGULAR_SPEED);
+            if duration <= 0.0 {
+                continue;
+            }
+            len += self
+                .drive(d / duration, dth / duration, duration, Travel::Transit)
+                .unwrap_or(0.0);
+        }
+        self.settle();
+        len
+    }
+
+    /// Lowers the pusher at its current pose if its footprint is free, on the table and, if
+    /// the task sets `reachable`, inside it.
     pub fn lower(&mut self) -> Result<(), LowerError> {
         if !self.lifted {
             return Ok(());
@@ -322,6 +396,9 @@ impl ExecutionWorld {
             .contains_outer(self.pusher_pose.position())
         {
             return Err(LowerError::OffTable);
+        }
+        if !self.task.pusher_may_be_at(self.pusher_pose.position()) {
+            return Err(LowerError::Unreachable);
         }
         let s = self.true_state();
         for (j, (o, p)) in self.task.objects.iter().zip(&s.poses).enumerate() {
@@ -374,6 +451,12 @@ impl ExecutionWorld {
     /// [`Self::command_velocity`] without the final settling (segments of one push); `None`
     /// when it did nothing (lifted, or a bad command).
     fn command_velocity_unsettled(&mut self, v: Vec2, omega: f64, duration: f64) -> Option<f64> {
+        self.drive(v, omega, duration, Travel::Push)
+    }
+
+    /// Drives the lowered pusher with `v`, `omega` for `duration`; the path length and the
+    /// time go to the push or the transit totals.
+    fn drive(&mut self, v: Vec2, omega: f64, duration: f64, travel: Travel) -> Option<f64> {
         if self.lifted
             || duration.is_nan()
             || duration <= 0.0
@@ -396,7 +479,10 @@ impl ExecutionWorld {
             self.step();
         }
         let len = v.norm() * duration;
-        self.totals.push_travel_m += len;
+        match travel {
+            Travel::Push => self.totals.push_travel_m += len,
+            Travel::Transit => self.totals.transit_travel_m += len,
+        }
         self.totals.time_s += duration;
         Some(len)
     }
@@ -486,6 +572,102 @@ mod tests {
         // moving above an object leaves it where it is
         w.transit_to(Pose2::new(p.x + 0.1, p.y, 0.0));
         assert!(w.true_state().poses[1].position().dist(p.position()) < 1e-6);
+    }
+
+    #[test]
+    fn the_pusher_is_not_lowered_outside_the_reachable_region() {
+        let task = Task::load("nrs/tabletop-2", Some(0)).unwrap();
+        let (lo, hi) = task.reachable.unwrap();
+        let mut w = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 1);
+        // on the table, right of the reachable rectangle
+        w.transit_to(Pose2::new(hi.x + 0.03, 0.0, 0.0));
+        assert_eq!(w.lower(), Err(LowerError::Unreachable));
+        assert!(w.is_lifted());
+        w.transit_to(Pose2::new(0.0, lo.y - 0.02, 0.0));
+        assert_eq!(w.lower(), Err(LowerError::Unreachable));
+        w.transit_to(Pose2::new(task.workspace.max.x + 0.01, 0.0, 0.0));
+        assert_eq!(w.lower(), Err(LowerError::OffTable));
+        // inside it, between the start region and the goal grid, the table is free
+        w.transit_to(Pose2::new(0.1, 0.0, 0.0));
+        assert_eq!(w.lower(), Ok(()));
+        assert_eq!(
+            w.place_lowered(Pose2::new(hi.x + 0.03, 0.0, 0.0)),
+            Err(LowerError::Unreachable)
+        );
+        assert!(w.is_lifted());
+    }
+
+    #[test]
+    fn place_lowered_puts_the_pusher_down_without_a_transit() {
+        let task = Task::load("test/nrs-2", Some(0)).unwrap();
+        let mut w = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 3);
+        let p = task.initial.poses[0];
+        assert_eq!(w.place_lowered(p), Err(LowerError::Occupied(0)));
+        assert!(w.is_lifted());
+        assert_eq!(w.pusher_pose(), p);
+        let q = Pose2::new(p.x - 0.1, p.y, 0.0);
+        assert_eq!(w.place_lowered(q), Ok(()));
+        assert!(!w.is_lifted());
+        assert_eq!(w.pusher_pose(), q);
+        let t = w.totals();
+        assert_eq!(
+            (t.transit_travel_m, t.push_travel_m, t.pushes),
+            (0.0, 0.0, 0)
+        );
+        // from down, it is taken up and put down elsewhere, still without travel
+        assert_eq!(w.place_lowered(Pose2::new(0.3, 0.3, 1.0)), Ok(()));
+        assert_eq!(w.totals().transit_travel_m, 0.0);
+        assert_eq!(
+            w.place_lowered(Pose2::new(f64::NAN, 0.0, 0.0)),
+            Err(LowerError::OffTable)
+        );
+        assert_eq!(
+            w.true_state(),
+            ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 3).true_state()
+        );
+    }
+
+    #[test]
+    fn slide_path_is_a_planar_transit_with_contacts() {
+        let task = Task::load("test/nrs-2", Some(0)).unwrap();
+        let params = WorldParams::default();
+        let mut w = ExecutionWorld::new(&task, &task.initial, params.clone(), 4);
+        let before = w.true_state();
+        // lifted: nothing happens
+        assert_eq!(w.slide_path(&[Pose2::new(0.0, 0.0, 0.0)]), 0.0);
+        w.place_lowered(Pose2::new(-0.3, -0.3, 0.0)).unwrap();
+        let t0 = w.totals();
+        // a path around the objects touches nothing, turns the fence on the way
+        let path = [
+            Pose2::new(0.3, -0.3, 0.0),
+            Pose2::new(0.3, 0.3, std::f64::consts::FRAC_PI_2),
+        ];
+        let len = w.slide_path(&path);
+        assert!((len - 1.2).abs() < 1e-9, "{len}");
+        let t = w.totals();
+        assert!((t.transit_travel_m - t0.transit_travel_m - 1.2).abs() < 1e-9);
+        assert_eq!(t.push_travel_m, t0.push_travel_m);
+        assert_eq!(t.pushes, t0.pushes, "a transit is not a push");
+        assert!(t.time_s - t0.time_s >= 1.2 / params.transit_speed - 1e-9);
+        assert!(!w.is_lifted());
+        assert!((w.pusher_pose().theta - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        assert!(w.true_state().max_displacement(&before) < 1e-6);
+        // a path through an object pushes it: a bad path shows
+        w.place_lowered(Pose2::new(-0.3, -0.1, 0.0)).unwrap();
+        w.slide_path(&[Pose2::new(-0.05, -0.1, 0.0)]);
+        let after = w.true_state();
+        assert!(
+            after.poses[0].x - before.poses[0].x > 0.02,
+            "{:?}",
+            after.poses[0]
+        );
+        assert_eq!(w.totals().pushes, 0);
+        // it stops before a waypoint off the table
+        let at = w.pusher_pose();
+        let len = w.slide_path(&[Pose2::new(-0.05, -0.35, 0.0), Pose2::new(0.7, -0.35, 0.0)]);
+        assert!((len - 0.25).abs() < 1e-9, "{len}");
+        assert!(w.pusher_pose().position().dist(Vec2::new(at.x, -0.35)) < 1e-9);
+        assert_eq!(w.slide_path(&[Pose2::new(f64::NAN, 0.0, 0.0)]), 0.0);
     }
 
     #[test]

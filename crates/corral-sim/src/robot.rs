@@ -38,9 +38,10 @@ pub enum PushEnd {
     /// An object left the workspace (Eq. 3e); the rollout stopped there.
     OutOfBounds,
     /// The pusher cannot be lowered at the start pose: it overlaps an object or an obstacle,
-    /// or it is off the table. Nothing moved.
+    /// or it is off the table or outside the task's `reachable` rectangle. Nothing moved.
     BlockedStart,
-    /// The path is not a usable push (empty, non-finite, or leaving the table). Nothing moved.
+    /// The path is not a usable push (empty, non-finite, or leaving the table or the task's
+    /// `reachable` rectangle). Nothing moved.
     InvalidPath,
 }
 
@@ -92,6 +93,7 @@ pub struct RapierPushModel {
     pusher_shape: SharedShape,
     /// Pusher friction coefficient against objects.
     pusher_friction: f32,
+    /// Where the pusher's centre may be: the table ∩ the task's `reachable` rectangle.
     table_min: [f64; 2],
     table_max: [f64; 2],
 }
@@ -110,8 +112,26 @@ impl RapierPushModel {
             pusher: task.pusher,
             pusher_shape: shared_shape_of_pusher(&task.pusher),
             pusher_friction: 0.3,
-            table_min: [task.workspace.min.x, task.workspace.min.y],
-            table_max: [task.workspace.max.x, task.workspace.max.y],
+            table_min: [
+                task.workspace
+                    .min
+                    .x
+                    .max(task.reachable.map_or(f64::MIN, |r| r.0.x)),
+                task.workspace
+                    .min
+                    .y
+                    .max(task.reachable.map_or(f64::MIN, |r| r.0.y)),
+            ],
+            table_max: [
+                task.workspace
+                    .max
+                    .x
+                    .min(task.reachable.map_or(f64::MAX, |r| r.1.x)),
+                task.workspace
+                    .max
+                    .y
+                    .min(task.reachable.map_or(f64::MAX, |r| r.1.y)),
+            ],
         }
     }
 
@@ -407,6 +427,30 @@ mod tests {
             assert_eq!(r.end, PushEnd::InvalidPath, "{bad:?}");
             assert_eq!(r.state, t.initial);
         }
+    }
+
+    #[test]
+    fn pushes_outside_the_reachable_region_are_invalid() {
+        let mut spec = task().spec;
+        spec.reachable = Some([[-0.2, -0.1], [0.2, 0.1]]);
+        let t = spec.validate(None).unwrap();
+        let m = RapierPushModel::new(&t, PhysicsParams::default());
+        // inside: as before
+        let ok = m.simulate_push(&t.initial, &push((-0.135, 0.0), (-0.035, 0.0)), None);
+        assert_eq!(ok.end, PushEnd::Completed);
+        assert!(ok.moved[0]);
+        // starting on the table but outside `reachable`
+        let r = m.simulate_push(&t.initial, &push((-0.135, -0.15), (-0.035, 0.0)), None);
+        assert_eq!(r.end, PushEnd::BlockedStart);
+        assert_eq!(r.state, t.initial);
+        // a path that leaves it
+        let r = m.simulate_push(&t.initial, &push((-0.135, 0.0), (-0.135, 0.15)), None);
+        assert_eq!(r.end, PushEnd::InvalidPath);
+        assert_eq!(r.state, t.initial);
+        // without `reachable` the same path is fine
+        let free = RapierPushModel::new(&task(), PhysicsParams::default());
+        let r = free.simulate_push(&t.initial, &push((-0.135, 0.0), (-0.135, 0.15)), None);
+        assert_eq!(r.end, PushEnd::Completed);
     }
 
     #[test]

@@ -437,6 +437,17 @@ pub(crate) fn build(task: &Task, frame: &Frame, opts: &RenderOptions, lay: &Layo
         geoms: vec![rect_geom(outer_a, outer_b)],
         style: edge,
     });
+    // where the pusher's centre may be (the robot's reach ∩ the cameras' view), if limited
+    if let Some((lo, hi)) = task.reachable {
+        items.push(Item::Shape {
+            class: Some("reachable"),
+            geoms: vec![rect_geom(
+                lay.px(Vec2::new(lo.x, hi.y)),
+                lay.px(Vec2::new(hi.x, lo.y)),
+            )],
+            style: Style::stroke(colors::CHECK, 1.5 * lw).dashed(6.0 * lw, 4.0 * lw),
+        });
+    }
 
     // --- goals
     if opts.show_goals {
@@ -756,6 +767,17 @@ mod tests {
     fn fit_text_truncates() {
         assert_eq!(fit_text("hello", 10), "hello");
         assert_eq!(fit_text("hello world", 8), "hello...");
+    }
+
+    #[test]
+    fn the_reachable_region_is_drawn_where_a_task_limits_the_pusher() {
+        let opts = crate::RenderOptions::default();
+        let limited = corral_core::task::Task::load("nrs/tabletop-2", Some(0)).unwrap();
+        let svg = crate::svg_state(&limited, &limited.initial, &opts);
+        assert_eq!(svg.matches("class=\"reachable\"").count(), 1);
+        let free = corral_core::task::Task::load("test/sort-4", Some(0)).unwrap();
+        let svg = crate::svg_state(&free, &free.initial, &opts);
+        assert!(!svg.contains("class=\"reachable\""));
     }
 
     #[test]

@@ -1,0 +1,260 @@
+//! Following a path of small horizons with the policy (Alg. 6 lines 9–16).
+
+use crate::actions::execute_action;
+use crate::policy::Policy;
+use corral_core::math::{symmetric_angle_diff, Pose2};
+use corral_sim::{ExecutionWorld, Span, WorldParams};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of [`follow_path`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FollowParams {
+    /// Policy actions per waypoint (Alg. 6 "horizon"); a waypoint farther than the policy's
+    /// grid gets one more action per centimetre of its distance.
+    pub steps_per_horizon: u32,
+    /// Alg. 6 ε: after a waypoint's actions the front object must be within this distance of
+    /// it (m).
+    pub epsilon: f64,
+    /// The front object must end within this distance of the final pose (m).
+    pub final_position_tolerance: f64,
+    /// … and within this angle of it, modulo the shape's symmetry (rad).
+    pub final_angle_tolerance: f64,
+    /// Further actions at the last waypoint until the final tolerances hold.
+    pub max_final_steps: u32,
+}
+
+impl Default for FollowParams {
+    /// 8 actions per waypoint, ε = 3 cm, final 1 cm and 10°, up to 30 final actions.
+    fn default() -> Self {
+        Self {
+            steps_per_horizon: 8,
+            epsilon: 0.03,
+            final_position_tolerance: 0.01,
+            final_angle_tolerance: 10f64.to_radians(),
+            max_final_steps: 30,
+        }
+    }
+}
+
+/// How following ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum FollowEnd {
+    /// The front object is within the final tolerances of the last waypoint (as observed).
+    Reached,
+    /// After its actions the front object was farther than ε from `waypoint` (or, at the last
+    /// waypoint, outside the final tolerances after `max_final_steps`).
+    Diverged {
+        /// Index into the path.
+        waypoint: usize,
+        /// Observed distance from the waypoint (m).
+        error_m: f64,
+    },
+    /// The chain left the policy's grid (an object slipped off the fence or out of the
+    /// chain) while heading for `waypoint`.
+    Lost {
+        /// Index into the path.
+        waypoint: usize,
+    },
+    /// The pusher was not lowered.
+    NotLowered,
+}
+
+/// The outcome of [`follow_path`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FollowOutcome {
+    /// How it ended.
+    pub end: FollowEnd,
+    /// End-effector poses after each action.
+    pub ee_path: Vec<Pose2>,
+    /// End-effector path length while pushing (m).
+    pub push_travel_m: f64,
+    /// Policy actions executed.
+    pub actions: u32,
+    /// Observed distance of the front object from the last waypoint it headed for (m).
+    pub final_position_error_m: f64,
+    /// Observed angle error (modulo symmetry) from that waypoint (rad).
+    pub final_angle_error_rad: f64,
+}
+
+/// Frames averaged for the acceptance checks and for decisions near the final pose (a short
+/// perception filter).
+const CHECK_FRAMES: usize = 3;
+/// Within this multiple of the final position tolerance, decisions use filtered observations.
+const NEAR_FACTOR: f64 = 2.0;
+/// A waypoint's action budget grows by one action per this distance (m).
+const STEP_ALLOWANCE_M: f64 = 0.01;
+
+fn errors(front: &Pose2, w: &Pose2, symmetry: u32) -> (f64, f64) {
+    (
+        front.position().dist(w.position()),
+        symmetric_angle_diff(front.theta, w.theta, symmetry).abs(),
+    )
+}
+
+/// The target the policy sees for waypoint `w`: `w` itself when it lies within the grid's
+/// reach of the front object (in the end-effector frame), else the point that far toward it,
+/// with the heading turned by the same fraction.
+fn carrot(policy: &Policy, ee: &Pose2, front: &Pose2, w: &Pose2) -> Pose2 {
+    let g = policy.grid();
+    let reach = ((g.target_cells / 2) as f64 - 1.0).max(0.5) * g.target_step;
+    let d = (w.position() - front.position()).rotated(-ee.theta);
+    let m = d.x.abs().max(d.y.abs());
+    if m <= reach {
+        return *w;
+    }
+    let s = reach / m;
+    let dth = symmetric_angle_diff(front.theta, w.theta, g.symmetry);
+    Pose2::from_parts(
+        front.position() + (w.position() - front.position()) * s,
+        front.theta + s * dth,
+    )
+}
+
+/// Alg. 6 lines 9–16 in any execution world (the noise-free planning model or Γ): the pusher
+/// is already lowered at the docking pose behind `chain[0]`; for each waypoint of `path` (the
+/// front object's poses π(t + 1/H), the last one its final pose) up to `steps_per_horizon`
+/// policy actions from `world.observe()` — moving on as soon as the front object is within
+/// the final position tolerance and twice the angle tolerance of an intermediate waypoint,
+/// or has passed it (a push cannot pull back) — then fail if the front object is
+/// farther than ε from the waypoint; at the last waypoint keep acting (up to
+/// `max_final_steps`) until within the final tolerances.
+///
+/// `chain` holds object indices of the world's task (rear first, front last). Near the final
+/// pose (within twice the final position tolerance) decisions and the acceptance check use a
+/// short filtered observation (the mean of 3 frames). With the environment variable
+/// `CORRAL_MDP_TRACE` set, every action is printed to stderr with its state cell.
+pub fn follow_path(
+    world: &mut ExecutionWorld,
+    policy: &Policy,
+    chain: &[usize],
+    path: &[Pose2],
+    params: &FollowParams,
+) -> FollowOutcome {
+    let sym = policy.grid().symmetry;
+    let mut out = FollowOutcome {
+        end: FollowEnd::Reached,
+        ee_path: Vec::new(),
+        push_travel_m: 0.0,
+        actions: 0,
+        final_position_error_m: 0.0,
+        final_angle_error_rad: 0.0,
+    };
+    if world.is_lifted() {
+        out.end = FollowEnd::NotLowered;
+        return out;
+    }
+    let n_obj = world.true_state().len();
+    if chain.is_empty() || chain.len() > policy.max_chain() || chain.iter().any(|i| *i >= n_obj) {
+        out.end = FollowEnd::Lost { waypoint: 0 };
+        return out;
+    }
+    if path.is_empty() {
+        return out;
+    }
+    let poses_of =
+        |s: &corral_core::State| -> Vec<Pose2> { chain.iter().map(|i| s.poses[*i]).collect() };
+    let tol = (
+        params.final_position_tolerance,
+        params.final_angle_tolerance,
+    );
+    let trace = std::env::var_os("CORRAL_MDP_TRACE").is_some();
+    for (i, w) in path.iter().enumerate() {
+        let last = i + 1 == path.len();
+        let obs = world.observe();
+        let front0 = *poses_of(&obs).last().expect("non-empty chain");
+        let dist = front0.position().dist(w.position());
+        let mut budget =
+            params.steps_per_horizon + (dist / STEP_ALLOWANCE_M).ceil().min(1e4) as u32;
+        if last {
+            budget += params.max_final_steps;
+        }
+        let mut steps = 0;
+        loop {
+            let mut obs = world.observe();
+            let ee = world.pusher_pose();
+            let (mut pe, mut ae) = errors(poses_of(&obs).last().expect("non-empty chain"), w, sym);
+            if last && pe <= NEAR_FACTOR * tol.0 {
+                // near the end every decision counts: look longer
+                obs = world.observe_filtered(CHECK_FRAMES);
+                (pe, ae) = errors(poses_of(&obs).last().expect("non-empty chain"), w, sym);
+            }
+            let poses = poses_of(&obs);
+            let front = *poses.last().expect("non-empty chain");
+            // an intermediate waypoint is only a way point: its heading counts loosely, and
+            // one the front object has already passed (a push cannot pull back) is done
+            let within = if last {
+                pe <= tol.0 && ae <= tol.1
+            } else {
+                let d = (w.position() - front.position()).rotated(-ee.theta);
+                (pe <= tol.0 && ae <= 2.0 * tol.1) || (d.x < 0.0 && d.y.abs() <= tol.0)
+            };
+            if within {
+                break;
+            }
+            if steps >= budget {
+                break;
+            }
+            let target = carrot(policy, &ee, &front, w);
+            let a = match policy.action_index(&ee, &poses, &target) {
+                Ok(a) => policy.header().actions[a],
+                Err(_) => {
+                    out.final_position_error_m = pe;
+                    out.final_angle_error_rad = ae;
+                    out.end = FollowEnd::Lost { waypoint: i };
+                    return out;
+                }
+            };
+            if trace {
+                let local: Vec<Pose2> = poses.iter().map(|p| ee.relative(p)).collect();
+                eprintln!(
+                    "  wp {i} step {steps}: err {:.1} mm {:.1}° cell {:?} action {a:?} chain in E {local:?}",
+                    pe * 1e3,
+                    ae.to_degrees(),
+                    policy.cell(&ee, &poses, &target),
+                );
+            }
+            out.push_travel_m += execute_action(world, &a);
+            out.actions += 1;
+            out.ee_path.push(world.pusher_pose());
+            steps += 1;
+        }
+        let f = *poses_of(&world.observe_filtered(CHECK_FRAMES))
+            .last()
+            .expect("non-empty chain");
+        let (pe, ae) = errors(&f, w, sym);
+        out.final_position_error_m = pe;
+        out.final_angle_error_rad = ae;
+        if last {
+            if !(pe <= tol.0 && ae <= tol.1) {
+                out.end = FollowEnd::Diverged {
+                    waypoint: i,
+                    error_m: pe,
+                };
+            }
+            return out;
+        }
+        if pe > params.epsilon {
+            out.end = FollowEnd::Diverged {
+                waypoint: i,
+                error_m: pe,
+            };
+            return out;
+        }
+    }
+    out
+}
+
+/// The noise-free planning model matching a policy: `base` with the fitted table friction,
+/// contact-friction factor and mass factor (spans collapsed to the fitted values) and zero
+/// observation noise.
+pub fn model_world_params(policy: &Policy, base: &WorldParams) -> WorldParams {
+    let f = &policy.header().fitted;
+    WorldParams {
+        table_friction: Span::new(f.table_friction, f.table_friction),
+        contact_friction_scale: Span::new(f.contact_friction_scale, f.contact_friction_scale),
+        mass_scale: Span::new(f.mass_scale, f.mass_scale),
+        observation_sigma_position: 0.0,
+        observation_sigma_angle: 0.0,
+        ..base.clone()
+    }
+}

@@ -1,0 +1,161 @@
+//! The bundled policy pushes cuboids to waypoints: in the noise-free model matching it and in
+//! the execution world Γ (randomised friction and mass, noisy observations).
+
+mod common;
+
+use common::{ahead_of, push_chain};
+use corral_core::math::{Pose2, Vec2};
+use corral_mdp::{bundled, model_world_params, FollowEnd};
+use corral_sim::WorldParams;
+
+/// A cuboid somewhere on the table turned by `phi` from the push direction `heading`.
+fn start(seed: u64) -> (Pose2, f64) {
+    let heading = -2.9 + 1.13 * seed as f64 % 5.8;
+    let phi = [
+        0.0,
+        0.3,
+        -0.6,
+        std::f64::consts::FRAC_PI_2,
+        1.2,
+        -0.2,
+        0.8,
+        -1.4,
+    ][seed as usize % 8];
+    (
+        Pose2::new(0.02 * seed as f64 % 0.1, -0.03, heading + phi),
+        heading,
+    )
+}
+
+fn ten_cm_ahead(p: &Pose2, heading: f64, turn: f64) -> Vec<Pose2> {
+    vec![Pose2::from_parts(
+        p.position() + Vec2::from_angle(heading) * 0.10,
+        p.theta + turn,
+    )]
+}
+
+fn curve(p: &Pose2, heading: f64, turn: f64) -> Vec<Pose2> {
+    let mut pos = p.position();
+    let mut h = heading;
+    (1..=3)
+        .map(|k| {
+            h += turn / 3.0;
+            pos += Vec2::from_angle(h) * 0.04;
+            Pose2::from_parts(pos, p.theta + turn * k as f64 / 3.0)
+        })
+        .collect()
+}
+
+#[test]
+fn one_cuboid_to_a_waypoint_ten_cm_ahead() {
+    let policy = bundled().unwrap();
+    let model = model_world_params(&policy, &WorldParams::default());
+    let (mut in_model, mut in_gamma) = (0, 0);
+    let n = 8;
+    for seed in 0..n {
+        let (p, heading) = start(seed);
+        let turn = [0.0, 0.15, -0.2, 0.1][seed as usize % 4];
+        let path = ten_cm_ahead(&p, heading, turn);
+        let m = push_chain(&policy, &[p], heading, &path, model.clone(), seed);
+        in_model += m.placed() as u32;
+        let g = push_chain(&policy, &[p], heading, &path, WorldParams::default(), seed);
+        in_gamma += g.placed() as u32;
+        if g.placed() {
+            assert!(g.outcome.actions >= 4, "10 cm takes several actions");
+            assert!(g.outcome.push_travel_m > 0.05);
+            assert_eq!(g.outcome.ee_path.len(), g.outcome.actions as usize);
+        }
+    }
+    eprintln!("ten cm: model {in_model}/{n}, Γ {in_gamma}/{n}");
+    // within 1 cm and 10° of the final pose (true state)
+    assert!(in_model >= 7, "noise-free model: {in_model}/{n}");
+    assert!(in_gamma >= 6, "Γ: {in_gamma}/{n}");
+}
+
+#[test]
+fn one_cuboid_along_a_slightly_curved_path() {
+    let policy = bundled().unwrap();
+    let model = model_world_params(&policy, &WorldParams::default());
+    let (mut in_model, mut in_gamma) = (0, 0);
+    let n = 8;
+    for seed in 0..n {
+        let (p, heading) = start(seed + 3);
+        let turn = [0.3, -0.3, 0.15, -0.45][seed as usize % 4];
+        let path = curve(&p, heading, turn);
+        in_model += push_chain(&policy, &[p], heading, &path, model.clone(), seed).placed() as u32;
+        in_gamma +=
+            push_chain(&policy, &[p], heading, &path, WorldParams::default(), seed).placed() as u32;
+    }
+    eprintln!("curve: model {in_model}/{n}, Γ {in_gamma}/{n}");
+    assert!(in_model >= 6, "noise-free model: {in_model}/{n}");
+    assert!(in_gamma >= 6, "Γ: {in_gamma}/{n}");
+}
+
+#[test]
+fn a_chain_of_two_to_a_waypoint() {
+    let policy = bundled().unwrap();
+    assert_eq!(policy.max_chain(), 2);
+    let mut ok = 0;
+    let n = 8;
+    for seed in 0..n {
+        let heading = -2.5 + 0.7 * seed as f64;
+        // objects of a chain share their orientation, flush with the fence or turned 90°
+        let theta = heading
+            + if seed % 2 == 0 {
+                0.0
+            } else {
+                std::f64::consts::FRAC_PI_2
+            }
+            + 0.05 * (seed % 3) as f64;
+        let rear = Pose2::new(-0.05, 0.02, theta);
+        let front = ahead_of(&rear, heading);
+        let path = ten_cm_ahead(&front, heading, 0.0);
+        let t = push_chain(
+            &policy,
+            &[rear, front],
+            heading,
+            &path,
+            WorldParams::default(),
+            seed,
+        );
+        ok += t.placed() as u32;
+    }
+    eprintln!("chain of two: Γ {ok}/{n}");
+    assert!(ok >= 5, "Γ: {ok}/{n}");
+}
+
+#[test]
+fn a_lifted_pusher_is_reported() {
+    let policy = bundled().unwrap();
+    let p = Pose2::new(0.0, 0.0, 0.0);
+    let task = common::cuboid_task(&[p]);
+    let mut w = corral_sim::ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 0);
+    let out = corral_mdp::follow_path(
+        &mut w,
+        &policy,
+        &[0],
+        &ten_cm_ahead(&p, 0.0, 0.0),
+        &Default::default(),
+    );
+    assert_eq!(out.end, FollowEnd::NotLowered);
+    assert_eq!(out.actions, 0);
+}
+
+#[test]
+fn an_object_beside_the_fence_is_lost() {
+    // the "chain" is 20 cm to the side of the fence: off the grid at once
+    let policy = bundled().unwrap();
+    let p = Pose2::new(0.0, 0.0, 0.0);
+    let task = common::cuboid_task(&[p]);
+    let mut w = corral_sim::ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 0);
+    w.transit_to(Pose2::new(-0.06, 0.2, 0.0));
+    w.lower().unwrap();
+    let out = corral_mdp::follow_path(
+        &mut w,
+        &policy,
+        &[0],
+        &ten_cm_ahead(&p, 0.0, 0.0),
+        &Default::default(),
+    );
+    assert_eq!(out.end, FollowEnd::Lost { waypoint: 0 });
+}

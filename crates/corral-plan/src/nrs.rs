@@ -1,0 +1,1159 @@
+//! NRS: the nested rearrangement search of Song and Boularias, "Object Rearrangement with
+//! Nested Nonprehensile Manipulation Actions" (paper 000, Alg. 1–6), with its variants
+//! `mono-nrs` and `krrt` (Sec. V-A).
+//!
+//! NRS plans open-loop in its model — the execution world with the pushing policy's fitted
+//! friction and mass and exact observations — and every push in it is a policy push: the
+//! end-effector docks behind a chain of objects and the MDP policy of Sec. IV-C drives it so
+//! that the chain's front object follows an RRT* path ([`crate::paths`]).
+//!
+//! * **NRS** (Alg. 1) is a depth-first search with backtracking over subsets P of the objects
+//!   not yet placed, each with its orders (Alg. 2, NLC). Placed objects are obstacles for
+//!   the object paths and must stay where they are. An object that some push leaves at its
+//!   goal counts as placed (paper 000 Sec. V-C: accidental placements). The search ends with
+//!   the TRANSIT to the home pose q_F.
+//! * **Bounding the powerset.** Chains are at most `max_chain` = 2 objects long (Sec. IV-B),
+//!   so the subsets are the pairs and the singletons. Each level tries at most
+//!   `max_branching` of them before it backtracks: the ordered pairs whose **expected
+//!   saving** exceeds `min_saving` (up to half the branching), then the singletons.
+//!   - The expected saving of the pair (rear b, front a) is the end-effector travel of two
+//!     single pushes less that of the nested one, on straight lines:
+//!     |b − g_b| + |g_a − b| − 2·d(b, a→g_a) − |g_a − g_b|.
+//!     So pairs whose rear object lies near the front object's pushing path and whose goals
+//!     are close come first; ordering singletons first would make NRS mono-NRS.
+//!   - Singletons come by the distance of their goal to the nearest static obstacle (a bin
+//!     is packed from its walls inward, Sec. IV-A), then by their distance from the
+//!     end-effector.
+//! * **NESTED-PUSH** (Alg. 3):
+//!   1. The front object's path π_main is found by PUSH alone (line 5).
+//!   2. Each further object joins the back of the chain by the cheaper of two options,
+//!      costs including the transits (lines 19–22):
+//!      - (a) push it to DOCKING-POSE behind the chain, then the chain to the rendezvous;
+//!      - (b) push the chain to RDV-POSE, then the object to NEAREST-POSE on π_main.
+//!   3. The chain is pushed until the front object is at its goal (line 23).
+//!   4. Each other object is pushed alone to its own goal, with the ones ahead of it placed.
+//! * **PUSH** (Alg. 6):
+//!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
+//!   2. A docking pose behind the rear object, path-oriented first, then up to
+//!      `max_attempts` − 1 random directions within ±45° of the path.
+//!   3. The collision-free planar TRANSIT to it (a straight lifted move where the task
+//!      lets the pusher lift).
+//!   4. The policy along the path's small horizons; PUSH fails when the front object ends
+//!      a horizon farther than ε from its waypoint.
+//! * **mono-nrs** tries singletons only (the powerset of line 4 replaced by the singletons).
+//! * **krrt** replaces PUSH's policy with a kinodynamic RRT over random end-effector
+//!   controls simulated through physics (King et al., \[25\] in paper 000), from the same
+//!   docking pose. Its plans are robot pushes executed open-loop.
+//!
+//! Listing slips read through:
+//! - Alg. 3 lines 20, 22 and 27 write `.q` where the object poses `.p` are meant.
+//! - Alg. 4 line 3 divides by √(x² + y²).
+//! - Alg. 6 line 11 means π(t + 1/H).
+//! - In Alg. 3, π4 pushes the joining object alone, and π3 pushes the chain formed so far.
+//! - Alg. 4/5's offset 2mR (R the largest bounding radius) becomes the chain's real extent
+//!   along the path: for the paper's 9.5 × 6.5 cm cuboids 2R is 11.5 cm, against a 6.5 cm
+//!   depth.
+
+use crate::params::NrsParams;
+use crate::paths::{
+    dock_offset, home_pose, nearest_equivalent, object_path, path_length, resample, transit_path,
+    Blockers, RrtStarParams, TransitParams,
+};
+use corral_core::goal::GoalTerm;
+use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
+use corral_core::plan::{Plan, PlanStep, PlannedStep, PolicyPush, RobotPush, Transit};
+use corral_core::planner::{
+    trivial_outcome, Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
+};
+use corral_core::rng::{stream_with, Rng, Stream};
+use corral_core::scene::{State, TransitMode};
+use corral_core::task::Task;
+use corral_mdp::{follow_path, model_world_params, FollowEnd, FollowParams, Policy};
+use corral_sim::{ExecutionWorld, WorldParams};
+use rand::Rng as _;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Gap left between a joining object and the chain's rear (m), so that docking it does not
+/// shove the chain; [`close_chain`] closes it before the chain is pushed.
+const JOIN_GAP: f64 = 0.005;
+
+/// Footprint distance between objects `a` and `b` in `s` (m; 0 when touching).
+fn gap_between(task: &Task, s: &State, a: usize, b: usize) -> f64 {
+    let pa = task.objects[a].shape.world_parts(&s.poses[a]);
+    let pb = task.objects[b].shape.world_parts(&s.poses[b]);
+    pa.iter()
+        .flat_map(|x| pb.iter().map(move |y| x.distance(y)))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Closes the gaps of a docked chain before the policy takes over: the end-effector pushes
+/// straight ahead until each object touches the next (the policy's chain grid allows
+/// 1.5 cm between neighbours; a joining object is placed within the final tolerance of its
+/// docking pose). Counts as pushing travel.
+pub(crate) fn close_chain(w: &mut ExecutionWorld, task: &Task, chain: &[usize]) {
+    for _ in 0..chain.len() {
+        let s = w.true_state();
+        let gap: f64 = chain
+            .windows(2)
+            .map(|p| gap_between(task, &s, p[0], p[1]))
+            .sum();
+        if gap <= CLOSED_GAP {
+            return;
+        }
+        let dir = Vec2::from_angle(w.pusher_pose().theta);
+        let speed = w.params().push_speed;
+        let d = gap - 0.5 * CLOSED_GAP;
+        w.command_velocity(dir * speed, 0.0, d / speed);
+    }
+}
+
+/// A chain gap the policy starts from without closing it first (m).
+const CLOSED_GAP: f64 = 0.006;
+
+/// Puts the end-effector down at `ee` in a freshly built world. A pusher that just pushed
+/// may have sunk a little into the objects it touches (the fence's ends too), so it is put
+/// down up to 1 cm away, back or sideways, where `ee` itself is occupied.
+fn place_down(w: &mut ExecutionWorld, ee: Pose2) -> bool {
+    let x = Vec2::from_angle(ee.theta);
+    let dirs = [-x, -x + x.perp(), -x - x.perp(), x.perp(), -x.perp()];
+    (0..=5).any(|k| {
+        let d = 0.002 * k as f64;
+        dirs.iter().any(|u| {
+            let q = Pose2::from_parts(ee.position() + u.normalized() * d, ee.theta);
+            w.place_lowered(q).is_ok()
+        })
+    })
+}
+
+/// Which algorithm of paper 000 Sec. V-A the planner runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NrsVariant {
+    /// NRS: nested pushes of up to `max_chain` objects.
+    Nrs,
+    /// mono-NRS: one object per push.
+    MonoNrs,
+    /// NRS with PUSH replaced by a kinodynamic RRT over end-effector controls.
+    Krrt,
+    /// plRS (Krontiris and Bekris, \[2\] in paper 000) with pushing: one object at a time
+    /// on collision-free paths, blockers first moved to the nearest free pose.
+    Plrs,
+}
+
+impl NrsVariant {
+    /// The registered planner name.
+    pub fn name(self) -> &'static str {
+        match self {
+            NrsVariant::Nrs => "nrs",
+            NrsVariant::MonoNrs => "mono-nrs",
+            NrsVariant::Krrt => "krrt",
+            NrsVariant::Plrs => "plrs",
+        }
+    }
+}
+
+/// The joint arm–objects configuration x = (q, p) of paper 000 Sec. III: the end-effector's
+/// pose and the arrangement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// End-effector pose.
+    pub ee: Pose2,
+    /// Object poses.
+    pub state: State,
+}
+
+/// A piece of a rearrangement path: plan steps and their end-effector travel (the cost).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Segment {
+    pub(crate) steps: Vec<PlannedStep>,
+    pub(crate) cost: f64,
+}
+
+impl Segment {
+    pub(crate) fn then(mut self, other: Segment) -> Segment {
+        self.steps.extend(other.steps);
+        self.cost += other.cost;
+        self
+    }
+}
+
+/// An object's goal pose and tolerances.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PoseGoal {
+    pub(crate) pose: Pose2,
+    pub(crate) position_tolerance: f64,
+    pub(crate) rotation_tolerance: f64,
+    pub(crate) symmetry: u32,
+}
+
+/// Every object's goal pose, or the index of one without.
+pub(crate) fn pose_goals(task: &Task) -> Result<Vec<PoseGoal>, usize> {
+    let mut out: Vec<Option<PoseGoal>> = vec![None; task.len()];
+    for t in &task.goal.terms {
+        if let GoalTerm::Poses { targets } = t {
+            for g in targets {
+                if let Some(slot) = out.get_mut(g.object) {
+                    *slot = Some(PoseGoal {
+                        pose: g.pose,
+                        position_tolerance: g.position_tolerance,
+                        rotation_tolerance: g.rotation_tolerance,
+                        symmetry: g.symmetry,
+                    });
+                }
+            }
+        }
+    }
+    out.into_iter()
+        .enumerate()
+        .map(|(k, g)| g.ok_or(k))
+        .collect()
+}
+
+/// How one docking and policy run of PUSH ended.
+enum PushTry {
+    /// The front object reached the target.
+    Done(Segment, Config),
+    /// The policy lost the chain or strayed beyond ε, leaving a valid arrangement with the
+    /// placed objects undisturbed: PUSH docks again from there.
+    Partial(Segment, Config),
+    /// No path, no docking pose, or the push disturbed a placed object.
+    Failed,
+}
+
+/// The models, parameters and goals that PUSH and NESTED-PUSH need; shared with plRS.
+pub(crate) struct Pusher<'a> {
+    pub(crate) task: &'a Task,
+    pub(crate) params: &'a NrsParams,
+    pub(crate) policy: &'a Policy,
+    pub(crate) world: &'a WorldParams,
+    pub(crate) goals: Vec<PoseGoal>,
+    pub(crate) variant: NrsVariant,
+    pub(crate) budget: &'a Budget,
+    pub(crate) rng: Rng,
+    pub(crate) counters: Counters,
+    pub(crate) seed: u64,
+}
+
+impl Pusher<'_> {
+    pub(crate) fn at_goal(&self, i: usize, s: &State) -> bool {
+        let g = &self.goals[i];
+        let p = s.poses[i];
+        p.position().dist(g.pose.position()) <= g.position_tolerance
+            && symmetric_angle_diff(p.theta, g.pose.theta, g.symmetry).abs() <= g.rotation_tolerance
+    }
+
+    /// Whether object `i` is within `goal_margin` of its goal tolerances (a placement that
+    /// needs no further push).
+    fn well_placed(&self, i: usize, s: &State) -> bool {
+        let g = &self.goals[i];
+        let p = s.poses[i];
+        let m = self.params.goal_margin;
+        p.position().dist(g.pose.position()) <= m * g.position_tolerance
+            && symmetric_angle_diff(p.theta, g.pose.theta, g.symmetry).abs()
+                <= m * g.rotation_tolerance
+    }
+
+    fn planar(&self) -> bool {
+        self.task.transit == TransitMode::Planar
+    }
+
+    /// How the policy follows a path to `target`, the pose of object `front`: to the
+    /// object's goal it must land well inside the goal tolerances (`goal_margin` of them), so
+    /// that the placement survives the next pushes nearby and Γ's differences; to any other
+    /// pose (docking, rendezvous) the policy's default tolerances do.
+    fn follow_params(&self, front: usize, target: &Pose2) -> FollowParams {
+        let mut f = FollowParams {
+            steps_per_horizon: self.params.steps_per_horizon,
+            epsilon: self.params.epsilon,
+            ..FollowParams::default()
+        };
+        let g = &self.goals[front];
+        if g.pose.position().dist(target.position()) < 1e-9 {
+            f.final_position_tolerance = self.params.goal_margin * g.position_tolerance;
+            f.final_angle_tolerance = self.params.goal_margin * g.rotation_tolerance;
+        }
+        f
+    }
+
+    fn rrt(&self) -> RrtStarParams {
+        RrtStarParams {
+            iterations: self.params.rrt_iterations,
+            step: self.params.rrt_step,
+            ..RrtStarParams::default()
+        }
+    }
+
+    /// A model world at `cfg` with the end-effector docked at `dock` through `transit`, or
+    /// `None` when it cannot get there.
+    fn docked_world(
+        &self,
+        cfg: &Config,
+        transit: &[Pose2],
+        dock: &Pose2,
+    ) -> Option<ExecutionWorld> {
+        let mut w = ExecutionWorld::new(self.task, &cfg.state, self.world.clone(), self.seed);
+        if self.planar() {
+            let placed = place_down(&mut w, cfg.ee);
+            if !placed {
+                return None;
+            }
+            w.slide_path(transit.get(1..).unwrap_or(&[]));
+            if w.pusher_pose().position().dist(dock.position()) > 1e-6 {
+                return None;
+            }
+        } else {
+            w.transit_to(*dock);
+            w.lower().ok()?;
+        }
+        Some(w)
+    }
+
+    /// The docking pose for pushing a chain whose rear object is `rear` along `path` (Alg. 6
+    /// lines 1–5 with Alg. 4) and the transit to it from `cfg.ee`: path-oriented first,
+    /// then random directions within ±45° of the path; the first reachable one is used.
+    fn dock(
+        &mut self,
+        cfg: &Config,
+        chain: &[usize],
+        path: &[Pose2],
+    ) -> Option<(Vec<Pose2>, Pose2)> {
+        let rear = *chain.first()?;
+        let first = path.first()?.position();
+        let dir = (first - cfg.state.poses[rear].position()).normalized();
+        // a chain is pushed flush on its rear's face, the lined-up axis of its objects
+        let heading0 = if chain.len() > 1 {
+            Self::chain_axis(&cfg.state.poses[rear], dir).angle()
+        } else {
+            dir.angle()
+        };
+        let all: Vec<usize> = (0..self.task.len()).collect();
+        let blockers = Blockers {
+            task: self.task,
+            state: &cfg.state,
+            objects: &all,
+        };
+        for attempt in 0..self.params.max_attempts {
+            let heading = if attempt == 0 {
+                heading0
+            } else {
+                heading0
+                    + self
+                        .rng
+                        .random_range(-std::f64::consts::FRAC_PI_4..=std::f64::consts::FRAC_PI_4)
+            };
+            let dock = self.policy.dock_pose(&cfg.state.poses[rear], heading);
+            if !blockers.pusher_free(&dock, 0.0) {
+                continue;
+            }
+            if !self.planar() {
+                return Some((vec![cfg.ee, dock], dock));
+            }
+            if let Some(t) = transit_path(&blockers, &cfg.ee, &dock, &TransitParams::default()) {
+                return Some((t, dock));
+            }
+        }
+        None
+    }
+
+    /// PUSH (Alg. 6): pushes `chain` (rear first) so that its front object reaches `target`,
+    /// avoiding `placed`. Returns the step and the configuration after it.
+    pub(crate) fn push(
+        &mut self,
+        cfg: &Config,
+        chain: &[usize],
+        target: &Pose2,
+        placed: &[usize],
+    ) -> Option<(Segment, Config)> {
+        self.push_avoiding(cfg, chain, target, placed, &[])
+    }
+
+    /// [`Self::push`] whose object path also avoids the objects in `avoid` (plRS's
+    /// collision-free paths); only `placed` must stay where they are.
+    pub(crate) fn push_avoiding(
+        &mut self,
+        cfg: &Config,
+        chain: &[usize],
+        target: &Pose2,
+        placed: &[usize],
+        avoid: &[usize],
+    ) -> Option<(Segment, Config)> {
+        let mut seg = Segment::default();
+        let mut cur = cfg.clone();
+        for _ in 0..=self.params.max_redocks {
+            match self.push_once(&cur, chain, target, placed, avoid) {
+                PushTry::Done(s, c) => return Some((seg.then(s), c)),
+                PushTry::Partial(s, c) => {
+                    seg = seg.then(s);
+                    cur = c;
+                }
+                PushTry::Failed => return None,
+            }
+        }
+        None
+    }
+
+    /// One docking and policy run of PUSH.
+    fn push_once(
+        &mut self,
+        cfg: &Config,
+        chain: &[usize],
+        target: &Pose2,
+        placed: &[usize],
+        avoid: &[usize],
+    ) -> PushTry {
+        match self.push_attempt(cfg, chain, target, placed, avoid) {
+            Some(t) => t,
+            None => PushTry::Failed,
+        }
+    }
+
+    fn push_attempt(
+        &mut self,
+        cfg: &Config,
+        chain: &[usize],
+        target: &Pose2,
+        placed: &[usize],
+        avoid: &[usize],
+    ) -> Option<PushTry> {
+        let &front = chain.last()?;
+        if self.budget.exhausted(&self.counters) {
+            return None;
+        }
+        if chain.len() > self.policy.max_chain() {
+            return None;
+        }
+        self.counters.expansions += 1;
+        let mut obstacles = placed.to_vec();
+        obstacles.extend(avoid.iter().filter(|k| !chain.contains(k)));
+        let blockers = Blockers {
+            task: self.task,
+            state: &cfg.state,
+            objects: &obstacles,
+        };
+        let rrt = self.rrt();
+        let path = object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)?;
+        let waypoints = resample(&path, self.params.horizon_length);
+        if waypoints.is_empty() {
+            return Some(PushTry::Done(Segment::default(), cfg.clone()));
+        }
+        let (transit, dock) = self.dock(cfg, chain, &waypoints)?;
+        let mut w = self.docked_world(cfg, &transit, &dock)?;
+        let (ee_path, ok) = if self.variant == NrsVariant::Krrt {
+            match self.krrt(&mut w, chain, target) {
+                Some(p) => (p, true),
+                None => (Vec::new(), false),
+            }
+        } else {
+            close_chain(&mut w, self.task, chain);
+            let follow = self.follow_params(front, target);
+            let out = follow_path(&mut w, self.policy, chain, &waypoints, &follow);
+            (out.ee_path, out.end == FollowEnd::Reached)
+        };
+        self.counters.rollouts += 1;
+        self.counters.sim_steps += w.totals().steps;
+        if !ok && self.variant == NrsVariant::Krrt {
+            return None;
+        }
+        let s = w.true_state();
+        let disturbed = placed.iter().any(|&j| {
+            s.poses[j].position().dist(cfg.state.poses[j].position()) > 0.005
+                || !self.at_goal(j, &s)
+        });
+        if disturbed || !self.task.valid(&s) {
+            return None;
+        }
+        let t = w.totals();
+        let cost = t.push_travel_m + t.transit_travel_m;
+        self.counters.nodes += 1;
+        let step = if self.variant == NrsVariant::Krrt {
+            vec![
+                PlannedStep {
+                    step: PlanStep::Transit(Transit {
+                        path: transit,
+                        lifted: !self.planar(),
+                    }),
+                    predicted: None,
+                },
+                PlannedStep {
+                    step: PlanStep::Push(RobotPush {
+                        object: Some(self.task.objects[front].id),
+                        start: dock,
+                        path: ee_path,
+                    }),
+                    predicted: Some(s.clone()),
+                },
+            ]
+        } else {
+            vec![PlannedStep {
+                step: PlanStep::PolicyPush(PolicyPush {
+                    chain: chain.iter().map(|&k| self.task.objects[k].id).collect(),
+                    transit,
+                    dock,
+                    path: waypoints,
+                    ee_path,
+                }),
+                predicted: Some(s.clone()),
+            }]
+        };
+        let seg = Segment { steps: step, cost };
+        let end = Config {
+            ee: w.pusher_pose(),
+            state: s,
+        };
+        Some(if ok {
+            PushTry::Done(seg, end)
+        } else {
+            PushTry::Partial(seg, end)
+        })
+    }
+
+    /// krrt's replacement of the policy: a kinodynamic RRT over short end-effector controls
+    /// from the docked world, each simulated from a freshly built world (exact branching).
+    /// Returns the end-effector path, leaving `w` at its end, or `None`.
+    fn krrt(
+        &mut self,
+        w: &mut ExecutionWorld,
+        chain: &[usize],
+        target: &Pose2,
+    ) -> Option<Vec<Pose2>> {
+        let front = *chain.last()?;
+        let g = self.goals[front];
+        let tol_p = g.position_tolerance;
+        let tol_r = g.rotation_tolerance;
+        struct Node {
+            state: State,
+            ee: Pose2,
+            parent: usize,
+        }
+        let mut nodes = vec![Node {
+            state: w.true_state(),
+            ee: w.pusher_pose(),
+            parent: usize::MAX,
+        }];
+        let close = |s: &State| {
+            s.poses[front].position().dist(target.position()) <= tol_p
+                && symmetric_angle_diff(s.poses[front].theta, target.theta, g.symmetry).abs()
+                    <= tol_r
+        };
+        let metric = |s: &State, q: &Pose2| {
+            s.poses[front].position().dist(q.position())
+                + 0.05 * symmetric_angle_diff(s.poses[front].theta, q.theta, g.symmetry).abs()
+        };
+        let start_pos = nodes[0].state.poses[front].position();
+        let span = start_pos.dist(target.position()) * 0.5 + 0.1;
+        let mid = start_pos.lerp(target.position(), 0.5);
+        let mut found = None;
+        for _ in 0..self.params.krrt_nodes {
+            if self.budget.exhausted(&self.counters) {
+                break;
+            }
+            let sample = if self.rng.random::<f64>() < 0.3 {
+                *target
+            } else {
+                Pose2::new(
+                    mid.x + self.rng.random_range(-span..=span),
+                    mid.y + self.rng.random_range(-span..=span),
+                    self.rng
+                        .random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                )
+            };
+            let near = (0..nodes.len())
+                .min_by(|&a, &b| {
+                    metric(&nodes[a].state, &sample).total_cmp(&metric(&nodes[b].state, &sample))
+                })
+                .unwrap_or(0);
+            let mut best: Option<(State, Pose2, f64)> = None;
+            // the steering control (the end-effector moved so the front object heads for the
+            // sample) and random ones; the outcome nearest the sample is kept
+            let steer = {
+                let ee = nodes[near].ee;
+                let fp = nodes[near].state.poses[front];
+                let rel = (sample.position() - fp.position()).rotated(-ee.theta);
+                let turn = symmetric_angle_diff(fp.theta, sample.theta, g.symmetry);
+                (
+                    rel.x.clamp(0.005, 0.04),
+                    (0.5 * rel.y).clamp(-0.01, 0.01),
+                    turn.clamp(-10f64.to_radians(), 10f64.to_radians()),
+                )
+            };
+            for c in 0..self.params.krrt_controls {
+                let (forward, lateral, rot) = if c == 0 {
+                    steer
+                } else {
+                    (
+                        self.rng.random_range(0.005..=0.04),
+                        self.rng.random_range(-0.01..=0.01),
+                        self.rng
+                            .random_range(-10f64.to_radians()..=10f64.to_radians()),
+                    )
+                };
+                let mut sim = ExecutionWorld::new(
+                    self.task,
+                    &nodes[near].state,
+                    self.world.clone(),
+                    self.seed,
+                );
+                if !place_down(&mut sim, nodes[near].ee) {
+                    continue;
+                }
+                let ee = nodes[near].ee;
+                let v = Vec2::new(forward, lateral).rotated(ee.theta);
+                let dur = (v.norm() / sim.params().push_speed)
+                    .max(rot.abs())
+                    .max(1e-3);
+                sim.command_velocity(v / dur, rot / dur, dur);
+                self.counters.rollouts += 1;
+                self.counters.sim_steps += sim.totals().steps;
+                let s = sim.true_state();
+                if !self.task.valid(&s) {
+                    continue;
+                }
+                let d = metric(&s, &sample);
+                if best.as_ref().is_none_or(|b| d < b.2) {
+                    best = Some((s, sim.pusher_pose(), d));
+                }
+            }
+            let Some((s, ee, _)) = best else { continue };
+            let done = close(&s);
+            nodes.push(Node {
+                state: s,
+                ee,
+                parent: near,
+            });
+            self.counters.nodes += 1;
+            if done {
+                found = Some(nodes.len() - 1);
+                break;
+            }
+        }
+        let mut k = found?;
+        let mut path = Vec::new();
+        while nodes[k].parent != usize::MAX {
+            path.push(nodes[k].ee);
+            k = nodes[k].parent;
+        }
+        path.reverse();
+        // replay the controls in the docked world so it ends where the tree did
+        w.push_path(&path);
+        Some(path)
+    }
+
+    /// Where along `path` (arc length) the point nearest `p` lies, and that point.
+    fn project(path: &[Pose2], p: Vec2) -> (f64, Vec2) {
+        let mut best = (f64::INFINITY, 0.0, p);
+        let mut acc = 0.0;
+        for w in path.windows(2) {
+            let (a, b) = (w[0].position(), w[1].position());
+            let ab = b - a;
+            let len = ab.norm();
+            let t = if len > 0.0 {
+                ((p - a).dot(ab) / (len * len)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let q = a + ab * t;
+            let d = q.dist(p);
+            if d < best.0 {
+                best = (d, acc + t * len, q);
+            }
+            acc += len;
+        }
+        (best.1, best.2)
+    }
+
+    /// The pose at arc length `s` along `path` and the path's direction there.
+    fn at_arc(path: &[Pose2], s: f64) -> (Vec2, Vec2) {
+        let mut acc = 0.0;
+        for w in path.windows(2) {
+            let (a, b) = (w[0].position(), w[1].position());
+            let len = a.dist(b);
+            if acc + len >= s && len > 0.0 {
+                let t = ((s - acc) / len).clamp(0.0, 1.0);
+                return (a.lerp(b, t), (b - a) / len);
+            }
+            acc += len;
+        }
+        let n = path.len();
+        let dir = if n >= 2 {
+            (path[n - 1].position() - path[n - 2].position()).normalized()
+        } else {
+            Vec2::new(1.0, 0.0)
+        };
+        (path.last().map(|p| p.position()).unwrap_or_default(), dir)
+    }
+
+    /// The axis of `pose`'s body frame (±x or ±y) closest to `dir`: the normal of the face
+    /// a chain along `dir` pushes on.
+    fn chain_axis(pose: &Pose2, dir: Vec2) -> Vec2 {
+        let x = Vec2::from_angle(pose.theta);
+        [x, -x, x.perp(), -x.perp()]
+            .into_iter()
+            .max_by(|a, b| a.dot(dir).total_cmp(&b.dot(dir)))
+            .unwrap_or(dir)
+    }
+
+    /// Where object `new` joins the back of a chain whose rear object is `rear`, pushed
+    /// along `dir`: face to face behind it along the rear's own axis nearest `dir` (a chain
+    /// is lined up in its objects' frame, as the pushing policy's chain grid is), with the
+    /// rear's orientation (Alg. 4: docking poses keep the frontal object's rotation).
+    fn join_pose(&self, s: &State, rear: usize, new: usize, dir: Vec2) -> Pose2 {
+        let rp = s.poses[rear];
+        let u = Self::chain_axis(&rp, dir);
+        let sym = self.task.objects[new].shape.symmetry;
+        let theta = nearest_equivalent(rp.theta, s.poses[new].theta, sym);
+        let np = Pose2::from_parts(s.poses[new].position(), theta);
+        Pose2::from_parts(
+            rp.position() - u * self.spacing(rear, &rp, new, &np, u),
+            theta,
+        )
+    }
+
+    /// Distance from the front object's centre to that of `new` joined behind `chain`
+    /// (rear first) along `dir`.
+    fn chain_length(&self, s: &State, chain: &[usize], new: usize, dir: Vec2) -> f64 {
+        let mut d = 0.0;
+        let mut order: Vec<usize> = chain.iter().rev().copied().collect();
+        order.push(new);
+        for w in order.windows(2) {
+            let u = Self::chain_axis(&s.poses[w[0]], dir);
+            d += self.spacing(w[0], &s.poses[w[0]], w[1], &s.poses[w[1]], u);
+        }
+        d
+    }
+
+    /// Centre distance of two objects lined up along `dir`, `a` ahead of `b`.
+    fn spacing(&self, a: usize, pa: &Pose2, b: usize, pb: &Pose2, dir: Vec2) -> f64 {
+        let depth = self.task.pusher.depth() + 0.004;
+        (dock_offset(self.task, a, pa, dir) - depth)
+            + (dock_offset(self.task, b, pb, -dir) - depth)
+            + JOIN_GAP
+    }
+
+    /// NESTED-PUSH (Alg. 3) of the ordered list `l` (rear first, front last).
+    pub(crate) fn nested_push(
+        &mut self,
+        cfg: &Config,
+        l: &[usize],
+        placed: &[usize],
+    ) -> Option<(Segment, Config)> {
+        let n = l.len();
+        let front = *l.last()?;
+        let goal = |k: usize, me: &Self| me.goals[k].pose;
+        // line 5: the front object alone along π_main
+        let (main, main_end) = self.push(cfg, &[front], &goal(front, self), placed)?;
+        if n == 1 {
+            return Some((main, main_end));
+        }
+        let mut main_path = vec![cfg.state.poses[front]];
+        for st in &main.steps {
+            if let PlanStep::PolicyPush(p) = &st.step {
+                main_path.extend(p.path.iter().copied());
+            } else if let PlanStep::Push(_) = &st.step {
+                if let Some(s) = &st.predicted {
+                    main_path.push(s.poses[front]);
+                }
+            }
+        }
+        let total = path_length(&main_path);
+        let mut seg = Segment::default();
+        let mut cur = cfg.clone();
+        let mut chain = vec![front];
+        for i in (0..n - 1).rev() {
+            let new = l[i];
+            let fp = cur.state.poses[front];
+            let (s_front, _) = Self::project(&main_path, fp.position());
+            let (_, v) = Self::at_arc(&main_path, s_front);
+            // chain length from the front's centre to the new object's
+            let d_chain = self.chain_length(&cur.state, &chain, new, v);
+            // NEAREST-POSE on π_main and RDV-POSE ahead of it
+            let (mut s_q, _) = Self::project(&main_path, cur.state.poses[new].position());
+            if self.params.nearest_rrt {
+                s_q = self.nearest_by_rrt(&cur, new, &main_path, s_q, placed);
+            }
+            let s_rdv = s_q + d_chain;
+            let rdv = (s_rdv > s_front + 0.01 && s_rdv < total - 0.01).then(|| {
+                let (r, _) = Self::at_arc(&main_path, s_rdv);
+                Pose2::from_parts(r, fp.theta)
+            });
+            let mut joined = vec![new];
+            joined.extend(&chain);
+            // option (a): DOCKING-POSE right behind the chain's rear, then the chain on to
+            // the rendezvous
+            let a = {
+                let dock1 = self.join_pose(&cur.state, chain[0], new, v);
+                self.push(&cur, &[new], &dock1, placed)
+                    .and_then(|(s1, c1)| match &rdv {
+                        Some(r) => self
+                            .push(&c1, &joined, r, placed)
+                            .map(|(s2, c2)| (s1.then(s2), c2)),
+                        None => Some((s1, c1)),
+                    })
+            };
+            // option (b): the chain to RDV-POSE, then the object to NEAREST-POSE on π_main,
+            // which is behind the chain's rear as the chain ended up there
+            let b = rdv.and_then(|r| {
+                self.push(&cur, &chain, &r, placed).and_then(|(s3, c3)| {
+                    let (s_r, _) = Self::project(&main_path, c3.state.poses[front].position());
+                    let (_, vr) = Self::at_arc(&main_path, s_r);
+                    let dock2 = self.join_pose(&c3.state, chain[0], new, vr);
+                    self.push(&c3, &[new], &dock2, placed)
+                        .map(|(s4, c4)| (s3.then(s4), c4))
+                })
+            });
+            let (s, c) = match (a, b) {
+                (Some(a), Some(b)) => {
+                    if a.0.cost <= b.0.cost {
+                        a
+                    } else {
+                        b
+                    }
+                }
+                (Some(a), None) => a,
+                (None, Some(b)) => b,
+                (None, None) => return None,
+            };
+            seg = seg.then(s);
+            cur = c;
+            chain = joined;
+        }
+        // line 23: the whole chain until the front object is at its goal
+        let (s_all, c_all) = self.push(&cur, &chain, &goal(front, self), placed)?;
+        seg = seg.then(s_all);
+        cur = c_all;
+        // lines 25–30: every other object alone, the ones ahead of it placed
+        let mut placed2 = placed.to_vec();
+        for i in (0..n - 1).rev() {
+            placed2.push(l[i + 1]);
+            // the chain may have left it at its goal already
+            if self.well_placed(l[i], &cur.state) {
+                continue;
+            }
+            let (s_i, c_i) = self.push(&cur, &[l[i]], &goal(l[i], self), &placed2)?;
+            seg = seg.then(s_i);
+            cur = c_i;
+        }
+        Some((seg, cur))
+    }
+
+    /// NEAREST-POSE by RRT*: among points of π_main within 20 cm (arc) of the projection,
+    /// every 5 cm, the one the object reaches by the shortest RRT* path.
+    fn nearest_by_rrt(
+        &mut self,
+        cur: &Config,
+        new: usize,
+        main_path: &[Pose2],
+        s_proj: f64,
+        placed: &[usize],
+    ) -> f64 {
+        let blockers = Blockers {
+            task: self.task,
+            state: &cur.state,
+            objects: placed,
+        };
+        let rrt = self.rrt();
+        let mut best = (f64::INFINITY, s_proj);
+        for k in -4..=4 {
+            let s = s_proj + 0.05 * k as f64;
+            if s < 0.0 {
+                continue;
+            }
+            let (q, _) = Self::at_arc(main_path, s);
+            let target = Pose2::from_parts(q, cur.state.poses[new].theta);
+            if let Some(p) = object_path(&blockers, new, &target, &rrt, &mut self.rng, self.budget)
+            {
+                let len = path_length(&p);
+                if len < best.0 {
+                    best = (len, s);
+                }
+            }
+        }
+        best.1
+    }
+}
+
+/// Expected saving in end-effector travel of pushing `b` behind `a` over pushing each alone
+/// (straight-line estimate, see the module docs).
+///
+/// A rear object that lies ahead of the front one, on its path, cannot get behind it without
+/// a detour around it: such a pair saves nothing (its reverse is the one to try).
+pub(crate) fn expected_saving(
+    task: &Task,
+    s: &State,
+    goals: &[PoseGoal],
+    b: usize,
+    a: usize,
+) -> f64 {
+    let (pa, pb) = (s.position(a), s.position(b));
+    let (ga, gb) = (goals[a].pose.position(), goals[b].pose.position());
+    let along = (ga - pa).normalized();
+    let ahead = (pb - pa).dot(along);
+    let lateral = (pb - pa).cross(along).abs();
+    if ahead > 0.0 && ahead < pa.dist(ga) && lateral < task.objects[a].shape.size() {
+        return f64::NEG_INFINITY;
+    }
+    let e = corral_core::geometry::point_segment_distance(pb, pa, ga);
+    pb.dist(gb) + ga.dist(pb) - 2.0 * e - ga.dist(gb)
+}
+
+/// The NRS planner (also `mono-nrs` and `krrt`).
+pub struct NrsPlanner {
+    params: NrsParams,
+    policy: Arc<Policy>,
+    variant: NrsVariant,
+    world: WorldParams,
+}
+
+impl NrsPlanner {
+    /// NRS (or a variant) with the given pushing policy.
+    pub fn new(variant: NrsVariant, params: NrsParams, policy: Arc<Policy>) -> Self {
+        let world = model_world_params(&policy, &WorldParams::default());
+        Self {
+            params,
+            policy,
+            variant,
+            world,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &NrsParams {
+        &self.params
+    }
+
+    /// The pushing policy.
+    pub fn policy(&self) -> &Arc<Policy> {
+        &self.policy
+    }
+}
+
+/// Alg. 1's depth-first search, with the best partial path kept for a budget cut.
+pub(crate) struct Search<'a> {
+    pub(crate) pusher: Pusher<'a>,
+    pub(crate) prefix: Segment,
+    pub(crate) best: Option<(usize, f64, Segment)>,
+    pub(crate) home: Pose2,
+}
+
+impl Search<'_> {
+    pub(crate) fn candidates(&self, cfg: &Config, rem: &[usize]) -> Vec<Vec<usize>> {
+        let p = &self.pusher;
+        let task = p.task;
+        let wall = |k: usize| {
+            let g = p.goals[k].pose.position();
+            task.obstacles
+                .iter()
+                .map(|o| o.convex().distance_to_point(g))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut singles: Vec<(f64, usize)> = rem
+            .iter()
+            .map(|&k| {
+                let w = if task.obstacles.is_empty() {
+                    0.0
+                } else {
+                    wall(k)
+                };
+                (w + cfg.ee.position().dist(cfg.state.position(k)), k)
+            })
+            .collect();
+        singles.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut out = Vec::new();
+        let nest = matches!(p.variant, NrsVariant::Nrs | NrsVariant::Krrt)
+            && p.params.max_chain >= 2
+            && p.policy.max_chain() >= 2;
+        if nest {
+            let mut pairs = Vec::new();
+            for &a in rem {
+                for &b in rem {
+                    if a != b {
+                        let s = expected_saving(task, &cfg.state, &p.goals, b, a);
+                        if s > p.params.min_saving {
+                            pairs.push((s, b, a));
+                        }
+                    }
+                }
+            }
+            pairs.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+            out.extend(
+                pairs
+                    .into_iter()
+                    .take(p.params.max_branching / 2)
+                    .map(|(_, b, a)| vec![b, a]),
+            );
+        }
+        let room = p.params.max_branching.saturating_sub(out.len()).max(1);
+        out.extend(singles.into_iter().take(room).map(|(_, k)| vec![k]));
+        out
+    }
+
+    pub(crate) fn finish(&mut self, cfg: &Config) -> Segment {
+        let p = &self.pusher;
+        let all: Vec<usize> = (0..p.task.len()).collect();
+        let blockers = Blockers {
+            task: p.task,
+            state: &cfg.state,
+            objects: &all,
+        };
+        let planar = p.task.transit == TransitMode::Planar;
+        let path = if planar {
+            transit_path(&blockers, &cfg.ee, &self.home, &TransitParams::default())
+        } else {
+            Some(vec![cfg.ee, self.home])
+        };
+        match path {
+            Some(path) => Segment {
+                cost: path_length(&path),
+                steps: vec![PlannedStep {
+                    step: PlanStep::Transit(Transit {
+                        path,
+                        lifted: !planar,
+                    }),
+                    predicted: Some(cfg.state.clone()),
+                }],
+            },
+            // every object is placed; the end-effector stays where it is
+            None => Segment::default(),
+        }
+    }
+
+    /// NRS(O_r, x): a complete path from `cfg` placing `remaining`, or `None` (plRS's
+    /// search for that variant).
+    pub(crate) fn search(
+        &mut self,
+        cfg: &Config,
+        remaining: &[usize],
+        placed: &[usize],
+    ) -> Option<Segment> {
+        let mut rem = Vec::new();
+        let mut pl = placed.to_vec();
+        for &k in remaining {
+            if self.pusher.at_goal(k, &cfg.state) {
+                pl.push(k);
+            } else {
+                rem.push(k);
+            }
+        }
+        if rem.is_empty() {
+            return Some(self.finish(cfg));
+        }
+        for l in self.candidates(cfg, &rem) {
+            if self.pusher.budget.exhausted(&self.pusher.counters) {
+                return None;
+            }
+            let found = if self.pusher.variant == NrsVariant::Plrs {
+                self.plrs_place(cfg, l[0], &rem, &pl)
+            } else {
+                self.pusher.nested_push(cfg, &l, &pl)
+            };
+            let Some((seg, next)) = found else {
+                continue;
+            };
+            if !l.iter().all(|&k| self.pusher.at_goal(k, &next.state)) {
+                continue;
+            }
+            let depth_before = self.prefix.steps.len();
+            let cost_before = self.prefix.cost;
+            self.prefix = std::mem::take(&mut self.prefix).then(seg.clone());
+            let placed_now = pl.len() + l.len();
+            if self.best.as_ref().is_none_or(|(n, c, _)| {
+                placed_now > *n || (placed_now == *n && self.prefix.cost < *c)
+            }) {
+                self.best = Some((placed_now, self.prefix.cost, self.prefix.clone()));
+            }
+            let rest: Vec<usize> = rem.iter().copied().filter(|k| !l.contains(k)).collect();
+            let mut pl2 = pl.clone();
+            pl2.extend(&l);
+            if let Some(tail) = self.search(&next, &rest, &pl2) {
+                return Some(seg.then(tail));
+            }
+            self.prefix.steps.truncate(depth_before);
+            self.prefix.cost = cost_before;
+        }
+        None
+    }
+}
+
+impl Planner for NrsPlanner {
+    fn name(&self) -> &'static str {
+        self.variant.name()
+    }
+
+    fn solve(
+        &mut self,
+        problem: &Problem<'_>,
+        budget: &Budget,
+        observer: &mut dyn PlanObserver,
+    ) -> PlanOutcome {
+        let t0 = Instant::now();
+        let task = problem.task;
+        if let Some(o) = trivial_outcome(task, problem.start, t0) {
+            return o;
+        }
+        let counters = Counters {
+            cycles: 1,
+            ..Counters::default()
+        };
+        let goals = match pose_goals(task) {
+            Ok(g) => g,
+            Err(k) => {
+                return PlanOutcome::timed(
+                    PlanStatus::UnsupportedTask,
+                    Plan::default(),
+                    task.goal.heuristic(task, problem.start),
+                    counters,
+                    t0,
+                    Some(format!(
+                    "{} needs a goal pose for every object (paper 000's tasks); object {} has none",
+                    self.variant.name(),
+                    task.objects[k].id
+                )),
+                )
+            }
+        };
+        let home = home_pose(task);
+        let cfg = Config {
+            ee: problem.pusher.unwrap_or(home),
+            state: problem.start.clone(),
+        };
+        let mut search = Search {
+            pusher: Pusher {
+                task,
+                params: &self.params,
+                policy: &self.policy,
+                world: &self.world,
+                goals,
+                variant: self.variant,
+                budget,
+                rng: stream_with(problem.seed, Stream::Planner, problem.cycle),
+                counters,
+                seed: problem.seed,
+            },
+            prefix: Segment::default(),
+            best: None,
+            home,
+        };
+        let all: Vec<usize> = (0..task.len()).collect();
+        let full = search.search(&cfg, &all, &[]);
+        let timed_out = budget.exhausted(&search.pusher.counters);
+        let (status, seg) = match full {
+            Some(seg) => (PlanStatus::Exact, seg),
+            None => match search.best.take() {
+                Some((_, _, seg)) if timed_out => (PlanStatus::Timeout, seg),
+                Some((_, _, seg)) => (PlanStatus::Approximate, seg),
+                None if budget.aborted() => (PlanStatus::Aborted, Segment::default()),
+                None if timed_out => (PlanStatus::Timeout, Segment::default()),
+                None => (PlanStatus::Infeasible, Segment::default()),
+            },
+        };
+        let plan = Plan { steps: seg.steps };
+        let end = plan.final_prediction().unwrap_or(problem.start);
+        let h = task.goal.heuristic(task, end);
+        if !plan.is_empty() {
+            observer.solution_found(&plan, h);
+        }
+        let message = (status == PlanStatus::Infeasible).then(|| {
+            "no order of (nested) pushes places every object: each candidate failed in the model (RRT*, transit or policy)".to_string()
+        });
+        PlanOutcome::timed(status, plan, h, search.pusher.counters, t0, message)
+    }
+}

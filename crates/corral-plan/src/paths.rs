@@ -1,0 +1,737 @@
+//! Geometric path planners of paper 000 (Song and Boularias): the RRT* path of an object's
+//! footprint that NRS's PUSH pushes it along (Alg. 6 line 8), and the end-effector's
+//! collision-free planar TRANSIT (Sec. III).
+//!
+//! * [`object_path`] — RRT* (Karaman and Frazzoli, \[11\] in paper 000) over the object's
+//!   position, its heading interpolated from start to goal. It avoids static obstacles and
+//!   the objects already placed, keeps the object inside the workspace, and keeps room for
+//!   the end-effector behind it; other movable objects are not obstacles (pushing them is
+//!   allowed and simulated). The straight segment is tried first (RRT*'s optimum in free
+//!   space), and a found path is shortened by shortcuts before it is resampled into the
+//!   small horizons of Alg. 6.
+//! * [`transit_path`] — an A* search on a grid over the end-effector's reachable table, its
+//!   footprint's bounding disk clear of every object and obstacle, followed by line-of-sight
+//!   smoothing; it backs out of contact first and approaches the docking pose straight along
+//!   the push direction.
+
+use corral_core::geometry::Convex;
+use corral_core::math::{symmetric_angle_diff, wrap_angle, Pose2, Vec2};
+use corral_core::planner::Budget;
+use corral_core::rng::Rng;
+use corral_core::scene::State;
+use corral_core::task::Task;
+use rand::Rng as _;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Parameters of [`object_path`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RrtStarParams {
+    /// Samples drawn at most.
+    pub iterations: usize,
+    /// Steering step (m).
+    pub step: f64,
+    /// Probability that a sample is the goal.
+    pub goal_bias: f64,
+    /// Rewiring radius (m).
+    pub rewire_radius: f64,
+    /// Spacing of collision checks along a segment (m).
+    pub resolution: f64,
+    /// Clearance kept from obstacles and placed objects (m).
+    pub clearance: f64,
+}
+
+impl Default for RrtStarParams {
+    fn default() -> Self {
+        Self {
+            iterations: 600,
+            step: 0.08,
+            goal_bias: 0.1,
+            rewire_radius: 0.2,
+            resolution: 0.01,
+            clearance: 0.003,
+        }
+    }
+}
+
+/// What a moving footprint must avoid: the task's static obstacles and the objects in
+/// `blockers` at their poses in `state`.
+#[derive(Debug, Clone, Copy)]
+pub struct Blockers<'a> {
+    /// The task.
+    pub task: &'a Task,
+    /// The arrangement.
+    pub state: &'a State,
+    /// Objects that are obstacles (placed objects for an object path; every object for a
+    /// transit).
+    pub objects: &'a [usize],
+}
+
+impl Blockers<'_> {
+    /// Whether a convex part comes closer than `clearance` to an obstacle or a blocker
+    /// (for `clearance <= 0`: overlaps one by more than `-clearance`).
+    fn part_hits(&self, part: &Convex, clearance: f64, skip: Option<usize>) -> bool {
+        self.part_hits_with(part, &|_| clearance, skip)
+    }
+
+    /// [`Self::part_hits`] with a clearance per blocker (`usize::MAX` for obstacles).
+    fn part_hits_with(
+        &self,
+        part: &Convex,
+        clearance: &dyn Fn(usize) -> f64,
+        skip: Option<usize>,
+    ) -> bool {
+        let t = self.task;
+        // `distance` is 0 for touching and overlapping parts alike, so a clearance of zero
+        // or less asks for an overlap deeper than −clearance instead
+        let hits = |q: &Convex, c: f64| {
+            if c > 0.0 {
+                q.distance(part) < c
+            } else {
+                q.overlaps(part, -c)
+            }
+        };
+        t.obstacles
+            .iter()
+            .any(|ob| hits(&ob.convex(), clearance(usize::MAX)))
+            || self.objects.iter().any(|&j| {
+                Some(j) != skip && {
+                    let p = &self.state.poses[j];
+                    let c = clearance(j);
+                    t.objects[j].shape.world_parts(p).iter().any(|q| hits(q, c))
+                }
+            })
+    }
+
+    /// The blockers object `i` touches (within 5 mm) where it is in `state`: a chain's rear
+    /// object starts in contact with the front one, and may slide along it.
+    pub fn touching(&self, i: usize) -> Vec<usize> {
+        let t = self.task;
+        let parts = t.objects[i].shape.world_parts(&self.state.poses[i]);
+        self.objects
+            .iter()
+            .copied()
+            .filter(|&j| {
+                j != i
+                    && t.objects[j]
+                        .shape
+                        .world_parts(&self.state.poses[j])
+                        .iter()
+                        .any(|q| parts.iter().any(|p| q.distance(p) < 0.005))
+            })
+            .collect()
+    }
+
+    /// Whether object `i`'s centre at `pose` is inside the workspace.
+    fn workspace_holds(&self, _i: usize, pose: &Pose2) -> bool {
+        self.task.workspace.contains(pose.position())
+    }
+
+    /// Whether object `i`'s footprint at `pose` is inside the workspace and clear.
+    pub fn object_free(&self, i: usize, pose: &Pose2, clearance: f64) -> bool {
+        let t = self.task;
+        if !self.workspace_holds(i, pose) {
+            return false;
+        }
+        t.objects[i]
+            .shape
+            .world_parts(pose)
+            .iter()
+            .all(|part| !self.part_hits(part, clearance, Some(i)))
+    }
+
+    /// Whether the end-effector's footprint at `pose` may be there and is clear.
+    pub fn pusher_free(&self, pose: &Pose2, clearance: f64) -> bool {
+        let t = self.task;
+        t.pusher_may_be_at(pose.position())
+            && t.pusher
+                .parts(pose)
+                .iter()
+                .all(|part| !self.part_hits(part, clearance, None))
+    }
+
+    /// Smallest distance from a point to an obstacle or blocker.
+    fn point_clearance(&self, p: Vec2) -> f64 {
+        let t = self.task;
+        let mut d = f64::INFINITY;
+        for ob in &t.obstacles {
+            d = d.min(ob.convex().distance_to_point(p));
+        }
+        for &j in self.objects {
+            d = d.min(
+                t.objects[j]
+                    .shape
+                    .distance_to_point(&self.state.poses[j], p),
+            );
+        }
+        d
+    }
+}
+
+/// How far the end-effector's centre stays behind the rear object's centre when pushing
+/// along `dir` (m): the object's extent along the push plus the pusher's half depth and a
+/// small gap.
+pub fn dock_offset(task: &Task, i: usize, pose: &Pose2, dir: Vec2) -> f64 {
+    let mut pts = Vec::new();
+    task.objects[i].shape.hull_points(pose, &mut pts);
+    let c = pose.position();
+    let back = pts
+        .iter()
+        .map(|q| -(*q - c).dot(dir))
+        .fold(0.0f64, f64::max);
+    back + task.pusher.depth() + 0.004
+}
+
+/// The heading of `theta` closest to `reference` among the shape's symmetric equivalents.
+pub fn nearest_equivalent(theta: f64, reference: f64, symmetry: u32) -> f64 {
+    // symmetric_angle_diff(a, b) is b − a reduced by the symmetry
+    reference - symmetric_angle_diff(theta, reference, symmetry)
+}
+
+/// Within this distance of where it starts, an object may touch what it leaves (a chain's
+/// rear object starts in contact with the front one) (m).
+const LEAVING: f64 = 0.02;
+/// Overlap tolerated where contact is allowed (m): the physics leaves resting contacts a few
+/// millimetres deep.
+const CONTACT: f64 = -0.004;
+
+#[allow(clippy::too_many_arguments)]
+fn segment_free(
+    b: &Blockers<'_>,
+    i: usize,
+    a: &Pose2,
+    z: &Pose2,
+    p: &RrtStarParams,
+    with_pusher: bool,
+    goal: Vec2,
+) -> bool {
+    let d = a.position().dist(z.position());
+    let n = ((d / p.resolution).ceil() as usize).max(1);
+    let dir = (z.position() - a.position()).normalized();
+    let origin = b.state.poses[i].position();
+    let touching = b.touching(i);
+    for k in 0..=n {
+        let s = k as f64 / n as f64;
+        let q = Pose2::from_parts(
+            a.position().lerp(z.position(), s),
+            a.theta + wrap_angle(z.theta - a.theta) * s,
+        );
+        // resting contacts in the physics leave a few millimetres of overlap: near its start,
+        // and along what it touches there, the object may slide in contact
+        // the same near the goal: packed goal slots sit millimetres apart, and a placed
+        // neighbour may be turned within its tolerance
+        let leaving = q.position().dist(origin) < LEAVING || q.position().dist(goal) < LEAVING;
+        let clearance = |j: usize| {
+            if leaving || touching.contains(&j) {
+                CONTACT
+            } else {
+                p.clearance
+            }
+        };
+        if !b.workspace_holds(i, &q)
+            || b.task.objects[i]
+                .shape
+                .world_parts(&q)
+                .iter()
+                .any(|part| b.part_hits_with(part, &clearance, Some(i)))
+        {
+            return false;
+        }
+        if with_pusher && d > 1e-9 {
+            let off = dock_offset(b.task, i, &q, dir);
+            let ee_clear = |j: usize| {
+                if leaving || touching.contains(&j) {
+                    CONTACT
+                } else {
+                    0.0
+                }
+            };
+            // the fence may sit off-centre behind the object (the policy's contact grid
+            // spans ±3 cm)
+            let room = [0.0, -0.02, 0.02, -0.03, 0.03].iter().any(|lat| {
+                let ee =
+                    Pose2::from_parts(q.position() - dir * off + dir.perp() * *lat, dir.angle());
+                b.task.pusher_may_be_at(ee.position())
+                    && !b
+                        .task
+                        .pusher
+                        .parts(&ee)
+                        .iter()
+                        .any(|part| b.part_hits_with(part, &ee_clear, None))
+            });
+            if !room {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// An RRT* path of object `i` from its pose in `blockers.state` to `goal`: positions, start
+/// first and `goal` last, with headings interpolated by arc length (the equivalent of the
+/// goal heading nearest the start's, for symmetric shapes). `None` when no path was found
+/// within `params.iterations` samples or the budget.
+pub fn object_path(
+    blockers: &Blockers<'_>,
+    i: usize,
+    goal: &Pose2,
+    params: &RrtStarParams,
+    rng: &mut Rng,
+    budget: &Budget,
+) -> Option<Vec<Pose2>> {
+    let task = blockers.task;
+    let start = blockers.state.poses[i];
+    let sym = task.objects[i].shape.symmetry;
+    let goal = Pose2::from_parts(
+        goal.position(),
+        nearest_equivalent(goal.theta, start.theta, sym),
+    );
+    if !blockers.object_free(i, &goal, CONTACT) {
+        return None;
+    }
+    let gp = goal.position();
+    let segment_free =
+        |b: &Blockers<'_>, i, a: &Pose2, z: &Pose2, p, w| segment_free(b, i, a, z, p, w, gp);
+    let interp = |pts: &[Vec2]| -> Vec<Pose2> {
+        let total: f64 = pts.windows(2).map(|w| w[0].dist(w[1])).sum();
+        let dth = goal.theta - start.theta;
+        let mut acc = 0.0;
+        let mut out = vec![start];
+        for w in pts.windows(2) {
+            acc += w[0].dist(w[1]);
+            let s = if total > 0.0 { acc / total } else { 1.0 };
+            out.push(Pose2::from_parts(w[1], start.theta + dth * s));
+        }
+        out
+    };
+    // the straight push is the optimum where it is free
+    if segment_free(blockers, i, &start, &goal, params, true) {
+        return Some(vec![start, goal]);
+    }
+    let (lo, hi) = task.workspace.inner();
+    let mut nodes: Vec<(Vec2, usize, f64)> = vec![(start.position(), usize::MAX, 0.0)];
+    let pose_at = |p: Vec2, from: Vec2| -> Pose2 {
+        // heading for collision checks: interpolated by the remaining straight distance
+        let total = start.position().dist(p) + p.dist(goal.position());
+        let s = if total > 0.0 {
+            start.position().dist(p) / total
+        } else {
+            1.0
+        };
+        let _ = from;
+        Pose2::from_parts(p, start.theta + (goal.theta - start.theta) * s)
+    };
+    let mut best_goal: Option<(usize, f64)> = None;
+    for _ in 0..params.iterations {
+        if budget.time_up() {
+            break;
+        }
+        let sample = if rng.random::<f64>() < params.goal_bias {
+            goal.position()
+        } else {
+            Vec2::new(rng.random_range(lo.x..=hi.x), rng.random_range(lo.y..=hi.y))
+        };
+        let (near, _) = nodes
+            .iter()
+            .enumerate()
+            .map(|(k, n)| (k, n.0.dist2(sample)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let from = nodes[near].0;
+        let d = from.dist(sample);
+        if d < 1e-6 {
+            continue;
+        }
+        let new = if d > params.step {
+            from + (sample - from) * (params.step / d)
+        } else {
+            sample
+        };
+        let new_pose = pose_at(new, from);
+        if !segment_free(blockers, i, &pose_at(from, from), &new_pose, params, true) {
+            continue;
+        }
+        // choose the parent minimising cost among neighbours, then rewire them
+        let neigh: Vec<usize> = nodes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.0.dist(new) <= params.rewire_radius)
+            .map(|(k, _)| k)
+            .collect();
+        let mut parent = near;
+        let mut cost = nodes[near].2 + from.dist(new);
+        for &k in &neigh {
+            let c = nodes[k].2 + nodes[k].0.dist(new);
+            if c < cost
+                && segment_free(
+                    blockers,
+                    i,
+                    &pose_at(nodes[k].0, nodes[k].0),
+                    &new_pose,
+                    params,
+                    true,
+                )
+            {
+                parent = k;
+                cost = c;
+            }
+        }
+        let id = nodes.len();
+        nodes.push((new, parent, cost));
+        for &k in &neigh {
+            let c = cost + new.dist(nodes[k].0);
+            if c < nodes[k].2
+                && segment_free(
+                    blockers,
+                    i,
+                    &new_pose,
+                    &pose_at(nodes[k].0, new),
+                    params,
+                    true,
+                )
+            {
+                nodes[k].1 = id;
+                nodes[k].2 = c;
+            }
+        }
+        if new.dist(goal.position()) <= params.step
+            && segment_free(blockers, i, &new_pose, &goal, params, true)
+        {
+            let c = cost + new.dist(goal.position());
+            if best_goal.is_none_or(|(_, b)| c < b) {
+                best_goal = Some((id, c));
+            }
+        }
+    }
+    let (mut k, _) = best_goal?;
+    let mut pts = vec![goal.position()];
+    let mut guard = 0;
+    while k != usize::MAX && guard <= nodes.len() {
+        pts.push(nodes[k].0);
+        k = nodes[k].1;
+        guard += 1;
+    }
+    pts.reverse();
+    // shortcut: drop every point the segment from an earlier one can skip
+    let mut short = vec![pts[0]];
+    let mut a = 0;
+    while a + 1 < pts.len() {
+        let mut z = pts.len() - 1;
+        while z > a + 1
+            && !segment_free(
+                blockers,
+                i,
+                &pose_at(pts[a], pts[a]),
+                &pose_at(pts[z], pts[a]),
+                params,
+                true,
+            )
+        {
+            z -= 1;
+        }
+        short.push(pts[z]);
+        a = z;
+    }
+    Some(interp(&short))
+}
+
+/// Resamples a path into waypoints about `spacing` apart by arc length (the small horizons
+/// of Alg. 6): the start is dropped, the last waypoint is the path's end.
+pub fn resample(path: &[Pose2], spacing: f64) -> Vec<Pose2> {
+    let mut out = Vec::new();
+    for w in path.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let d = a.position().dist(b.position());
+        let n = ((d / spacing.max(1e-3)).ceil() as usize).max(1);
+        for k in 1..=n {
+            let s = k as f64 / n as f64;
+            out.push(Pose2::from_parts(
+                a.position().lerp(b.position(), s),
+                a.theta + (b.theta - a.theta) * s,
+            ));
+        }
+    }
+    out
+}
+
+/// Length of a polyline of poses (m).
+pub fn path_length(path: &[Pose2]) -> f64 {
+    path.windows(2)
+        .map(|w| w[0].position().dist(w[1].position()))
+        .sum()
+}
+
+/// Parameters of [`transit_path`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TransitParams {
+    /// Grid cell size (m).
+    pub cell: f64,
+    /// Clearance of the footprint's bounding disk from objects and obstacles (m).
+    pub clearance: f64,
+    /// Longest back-off out of contact, and longest straight approach to a docking pose (m).
+    pub max_backoff: f64,
+}
+
+impl Default for TransitParams {
+    fn default() -> Self {
+        Self {
+            cell: 0.02,
+            clearance: 0.004,
+            max_backoff: 0.2,
+        }
+    }
+}
+
+/// The robot's home pose: where the end-effector starts and ends (paper 000's q_I and
+/// q_F): the lower-left corner of the region it may be in, inset by its footprint.
+pub fn home_pose(task: &Task) -> Pose2 {
+    let (lo, _) = task
+        .reachable
+        .unwrap_or((task.workspace.min, task.workspace.max));
+    let r = task.pusher.reach() + 0.01;
+    Pose2::new(lo.x + r, lo.y + r, 0.0)
+}
+
+#[derive(Clone, Copy, PartialEq)]
+struct Open {
+    f: f64,
+    cell: usize,
+}
+impl Eq for Open {}
+impl Ord for Open {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.f.total_cmp(&self.f).then(o.cell.cmp(&self.cell))
+    }
+}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+/// A collision-free planar path of the end-effector from `from` to `to`, avoiding every
+/// object and obstacle in `blockers` (TRANSIT of Sec. III): `from` first, `to` last.
+///
+/// It first backs out of contact along its own −x (a pusher that just pushed touches the
+/// object), then runs A* on a grid of the reachable table with the footprint's bounding disk
+/// clear, and ends with a straight approach along `to`'s +x. `None` when no such path
+/// exists on the grid.
+pub fn transit_path(
+    blockers: &Blockers<'_>,
+    from: &Pose2,
+    to: &Pose2,
+    params: &TransitParams,
+) -> Option<Vec<Pose2>> {
+    let task = blockers.task;
+    let r = task.pusher.reach() + params.clearance;
+    let disk_free = |p: Vec2| task.pusher_may_be_at(p) && blockers.point_clearance(p) >= r;
+    let fine = 0.005;
+    // straight moves of the real footprint, checked every 5 mm; a pusher that just pushed
+    // may have sunk a little into the object it touches
+    const SUNK: f64 = -0.003;
+    let sweep_free = |a: &Pose2, b: &Pose2| {
+        let n = ((a.position().dist(b.position()) / fine).ceil() as usize).max(1);
+        (0..=n).all(|k| {
+            let s = k as f64 / n as f64;
+            let q = Pose2::from_parts(a.position().lerp(b.position(), s), b.theta);
+            blockers.pusher_free(&q, SUNK)
+        })
+    };
+    // back off until the disk is free with a cell to spare, so the grid search can start
+    let spare =
+        |p: Vec2| task.pusher_may_be_at(p) && blockers.point_clearance(p) >= r + params.cell;
+    // straight out of (or into) a tight spot: back along −x, else edgewise along ±y (the
+    // thin fence slides sideways into a gap narrower than its width), else diagonally
+    let back = |p: &Pose2| -> Option<Pose2> {
+        let x = Vec2::from_angle(p.theta);
+        for dir in [
+            -x,
+            x.perp(),
+            -x.perp(),
+            (x.perp() - x).normalized(),
+            (-x.perp() - x).normalized(),
+        ] {
+            let mut d = 0.0;
+            while d <= params.max_backoff + 1e-9 {
+                let q = Pose2::from_parts(p.position() + dir * d, p.theta);
+                if spare(q.position()) {
+                    if d == 0.0 || sweep_free(p, &q) {
+                        return Some(q);
+                    }
+                    break;
+                }
+                d += fine;
+            }
+        }
+        None
+    };
+    // already there, or a short straight slide of the real footprint gets there
+    if from.position().dist(to.position()) < 0.1 && sweep_free(from, to) {
+        return Some(vec![*from, *to]);
+    }
+    let exit = back(from)?;
+    let entry = back(to)?;
+    let mut out = vec![*from];
+    if exit != *from {
+        out.push(exit);
+    }
+    // free disk segment check
+    let seg_free = |a: Vec2, b: Vec2| {
+        let n = ((a.dist(b) / fine).ceil() as usize).max(1);
+        (0..=n).all(|k| disk_free(a.lerp(b, k as f64 / n as f64)))
+    };
+    let middle: Vec<Vec2> = if seg_free(exit.position(), entry.position()) {
+        vec![]
+    } else {
+        let (lo, hi) = task
+            .reachable
+            .map(|(a, b)| {
+                (
+                    Vec2::new(a.x.max(task.workspace.min.x), a.y.max(task.workspace.min.y)),
+                    Vec2::new(b.x.min(task.workspace.max.x), b.y.min(task.workspace.max.y)),
+                )
+            })
+            .unwrap_or((task.workspace.min, task.workspace.max));
+        let nx = (((hi.x - lo.x) / params.cell).floor() as usize).max(1) + 1;
+        let ny = (((hi.y - lo.y) / params.cell).floor() as usize).max(1) + 1;
+        let center = |c: usize| {
+            Vec2::new(
+                lo.x + (c % nx) as f64 * params.cell,
+                lo.y + (c / nx) as f64 * params.cell,
+            )
+        };
+        let cell_of = |p: Vec2| {
+            let x = (((p.x - lo.x) / params.cell).round().max(0.0) as usize).min(nx - 1);
+            let y = (((p.y - lo.y) / params.cell).round().max(0.0) as usize).min(ny - 1);
+            y * nx + x
+        };
+        let n = nx * ny;
+        let mut free = vec![0i8; n]; // 0 unknown, 1 free, -1 blocked
+        let mut g = vec![f64::INFINITY; n];
+        let mut parent = vec![usize::MAX; n];
+        let (s, z) = (cell_of(exit.position()), cell_of(entry.position()));
+        let zp = entry.position();
+        let is_free = |c: usize, free: &mut Vec<i8>| {
+            if free[c] == 0 {
+                free[c] = if disk_free(center(c)) { 1 } else { -1 };
+            }
+            free[c] == 1
+        };
+
+        g[s] = 0.0;
+        let mut open = BinaryHeap::new();
+        open.push(Open {
+            f: center(s).dist(zp),
+            cell: s,
+        });
+        let mut found = false;
+        while let Some(Open { cell, .. }) = open.pop() {
+            if cell == z {
+                found = true;
+                break;
+            }
+            let (cx, cy) = ((cell % nx) as i64, (cell / nx) as i64);
+            for (dx, dy) in [
+                (1, 0),
+                (-1, 0),
+                (0, 1),
+                (0, -1),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
+                let (x, y) = (cx + dx, cy + dy);
+                if x < 0 || y < 0 || x >= nx as i64 || y >= ny as i64 {
+                    continue;
+                }
+                let nb = y as usize * nx + x as usize;
+                if nb != z && !is_free(nb, &mut free) {
+                    continue;
+                }
+                let step = if dx != 0 && dy != 0 {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                } * params.cell;
+                let cand = g[cell] + step;
+                if cand < g[nb] {
+                    g[nb] = cand;
+                    parent[nb] = cell;
+                    open.push(Open {
+                        f: cand + center(nb).dist(zp),
+                        cell: nb,
+                    });
+                }
+            }
+        }
+        if !found {
+            return None;
+        }
+        let mut cells = vec![];
+        let mut c = z;
+        while c != usize::MAX {
+            cells.push(center(c));
+            c = parent[c];
+        }
+        cells.reverse();
+        // line-of-sight smoothing from the exit point to the entry point
+        let mut pts = vec![exit.position()];
+        pts.extend(cells);
+        pts.push(zp);
+        let mut smooth = vec![];
+        let mut a = 0;
+        while a + 1 < pts.len() {
+            let mut b = pts.len() - 1;
+            while b > a + 1 && !seg_free(pts[a], pts[b]) {
+                b -= 1;
+            }
+            if b + 1 < pts.len() {
+                smooth.push(pts[b]);
+            }
+            a = b;
+        }
+        smooth
+    };
+    out.extend(middle.into_iter().map(|p| Pose2::from_parts(p, to.theta)));
+    out.push(Pose2::from_parts(entry.position(), to.theta));
+    if entry != *to {
+        out.push(*to);
+    }
+    out.dedup_by(|a, b| a.position().dist(b.position()) < 1e-9 && (a.theta - b.theta).abs() < 1e-9);
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use corral_core::rng::{stream, Stream};
+
+    fn nrs2() -> Task {
+        Task::load("test/nrs-2", Some(0)).unwrap()
+    }
+
+    #[test]
+    fn a_rear_object_in_contact_finds_its_way_around_the_placed_front() {
+        let task = nrs2();
+        let s = State::new(vec![
+            Pose2::new(0.051, 0.111, 0.039),
+            Pose2::new(0.1459, 0.1197, 0.040),
+        ]);
+        let b = Blockers {
+            task: &task,
+            state: &s,
+            objects: &[1],
+        };
+        let mut rng = stream(0, Stream::Planner);
+        let p = object_path(
+            &b,
+            0,
+            &Pose2::new(0.15, -0.1, 0.0),
+            &RrtStarParams::default(),
+            &mut rng,
+            &Budget::unlimited(),
+        );
+        let p = p.expect("a path around the placed object");
+        assert!(p.len() >= 3, "{p:?}");
+    }
+}

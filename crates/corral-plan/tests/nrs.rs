@@ -1,0 +1,150 @@
+//! NRS and its variants (paper 000) in their model: nested pushes save end-effector travel
+//! over single pushes, plRS clears blockers, krrt pushes through physics without the policy.
+
+use corral_core::plan::PlanStep;
+use corral_core::planner::{Budget, PlanStatus};
+use corral_core::task::{Task, TaskSpec};
+use corral_plan::registry;
+
+/// Two cuboids on a 1.2 m open table, the second beside the first one's path, goals in a
+/// packed row far ahead: the textbook nested push (paper 000 Fig. 3).
+fn beside_the_path() -> Task {
+    let toml = r#"
+        name = "beside-the-path"
+        transit = "planar"
+        [workspace]
+        size = [1.2, 1.0]
+        out_of_bounds = 0.1
+        [[classes]]
+        name = "c"
+        [[objects]]
+        id = 0
+        class = "c"
+        shape = { type = "box", size = [0.095, 0.065] }
+        pose = [-0.3, 0.0, 1.5707963]
+        mass = 0.2
+        friction = 0.5
+        [[objects]]
+        id = 1
+        class = "c"
+        shape = { type = "box", size = [0.095, 0.065] }
+        pose = [-0.1, 0.15, 1.5707963]
+        mass = 0.2
+        friction = 0.5
+        [[goal.poses]]
+        object = 0
+        pose = [0.32, 0.0, 1.5707963]
+        [[goal.poses]]
+        object = 1
+        pose = [0.254, 0.0, 1.5707963]
+        [pusher]
+        type = "fence"
+        width = 0.12
+        thickness = 0.01
+    "#;
+    TaskSpec::from_toml(toml, "beside-the-path")
+        .unwrap()
+        .validate(None)
+        .unwrap()
+}
+
+fn travel(plan: &corral_core::plan::Plan) -> f64 {
+    let len = |p: &[corral_core::math::Pose2]| -> f64 {
+        p.windows(2)
+            .map(|w| w[0].position().dist(w[1].position()))
+            .sum()
+    };
+    plan.steps
+        .iter()
+        .map(|s| match &s.step {
+            PlanStep::PolicyPush(p) => {
+                len(&p.transit)
+                    + p.ee_path
+                        .first()
+                        .map_or(0.0, |f| f.position().dist(p.dock.position()))
+                    + len(&p.ee_path)
+            }
+            PlanStep::Transit(t) => len(&t.path),
+            _ => 0.0,
+        })
+        .sum()
+}
+
+fn plan(planner: &str, task: &Task, overrides: &[String]) -> corral_plan::ModelRun {
+    let mut p = registry::create(planner, task, overrides).unwrap();
+    corral_plan::plan_in_model(
+        p.as_mut(),
+        task,
+        &task.initial,
+        0,
+        &Budget::seconds(60.0),
+        &mut (),
+    )
+}
+
+#[test]
+fn nrs_pushes_a_pair_beside_the_path_together_and_mono_nrs_does_not() {
+    let task = beside_the_path();
+    let nested = plan("nrs", &task, &[]);
+    assert!(
+        nested.goal_reached,
+        "{:?} {:?}",
+        nested.status, nested.message
+    );
+    let chains: Vec<usize> = nested
+        .plan
+        .steps
+        .iter()
+        .filter_map(|s| match &s.step {
+            PlanStep::PolicyPush(p) => Some(p.chain.len()),
+            _ => None,
+        })
+        .collect();
+    assert!(chains.contains(&2), "no nested push: {chains:?}");
+    let mono = plan("mono-nrs", &task, &[]);
+    assert!(mono.goal_reached, "{:?} {:?}", mono.status, mono.message);
+    assert!(mono
+        .plan
+        .steps
+        .iter()
+        .all(|s| !matches!(&s.step, PlanStep::PolicyPush(p) if p.chain.len() > 1)));
+    // both travel: the comparison over many scenes is the nrs-paper benchmark's (Fig. 5)
+    assert!(travel(&nested.plan) > 0.0 && travel(&mono.plan) > 0.0);
+}
+
+#[test]
+fn every_nrs_variant_places_two_cuboids_in_its_model() {
+    let task = Task::load("test/nrs-2", Some(0)).unwrap();
+    for planner in ["nrs", "mono-nrs", "plrs", "krrt"] {
+        let run = plan(planner, &task, &[]);
+        assert!(
+            run.goal_reached,
+            "{planner}: {:?} {:?}",
+            run.status, run.message
+        );
+        assert_eq!(run.status, PlanStatus::Exact);
+        // the end-effector never lifts: every transit is planar
+        for s in &run.plan.steps {
+            if let PlanStep::Transit(t) = &s.step {
+                assert!(!t.lifted, "{planner}");
+            }
+        }
+    }
+}
+
+#[test]
+fn nrs_refuses_a_task_without_goal_poses() {
+    let task = Task::load("test/sort-4", Some(0)).unwrap();
+    let run = plan("nrs", &task, &[]);
+    assert_eq!(run.status, PlanStatus::UnsupportedTask);
+    assert!(run.message.unwrap_or_default().contains("goal pose"));
+}
+
+#[test]
+fn a_missing_policy_file_is_an_error_naming_it() {
+    let task = beside_the_path();
+    let err = registry::create("nrs", &task, &["policy=/nonexistent/file.policy".into()])
+        .err()
+        .expect("a missing policy file is an error");
+    assert!(err.to_string().contains("nonexistent"), "{err}");
+}
