@@ -330,7 +330,7 @@ define_params! {
         /// Length of a small horizon.
         horizon_length: f64 = 0.025, [0.005, 0.2], "m", "the front object's path is cut into waypoints π(t + 1/H) this far apart (Alg. 6)", "chosen 2.5 cm: inside the policy's ±3 cm target grid";
         /// Policy actions per small horizon.
-        steps_per_horizon: u32 = 6, [1, 100], "actions", "policy actions per small horizon (Alg. 6's horizon)", "chosen 6: a 2.5 cm horizon takes 2–3 actions of 1–2 cm, the rest corrects errors";
+        steps_per_horizon: u32 = 8, [1, 100], "actions", "policy actions per small horizon (Alg. 6's horizon), plus one per centimetre of the waypoint's distance", "chosen 8, the policy's own default: a 2.5 cm horizon takes 2–3 actions of 1–2 cm, the rest corrects errors";
         /// ε of Alg. 6.
         epsilon: f64 = 0.03, [0.001, 1.0], "m", "ε of Alg. 6: PUSH fails when the front object ends a small horizon farther than this from its waypoint", "chosen 3 cm, the policy grid's half-size";
         /// Share of the goal tolerances a placement must reach in the model.
