@@ -482,13 +482,41 @@ impl Default for TransitParams {
 }
 
 /// The robot's home pose: where the end-effector starts and ends (paper 000's q_I and
-/// q_F): the lower-left corner of the region it may be in, inset by its footprint.
+/// q_F): the free spot nearest the lower-left corner of the region it may be in — its
+/// footprint's bounding disk 3 cm clear of every obstacle (a bin's walls) and of the
+/// objects where the task starts them.
 pub fn home_pose(task: &Task) -> Pose2 {
-    let (lo, _) = task
+    let (lo, hi) = task
         .reachable
         .unwrap_or((task.workspace.min, task.workspace.max));
-    let r = task.pusher.reach() + 0.01;
-    Pose2::new(lo.x + r, lo.y + r, 0.0)
+    // clear enough for a transit to start there (the disk plus a grid cell to spare)
+    let r = task.pusher.reach() + 0.03;
+    let all: Vec<usize> = (0..task.len()).collect();
+    let b = Blockers {
+        task,
+        state: &task.initial,
+        objects: &all,
+    };
+    let step = 0.01;
+    let corner = Vec2::new(lo.x + r, lo.y + r);
+    let (nx, ny) = (
+        ((hi.x - lo.x - 2.0 * r) / step).floor().max(0.0) as usize,
+        ((hi.y - lo.y - 2.0 * r) / step).floor().max(0.0) as usize,
+    );
+    let mut best: Option<(f64, Vec2)> = None;
+    for i in 0..=nx {
+        for j in 0..=ny {
+            let p = corner + Vec2::new(i as f64 * step, j as f64 * step);
+            let d = p.dist(corner);
+            if best.is_some_and(|(bd, _)| bd <= d) {
+                continue;
+            }
+            if task.pusher_may_be_at(p) && b.point_clearance(p) >= r {
+                best = Some((d, p));
+            }
+        }
+    }
+    Pose2::from_parts(best.map_or(corner, |(_, p)| p), 0.0)
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -523,7 +551,25 @@ pub fn transit_path(
 ) -> Option<Vec<Pose2>> {
     let task = blockers.task;
     let r = task.pusher.reach() + params.clearance;
-    let disk_free = |p: Vec2| task.pusher_may_be_at(p) && blockers.point_clearance(p) >= r;
+    // the search runs at the docking heading: a position is free where the footprint's
+    // bounding disk is clear (any heading fits), or the footprint at that heading is
+    let foot_clear = |p: Vec2, c: f64| blockers.pusher_free(&Pose2::from_parts(p, to.theta), c);
+    let disk_free = |p: Vec2| {
+        task.pusher_may_be_at(p)
+            && (blockers.point_clearance(p) >= r || foot_clear(p, params.clearance))
+    };
+    // where the end-effector may turn from `th0` to the docking heading in place
+    let turn_free = |p: Vec2, th0: f64| {
+        let dth = symmetric_angle_diff(th0, to.theta, 1);
+        let n = ((dth.abs() / 0.15).ceil() as usize).max(1);
+        blockers.point_clearance(p) >= r
+            || (0..=n).all(|k| {
+                blockers.pusher_free(
+                    &Pose2::from_parts(p, th0 + dth * k as f64 / n as f64),
+                    params.clearance,
+                )
+            })
+    };
     let fine = 0.005;
     // straight moves of the real footprint, checked every 5 mm; a pusher that just pushed
     // may have sunk a little into the object it touches
@@ -537,11 +583,14 @@ pub fn transit_path(
         })
     };
     // back off until the disk is free with a cell to spare, so the grid search can start
-    let spare =
-        |p: Vec2| task.pusher_may_be_at(p) && blockers.point_clearance(p) >= r + params.cell;
+    let spare = |p: Vec2| {
+        task.pusher_may_be_at(p)
+            && (blockers.point_clearance(p) >= r + params.cell
+                || foot_clear(p, params.clearance + params.cell))
+    };
     // straight out of (or into) a tight spot: back along −x, else edgewise along ±y (the
     // thin fence slides sideways into a gap narrower than its width), else diagonally
-    let back = |p: &Pose2| -> Option<Pose2> {
+    let back = |p: &Pose2, turn: bool| -> Option<Pose2> {
         let x = Vec2::from_angle(p.theta);
         for dir in [
             -x,
@@ -553,7 +602,7 @@ pub fn transit_path(
             let mut d = 0.0;
             while d <= params.max_backoff + 1e-9 {
                 let q = Pose2::from_parts(p.position() + dir * d, p.theta);
-                if spare(q.position()) {
+                if spare(q.position()) && (!turn || turn_free(q.position(), p.theta)) {
                     if d == 0.0 || sweep_free(p, &q) {
                         return Some(q);
                     }
@@ -568,8 +617,8 @@ pub fn transit_path(
     if from.position().dist(to.position()) < 0.1 && sweep_free(from, to) {
         return Some(vec![*from, *to]);
     }
-    let exit = back(from)?;
-    let entry = back(to)?;
+    let exit = back(from, true)?;
+    let entry = back(to, false)?;
     let mut out = vec![*from];
     if exit != *from {
         out.push(exit);
@@ -708,6 +757,18 @@ mod tests {
 
     fn nrs2() -> Task {
         Task::load("test/nrs-2", Some(0)).unwrap()
+    }
+
+    #[test]
+    fn the_home_pose_is_clear_of_a_bins_walls() {
+        let task = Task::load("nrs/inside-box-3", Some(0)).unwrap();
+        let home = home_pose(&task);
+        let b = Blockers {
+            task: &task,
+            state: &task.initial,
+            objects: &[0, 1, 2],
+        };
+        assert!(b.pusher_free(&home, 0.005), "{home:?}");
     }
 
     #[test]
