@@ -213,7 +213,7 @@ pub const NRS_FAMILIES: [(&str, &[u32]); 3] = [
     ("inside-box", &NRS_INSIDE_BOX_SIZES),
 ];
 /// The planners paper 000 compares (Sec. V-A): NRS, its one-object-per-push variant
-/// mono-NRS, plRS [2] extended to pushing, and NRS with kinodynamic RRT [25] as PUSH.
+/// mono-NRS, plRS \[2\] extended to pushing, and NRS with kinodynamic RRT \[25\] as PUSH.
 pub const NRS_PLANNERS: [&str; 4] = ["nrs", "mono-nrs", "plrs", "krrt"];
 /// Planning budget of an `nrs-paper` trial (s): "The time limit for all methods is set to
 /// 10 minutes per task" (paper 000 Sec. V-C).
