@@ -724,6 +724,22 @@ fn insert_trial(
     Ok(n == 1)
 }
 
+/// A fixed experiment row of suite `suite`, for tests that build databases by hand.
+#[cfg(test)]
+pub(crate) fn test_experiment(suite: &str) -> Experiment {
+    Experiment {
+        id: 0,
+        suite: suite.into(),
+        version: "0".into(),
+        git_commit: "unknown".into(),
+        host: "h".into(),
+        cpu: "c".into(),
+        threads: 1,
+        date: "2026-01-01T00:00:00Z".into(),
+        parameters: "{}".into(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -738,17 +754,7 @@ mod tests {
     }
 
     fn experiment() -> Experiment {
-        Experiment {
-            id: 0,
-            suite: "nrs-paper".into(),
-            version: "0".into(),
-            git_commit: "unknown".into(),
-            host: "h".into(),
-            cpu: "c".into(),
-            threads: 1,
-            date: "2026-01-01T00:00:00Z".into(),
-            parameters: "{}".into(),
-        }
+        test_experiment("nrs-paper")
     }
 
     fn record(trial: u32) -> TrialRecord {

@@ -1577,17 +1577,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let db = ResultsDb::open(&dir.join("r.sqlite")).unwrap();
         let e = db
-            .insert_experiment(&Experiment {
-                id: 0,
-                suite: "nrs-paper".into(),
-                version: "0".into(),
-                git_commit: "unknown".into(),
-                host: "h".into(),
-                cpu: "c".into(),
-                threads: 1,
-                date: "2026-01-01T00:00:00Z".into(),
-                parameters: "{}".into(),
-            })
+            .insert_experiment(&crate::db::test_experiment("nrs-paper"))
             .unwrap();
         let os = "nrs/open-space-2";
         let ib = "nrs/inside-box-3";

@@ -214,7 +214,8 @@ impl RunSetup {
                 o.split_once('=')
                     .is_some_and(|(k, _)| RunParams::is_run_param(k.trim()))
             });
-        let created = corral_plan::registry::create(planner, task, &planner_overrides)?;
+        let (created, pushing) =
+            corral_plan::registry::create_with_policy(planner, task, &planner_overrides)?;
         let mut params = RunParams {
             model: corral_plan::registry::physics(planner, &planner_overrides)?,
             ..RunParams::default()
@@ -223,8 +224,7 @@ impl RunSetup {
             let (k, v) = corral_core::planner::split_param(o)?;
             params.set(k, v).map_err(SetupError::RunParam)?;
         }
-        if corral_plan::registry::uses_pushing_policy(planner) {
-            let (p, policy, _) = corral_plan::registry::nrs_setup(&planner_overrides)?;
+        if let Some(corral_plan::registry::PushingSetup { params: p, policy }) = pushing {
             params.pushing_policy = Some(PolicyHandle {
                 policy,
                 follow: FollowParams {
@@ -316,6 +316,17 @@ pub fn goal_pose_errors(task: &Task, s: &State) -> Vec<[f64; 2]> {
         }
     }
     out
+}
+
+impl RobotPushRecord {
+    /// Whether any object moved more than 1 mm in Γ during the push.
+    pub fn moved_anything(&self) -> bool {
+        self.before
+            .poses
+            .iter()
+            .zip(&self.actual.poses)
+            .any(|(a, b)| a.position().dist(b.position()) > 1e-3)
+    }
 }
 
 /// Mean distance between `predicted` and `actual` over the objects that moved (more than
@@ -505,11 +516,6 @@ pub struct Executor<'a> {
     pushing: Option<PolicyHandle>,
 }
 
-/// Why a push planned for a planar-transit task could not start in Γ.
-fn no_transit() -> LowerError {
-    LowerError::NoTransitPath
-}
-
 impl<'a> Executor<'a> {
     /// An executor for an episode of Γ seeded by `seed`.
     pub fn new(task: &'a Task, params: &RunParams, seed: u64) -> Self {
@@ -563,7 +569,7 @@ impl<'a> Executor<'a> {
             &target,
             &TransitParams::default(),
         )
-        .ok_or_else(no_transit)?;
+        .ok_or(LowerError::NoTransitPath)?;
         self.world.slide_path(path.get(1..).unwrap_or(&[]));
         Ok(())
     }
@@ -1015,34 +1021,24 @@ pub fn run_closed_loop_recorded(
                         &mut over_time,
                     );
                 }
-                PlanStep::Push(p) => {
-                    let rec = ex.execute_push(cycle, p, step.predicted.as_ref(), &mut obs);
-                    changed |= rec.executed
-                        && rec
-                            .before
-                            .poses
-                            .iter()
-                            .zip(&rec.actual.poses)
-                            .any(|(a, b)| a.position().dist(b.position()) > 1e-3);
+                PlanStep::Push(_) | PlanStep::PolicyPush(_) => {
+                    let rec = match &step.step {
+                        PlanStep::PolicyPush(p) => {
+                            ex.execute_policy_push(cycle, p, step.predicted.as_ref(), &mut obs)
+                        }
+                        PlanStep::Push(p) => {
+                            ex.execute_push(cycle, p, step.predicted.as_ref(), &mut obs)
+                        }
+                        _ => unreachable!("matched a push above"),
+                    };
+                    changed |= rec.executed && rec.moved_anything();
+                    // paper 000 plans open-loop: a policy push whose placement fails in Γ
+                    // invalidates the rest of the plan, so the loop replans from the
+                    // observation
+                    let failed = rec.placed == Some(false);
                     observer.push_executed(&rec, task);
                     over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
                     robot_pushes.push(rec);
-                }
-                PlanStep::PolicyPush(p) => {
-                    let rec = ex.execute_policy_push(cycle, p, step.predicted.as_ref(), &mut obs);
-                    changed |= rec.executed
-                        && rec
-                            .before
-                            .poses
-                            .iter()
-                            .zip(&rec.actual.poses)
-                            .any(|(a, b)| a.position().dist(b.position()) > 1e-3);
-                    let failed = rec.placed != Some(true);
-                    observer.push_executed(&rec, task);
-                    over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
-                    robot_pushes.push(rec);
-                    // paper 000 plans open-loop: a placement that fails in Γ invalidates the
-                    // rest of the plan, so the loop replans from the observation
                     if failed {
                         break;
                     }

@@ -56,7 +56,7 @@
 
 use crate::params::NrsParams;
 use crate::paths::{
-    dock_offset, home_pose, nearest_equivalent, object_path, path_length, resample, transit_path,
+    extent_behind, home_pose, nearest_equivalent, object_path, path_length, resample, transit_path,
     Blockers, RrtStarParams, TransitParams,
 };
 use corral_core::goal::GoalTerm;
@@ -216,8 +216,6 @@ enum PushTry {
     /// The policy lost the chain or strayed beyond ε, leaving a valid arrangement with the
     /// placed objects undisturbed: PUSH docks again from there.
     Partial(Segment, Config),
-    /// No path, no docking pose, or the push disturbed a placed object.
-    Failed,
 }
 
 /// The models, parameters and goals that PUSH and NESTED-PUSH need; shared with plRS.
@@ -236,21 +234,22 @@ pub(crate) struct Pusher<'a> {
 
 impl Pusher<'_> {
     pub(crate) fn at_goal(&self, i: usize, s: &State) -> bool {
-        let g = &self.goals[i];
-        let p = s.poses[i];
-        p.position().dist(g.pose.position()) <= g.position_tolerance
-            && symmetric_angle_diff(p.theta, g.pose.theta, g.symmetry).abs() <= g.rotation_tolerance
+        self.within(i, s, 1.0)
     }
 
     /// Whether object `i` is within `goal_margin` of its goal tolerances (a placement that
     /// needs no further push).
     fn well_placed(&self, i: usize, s: &State) -> bool {
+        self.within(i, s, self.params.goal_margin)
+    }
+
+    /// Whether object `i` is within `share` of its goal's position and rotation tolerances.
+    fn within(&self, i: usize, s: &State, share: f64) -> bool {
         let g = &self.goals[i];
         let p = s.poses[i];
-        let m = self.params.goal_margin;
-        p.position().dist(g.pose.position()) <= m * g.position_tolerance
+        p.position().dist(g.pose.position()) <= share * g.position_tolerance
             && symmetric_angle_diff(p.theta, g.pose.theta, g.symmetry).abs()
-                <= m * g.rotation_tolerance
+                <= share * g.rotation_tolerance
     }
 
     fn planar(&self) -> bool {
@@ -380,33 +379,20 @@ impl Pusher<'_> {
         let mut seg = Segment::default();
         let mut cur = cfg.clone();
         for _ in 0..=self.params.max_redocks {
-            match self.push_once(&cur, chain, target, placed, avoid) {
-                PushTry::Done(s, c) => return Some((seg.then(s), c)),
-                PushTry::Partial(s, c) => {
+            match self.push_attempt(&cur, chain, target, placed, avoid) {
+                Some(PushTry::Done(s, c)) => return Some((seg.then(s), c)),
+                Some(PushTry::Partial(s, c)) => {
                     seg = seg.then(s);
                     cur = c;
                 }
-                PushTry::Failed => return None,
+                None => return None,
             }
         }
         None
     }
 
-    /// One docking and policy run of PUSH.
-    fn push_once(
-        &mut self,
-        cfg: &Config,
-        chain: &[usize],
-        target: &Pose2,
-        placed: &[usize],
-        avoid: &[usize],
-    ) -> PushTry {
-        match self.push_attempt(cfg, chain, target, placed, avoid) {
-            Some(t) => t,
-            None => PushTry::Failed,
-        }
-    }
-
+    /// One docking and policy run of PUSH; `None` when there is no path, no docking pose,
+    /// or the push disturbed a placed object.
     fn push_attempt(
         &mut self,
         cfg: &Config,
@@ -723,10 +709,7 @@ impl Pusher<'_> {
 
     /// Centre distance of two objects lined up along `dir`, `a` ahead of `b`.
     fn spacing(&self, a: usize, pa: &Pose2, b: usize, pb: &Pose2, dir: Vec2) -> f64 {
-        let depth = self.task.pusher.depth() + 0.004;
-        (dock_offset(self.task, a, pa, dir) - depth)
-            + (dock_offset(self.task, b, pb, -dir) - depth)
-            + JOIN_GAP
+        extent_behind(self.task, a, pa, dir) + extent_behind(self.task, b, pb, -dir) + JOIN_GAP
     }
 
     /// NESTED-PUSH (Alg. 3) of the ordered list `l` (rear first, front last).

@@ -122,15 +122,10 @@ impl Blockers<'_> {
             .collect()
     }
 
-    /// Whether object `i`'s centre at `pose` is inside the workspace.
-    fn workspace_holds(&self, _i: usize, pose: &Pose2) -> bool {
-        self.task.workspace.contains(pose.position())
-    }
-
     /// Whether object `i`'s footprint at `pose` is inside the workspace and clear.
     pub fn object_free(&self, i: usize, pose: &Pose2, clearance: f64) -> bool {
         let t = self.task;
-        if !self.workspace_holds(i, pose) {
+        if !t.workspace.contains(pose.position()) {
             return false;
         }
         t.objects[i]
@@ -172,14 +167,17 @@ impl Blockers<'_> {
 /// along `dir` (m): the object's extent along the push plus the pusher's half depth and a
 /// small gap.
 pub fn dock_offset(task: &Task, i: usize, pose: &Pose2, dir: Vec2) -> f64 {
+    extent_behind(task, i, pose, dir) + task.pusher.depth() + 0.004
+}
+
+/// How far object `i`'s footprint at `pose` reaches behind its centre, against `dir` (m).
+pub fn extent_behind(task: &Task, i: usize, pose: &Pose2, dir: Vec2) -> f64 {
     let mut pts = Vec::new();
     task.objects[i].shape.hull_points(pose, &mut pts);
     let c = pose.position();
-    let back = pts
-        .iter()
+    pts.iter()
         .map(|q| -(*q - c).dot(dir))
-        .fold(0.0f64, f64::max);
-    back + task.pusher.depth() + 0.004
+        .fold(0.0f64, f64::max)
 }
 
 /// The heading of `theta` closest to `reference` among the shape's symmetric equivalents.
@@ -228,7 +226,7 @@ fn segment_free(
                 p.clearance
             }
         };
-        if !b.workspace_holds(i, &q)
+        if !b.task.workspace.contains(q.position())
             || b.task.objects[i]
                 .shape
                 .world_parts(&q)
@@ -310,7 +308,7 @@ pub fn object_path(
     }
     let (lo, hi) = task.workspace.inner();
     let mut nodes: Vec<(Vec2, usize, f64)> = vec![(start.position(), usize::MAX, 0.0)];
-    let pose_at = |p: Vec2, from: Vec2| -> Pose2 {
+    let pose_at = |p: Vec2| -> Pose2 {
         // heading for collision checks: interpolated by the remaining straight distance
         let total = start.position().dist(p) + p.dist(goal.position());
         let s = if total > 0.0 {
@@ -318,7 +316,6 @@ pub fn object_path(
         } else {
             1.0
         };
-        let _ = from;
         Pose2::from_parts(p, start.theta + (goal.theta - start.theta) * s)
     };
     let mut best_goal: Option<(usize, f64)> = None;
@@ -346,8 +343,8 @@ pub fn object_path(
         } else {
             sample
         };
-        let new_pose = pose_at(new, from);
-        if !segment_free(blockers, i, &pose_at(from, from), &new_pose, params, true) {
+        let new_pose = pose_at(new);
+        if !segment_free(blockers, i, &pose_at(from), &new_pose, params, true) {
             continue;
         }
         // choose the parent minimising cost among neighbours, then rewire them
@@ -361,15 +358,7 @@ pub fn object_path(
         let mut cost = nodes[near].2 + from.dist(new);
         for &k in &neigh {
             let c = nodes[k].2 + nodes[k].0.dist(new);
-            if c < cost
-                && segment_free(
-                    blockers,
-                    i,
-                    &pose_at(nodes[k].0, nodes[k].0),
-                    &new_pose,
-                    params,
-                    true,
-                )
+            if c < cost && segment_free(blockers, i, &pose_at(nodes[k].0), &new_pose, params, true)
             {
                 parent = k;
                 cost = c;
@@ -380,14 +369,7 @@ pub fn object_path(
         for &k in &neigh {
             let c = cost + new.dist(nodes[k].0);
             if c < nodes[k].2
-                && segment_free(
-                    blockers,
-                    i,
-                    &new_pose,
-                    &pose_at(nodes[k].0, new),
-                    params,
-                    true,
-                )
+                && segment_free(blockers, i, &new_pose, &pose_at(nodes[k].0), params, true)
             {
                 nodes[k].1 = id;
                 nodes[k].2 = c;
@@ -420,8 +402,8 @@ pub fn object_path(
             && !segment_free(
                 blockers,
                 i,
-                &pose_at(pts[a], pts[a]),
-                &pose_at(pts[z], pts[a]),
+                &pose_at(pts[a]),
+                &pose_at(pts[z]),
                 params,
                 true,
             )
@@ -554,10 +536,12 @@ pub fn transit_path(
     // the search runs at the docking heading: a position is free where the footprint's
     // bounding disk is clear (any heading fits), or the footprint at that heading is
     let foot_clear = |p: Vec2, c: f64| blockers.pusher_free(&Pose2::from_parts(p, to.theta), c);
-    let disk_free = |p: Vec2| {
+    // with `extra` (m) to spare
+    let free_by = |p: Vec2, extra: f64| {
         task.pusher_may_be_at(p)
-            && (blockers.point_clearance(p) >= r || foot_clear(p, params.clearance))
+            && (blockers.point_clearance(p) >= r + extra || foot_clear(p, params.clearance + extra))
     };
+    let disk_free = |p: Vec2| free_by(p, 0.0);
     // where the end-effector may turn from `th0` to the docking heading in place
     let turn_free = |p: Vec2, th0: f64| {
         let dth = symmetric_angle_diff(th0, to.theta, 1);
@@ -582,12 +566,8 @@ pub fn transit_path(
             blockers.pusher_free(&q, SUNK)
         })
     };
-    // back off until the disk is free with a cell to spare, so the grid search can start
-    let spare = |p: Vec2| {
-        task.pusher_may_be_at(p)
-            && (blockers.point_clearance(p) >= r + params.cell
-                || foot_clear(p, params.clearance + params.cell))
-    };
+    // back off until free with a cell to spare, so the grid search can start
+    let spare = |p: Vec2| free_by(p, params.cell);
     // straight out of (or into) a tight spot: back along −x, else edgewise along ±y (the
     // thin fence slides sideways into a gap narrower than its width), else diagonally
     let back = |p: &Pose2, turn: bool| -> Option<Pose2> {

@@ -104,16 +104,7 @@ fn bundled_policy() -> Result<Arc<Policy>, MdpError> {
 /// `policy=FILE` loads a table written by `corral mdp train` (`policy=bundled`, the default,
 /// is the one shipped with corral).
 pub fn nrs_setup(overrides: &[String]) -> Result<(NrsParams, Arc<Policy>, String), RegistryError> {
-    let mut p = NrsParams::default();
-    let mut policy = "bundled".to_string();
-    for o in overrides {
-        let (k, v) = split_param(o)?;
-        if k == "policy" {
-            policy = v.to_string();
-        } else {
-            p.set(k, v)?;
-        }
-    }
+    let (p, policy) = nrs_params(overrides)?;
     let table = if policy == "bundled" {
         bundled_policy()?
     } else {
@@ -131,6 +122,22 @@ pub fn nrs_setup(overrides: &[String]) -> Result<(NrsParams, Arc<Policy>, String
         }));
     }
     Ok((p, table, policy))
+}
+
+/// The NRS family's parameters and the name of its policy (`bundled` or a file), without
+/// loading the policy.
+fn nrs_params(overrides: &[String]) -> Result<(NrsParams, String), RegistryError> {
+    let mut p = NrsParams::default();
+    let mut policy = "bundled".to_string();
+    for o in overrides {
+        let (k, v) = split_param(o)?;
+        if k == "policy" {
+            policy = v.to_string();
+        } else {
+            p.set(k, v)?;
+        }
+    }
+    Ok((p, policy))
 }
 
 /// Whether planner `name` plans policy pushes that Γ executes with a pushing policy
@@ -228,20 +235,43 @@ pub fn create(
     task: &Task,
     overrides: &[String],
 ) -> Result<Box<dyn Planner>, RegistryError> {
+    create_with_policy(name, task, overrides).map(|(p, _)| p)
+}
+
+/// What a planner of the NRS family pushes with.
+#[derive(Debug, Clone)]
+pub struct PushingSetup {
+    /// The planner's parameters (the policy's horizons and ε among them).
+    pub params: NrsParams,
+    /// The pushing policy.
+    pub policy: Arc<Policy>,
+}
+
+/// [`create`], and for the NRS family also the parameters and pushing policy the planner
+/// pushes with (what a closed loop needs to execute its policy pushes), loaded once.
+pub fn create_with_policy(
+    name: &str,
+    task: &Task,
+    overrides: &[String],
+) -> Result<(Box<dyn Planner>, Option<PushingSetup>), RegistryError> {
     if let Some(v) = nrs_variant(name) {
-        let (p, policy, _) = nrs_setup(overrides)?;
-        return Ok(Box::new(NrsPlanner::new(v, p, policy)));
+        let (params, policy, _) = nrs_setup(overrides)?;
+        let planner = Box::new(NrsPlanner::new(v, params.clone(), policy.clone()));
+        return Ok((planner, Some(PushingSetup { params, policy })));
     }
-    match name {
-        "ocp" => Ok(Box::new(OcpPlanner::new(task, ocp_params(overrides)?))),
-        "ils" => Ok(Box::new(IlsPlanner::new(task, ils_params(overrides)?))),
-        "kdrrf" => Ok(Box::new(KdrrfPlanner::new(task, kdrrf_params(overrides)?))),
-        "mcts" => Ok(Box::new(MctsPlanner::new(task, mcts_params(overrides)?))),
-        _ => Err(RegistryError::UnknownPlanner {
-            name: name.to_string(),
-            known: planners().iter().map(|p| p.name.to_string()).collect(),
-        }),
-    }
+    let planner: Box<dyn Planner> = match name {
+        "ocp" => Box::new(OcpPlanner::new(task, ocp_params(overrides)?)),
+        "ils" => Box::new(IlsPlanner::new(task, ils_params(overrides)?)),
+        "kdrrf" => Box::new(KdrrfPlanner::new(task, kdrrf_params(overrides)?)),
+        "mcts" => Box::new(MctsPlanner::new(task, mcts_params(overrides)?)),
+        _ => {
+            return Err(RegistryError::UnknownPlanner {
+                name: name.to_string(),
+                known: planners().iter().map(|p| p.name.to_string()).collect(),
+            })
+        }
+    };
+    Ok((planner, None))
 }
 
 /// The physics model parameters (`physics.*`) planner `name` plans with after overrides:
@@ -259,7 +289,7 @@ pub fn physics(
         // the NRS family plans in the execution world with the policy's fitted parameters;
         // its predictions are recorded with each step, so the default model stands in here
         n if nrs_variant(n).is_some() => {
-            nrs_setup(overrides)?;
+            nrs_params(overrides)?;
             Ok(corral_sim::PhysicsParams::default())
         }
         _ => Err(RegistryError::UnknownPlanner {
