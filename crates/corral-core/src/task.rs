@@ -817,40 +817,30 @@ impl TaskSpec {
                 }
                 let rotate = g.rotate.unwrap_or(true);
                 for n in 0..g.count {
-                    let mut placed = false;
-                    for _attempt in 0..20_000 {
-                        let p = Pose2::new(
-                            rng.random_range(lo.x..=hi.x),
-                            rng.random_range(lo.y..=hi.y),
-                            if rotate {
-                                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
-                            } else {
-                                0.0
-                            },
-                        );
-                        let clash = objects.iter().zip(&poses).any(|(o, q)| {
-                            let near = p.position().dist(q.position())
-                                < shape.bounding_radius() + o.shape.bounding_radius() + gap;
-                            near && min_gap(&shape, &p, &o.shape, q) <= gap
-                        }) || obstacle_parts
-                            .iter()
-                            .any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
-                        if !clash {
-                            while ids.contains(&next_id) {
-                                next_id = next_id.wrapping_add(1);
-                            }
-                            ids.insert(next_id);
-                            objects.push(Object {
-                                id: ObjectId(next_id),
-                                class,
-                                shape: shape.clone(),
-                                mass,
-                                friction,
-                            });
-                            poses.push(p);
-                            placed = true;
-                            break;
+                    let others = objects.iter().map(|o| &o.shape).zip(&poses);
+                    let found = sample_clear_pose(
+                        &mut rng,
+                        &shape,
+                        (lo, hi),
+                        rotate,
+                        gap,
+                        others,
+                        &obstacle_parts,
+                    );
+                    let placed = found.is_some();
+                    if let Some(p) = found {
+                        while ids.contains(&next_id) {
+                            next_id = next_id.wrapping_add(1);
                         }
+                        ids.insert(next_id);
+                        objects.push(Object {
+                            id: ObjectId(next_id),
+                            class,
+                            shape: shape.clone(),
+                            mass,
+                            friction,
+                        });
+                        poses.push(p);
                     }
                     if !placed {
                         if restart + 1 < GENERATION_RESTARTS {
@@ -1195,24 +1185,16 @@ impl TaskSpec {
                             ),
                         ));
                     }
-                    let mut found = None;
-                    for _attempt in 0..20_000 {
-                        let p = Pose2::new(
-                            rng.random_range(a.x..=b.x),
-                            rng.random_range(a.y..=b.y),
-                            rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
-                        );
-                        let clash = placed.iter().chain(&fixed).any(|(s2, q)| {
-                            p.position().dist(q.position()) < m + s2.bounding_radius() + gap
-                                && min_gap(shape, &p, s2, q) <= gap
-                        }) || obstacle_parts
-                            .iter()
-                            .any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
-                        if !clash {
-                            found = Some(p);
-                            break;
-                        }
-                    }
+                    let others = placed.iter().chain(&fixed).map(|(s2, q)| (*s2, q));
+                    let found = sample_clear_pose(
+                        &mut rng,
+                        shape,
+                        (a, b),
+                        true,
+                        gap,
+                        others,
+                        &obstacle_parts,
+                    );
                     match found {
                         Some(p) => placed.push((shape, p)),
                         None if restart + 1 < GENERATION_RESTARTS => continue 'goal_restarts,
@@ -1334,6 +1316,42 @@ impl TaskSpec {
             spec: self.clone(),
         })
     }
+}
+
+/// Rejection sampling of a pose for `shape` uniform in the rectangle `(lo, hi)` (with a
+/// uniform orientation when `rotate`, else θ = 0) whose footprint keeps more than `gap` from
+/// every shape in `others` and every obstacle part; `None` after 20 000 draws. Used for
+/// generated objects and random goal poses alike.
+fn sample_clear_pose<'a>(
+    rng: &mut crate::rng::Rng,
+    shape: &Shape,
+    (lo, hi): (Vec2, Vec2),
+    rotate: bool,
+    gap: f64,
+    others: impl Iterator<Item = (&'a Shape, &'a Pose2)> + Clone,
+    obstacle_parts: &[Convex],
+) -> Option<Pose2> {
+    for _attempt in 0..20_000 {
+        let p = Pose2::new(
+            rng.random_range(lo.x..=hi.x),
+            rng.random_range(lo.y..=hi.y),
+            if rotate {
+                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
+            } else {
+                0.0
+            },
+        );
+        let clash = others.clone().any(|(s2, q)| {
+            p.position().dist(q.position()) < shape.bounding_radius() + s2.bounding_radius() + gap
+                && min_gap(shape, &p, s2, q) <= gap
+        }) || obstacle_parts
+            .iter()
+            .any(|ob| shape.world_parts(&p).iter().any(|x| x.distance(ob) <= gap));
+        if !clash {
+            return Some(p);
+        }
+    }
+    None
 }
 
 fn min_gap(a: &Shape, pa: &Pose2, b: &Shape, pb: &Pose2) -> f64 {
