@@ -22,7 +22,7 @@ use corral_core::plan::{MotionMode, ObjectMotion, PlanStep, PolicyPush, RobotPus
 use corral_core::planner::{Budget, PlanOutcome, PlanStatus, Planner, Problem};
 use corral_core::scene::{ObjectId, State, TransitMode};
 use corral_core::task::Task;
-use corral_mdp::{follow_path, FollowEnd, FollowParams, Policy};
+use corral_mdp::{follow_path_guarded, FollowEnd, FollowParams, Policy};
 use corral_plan::paths::{home_pose, transit_path, Blockers, TransitParams};
 use corral_push::{ClosedLoopPusher, PushCommand, PushParams, StrategyParams};
 use corral_sim::{
@@ -640,18 +640,24 @@ impl<'a> Executor<'a> {
         if chain.len() != push.chain.len() {
             return record(self, false, None, false, Vec::new(), obs);
         }
-        let heading = (first.position() - obs.poses[rear].position()).angle();
+        let heading = corral_plan::nrs::dock_heading(
+            &obs.poses[rear],
+            (first.position() - obs.poses[rear].position()).normalized(),
+            chain.len(),
+        );
         let dock = handle.policy.dock_pose(&obs.poses[rear], heading);
         if let Err(e) = self.move_to(obs, dock) {
             return record(self, false, Some(e), false, Vec::new(), obs);
         }
         self.world.count_push();
-        let out = follow_path(
+        let task = self.task;
+        let out = follow_path_guarded(
             &mut self.world,
             &handle.policy,
             &chain,
             &push.path,
             &handle.follow,
+            &|p| corral_plan::paths::pusher_clear_of_obstacles(task, p),
         );
         let placed = out.end == FollowEnd::Reached;
         record(self, true, None, placed, out.ee_path, obs)

@@ -216,6 +216,7 @@ fn main() {
                         FollowEnd::Reached => "reached",
                         FollowEnd::Diverged { .. } => "diverged",
                         FollowEnd::Lost { .. } => "lost",
+                        FollowEnd::Blocked { .. } => "blocked",
                         FollowEnd::NotLowered => "notlowered",
                     };
                     *ends.entry(key).or_insert(0) += 1;

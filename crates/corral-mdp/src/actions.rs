@@ -1,6 +1,6 @@
 //! End-effector actions: small motions in the end-effector frame.
 
-use corral_core::math::Vec2;
+use corral_core::math::{Pose2, Vec2};
 use corral_sim::{ExecutionWorld, PUSH_ANGULAR_SPEED};
 use serde::{Deserialize, Serialize};
 
@@ -29,6 +29,13 @@ impl EeAction {
     /// Translation length (m).
     pub fn length(&self) -> f64 {
         self.forward.hypot(self.lateral)
+    }
+
+    /// The end-effector pose a fraction `s` (0 to 1) of the way through this action from
+    /// `ee`, as [`execute_action`] moves it (translation and turn progress together).
+    pub fn pose_along(&self, ee: &Pose2, s: f64) -> Pose2 {
+        let d = Vec2::new(self.forward, self.lateral).rotated(ee.theta) * s;
+        Pose2::from_parts(ee.position() + d, ee.theta + self.rotation * s)
     }
 }
 

@@ -55,6 +55,13 @@ pub enum FollowEnd {
         /// Index into the path.
         waypoint: usize,
     },
+    /// The policy's next action would have taken the end-effector where the guard of
+    /// [`follow_path_guarded`] forbids (into a wall); it stopped before it, heading for
+    /// `waypoint`.
+    Blocked {
+        /// Index into the path.
+        waypoint: usize,
+    },
     /// The pusher was not lowered.
     NotLowered,
 }
@@ -130,6 +137,24 @@ pub fn follow_path(
     path: &[Pose2],
     params: &FollowParams,
 ) -> FollowOutcome {
+    follow_path_guarded(world, policy, chain, path, params, &|_| true)
+}
+
+/// Poses checked along each action by the guard of [`follow_path_guarded`] (its end and
+/// points between).
+const GUARD_SAMPLES: u32 = 4;
+
+/// [`follow_path`] with a guard on the end-effector: before each action the poses along it
+/// are checked, and following stops with [`FollowEnd::Blocked`] where `allowed` refuses one
+/// (in the physics the end-effector passes through static obstacles; an arm does not).
+pub fn follow_path_guarded(
+    world: &mut ExecutionWorld,
+    policy: &Policy,
+    chain: &[usize],
+    path: &[Pose2],
+    params: &FollowParams,
+    allowed: &dyn Fn(&Pose2) -> bool,
+) -> FollowOutcome {
     let sym = policy.grid().symmetry;
     let mut out = FollowOutcome {
         end: FollowEnd::Reached,
@@ -204,6 +229,14 @@ pub fn follow_path(
                     return out;
                 }
             };
+            if !(1..=GUARD_SAMPLES)
+                .all(|k| allowed(&a.pose_along(&ee, f64::from(k) / f64::from(GUARD_SAMPLES))))
+            {
+                out.final_position_error_m = pe;
+                out.final_angle_error_rad = ae;
+                out.end = FollowEnd::Blocked { waypoint: i };
+                return out;
+            }
             if trace {
                 let local: Vec<Pose2> = poses.iter().map(|p| ee.relative(p)).collect();
                 eprintln!(

@@ -159,3 +159,40 @@ fn an_object_beside_the_fence_is_lost() {
     );
     assert_eq!(out.end, FollowEnd::Lost { waypoint: 0 });
 }
+
+#[test]
+fn a_guard_stops_the_policy_before_a_forbidden_pose() {
+    // the guard forbids the end-effector 3 cm past where it docks: the push of 10 cm stops
+    // there, before the action that would cross the line, with nothing executed past it
+    let policy = bundled().unwrap();
+    let p = Pose2::new(0.0, 0.0, 0.0);
+    let task = common::cuboid_task(&[p]);
+    let mut w = corral_sim::ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 0);
+    let dock = policy.dock_pose(&p, 0.0);
+    w.transit_to(dock);
+    w.lower().unwrap();
+    let wall = dock.x + 0.03;
+    let out = corral_mdp::follow_path_guarded(
+        &mut w,
+        &policy,
+        &[0],
+        &ten_cm_ahead(&p, 0.0, 0.0),
+        &Default::default(),
+        &|ee: &Pose2| ee.x < wall,
+    );
+    assert_eq!(out.end, FollowEnd::Blocked { waypoint: 0 });
+    assert!(out.actions >= 1, "it pushed up to the line first");
+    assert!(out.ee_path.iter().all(|e| e.x < wall), "{:?}", out.ee_path);
+    // unguarded, the same push gets there
+    let mut w = corral_sim::ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 0);
+    w.transit_to(dock);
+    w.lower().unwrap();
+    let out = corral_mdp::follow_path(
+        &mut w,
+        &policy,
+        &[0],
+        &ten_cm_ahead(&p, 0.0, 0.0),
+        &Default::default(),
+    );
+    assert_eq!(out.end, FollowEnd::Reached);
+}

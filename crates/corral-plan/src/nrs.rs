@@ -56,8 +56,8 @@
 
 use crate::params::NrsParams;
 use crate::paths::{
-    extent_behind, home_pose, nearest_equivalent, object_path, path_length, resample, transit_path,
-    Blockers, RrtStarParams, TransitParams,
+    extent_behind, home_pose, nearest_equivalent, object_path, path_length,
+    pusher_clear_of_obstacles, resample, transit_path, Blockers, RrtStarParams, TransitParams,
 };
 use corral_core::goal::GoalTerm;
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
@@ -68,7 +68,7 @@ use corral_core::planner::{
 use corral_core::rng::{stream_with, Rng, Stream};
 use corral_core::scene::{State, TransitMode};
 use corral_core::task::Task;
-use corral_mdp::{follow_path, model_world_params, FollowEnd, FollowParams, Policy};
+use corral_mdp::{follow_path_guarded, model_world_params, FollowEnd, FollowParams, Policy};
 use corral_sim::{ExecutionWorld, WorldParams};
 use rand::Rng as _;
 use std::sync::Arc;
@@ -186,6 +186,29 @@ pub(crate) struct PoseGoal {
     pub(crate) symmetry: u32,
 }
 
+/// The axis of `pose`'s body frame (±x or ±y) closest to `dir`: the normal of the face
+/// a chain along `dir` pushes on.
+pub(crate) fn chain_axis(pose: &Pose2, dir: Vec2) -> Vec2 {
+    let x = Vec2::from_angle(pose.theta);
+    [x, -x, x.perp(), -x.perp()]
+        .into_iter()
+        .max_by(|a, b| a.dot(dir).total_cmp(&b.dot(dir)))
+        .unwrap_or(dir)
+}
+
+/// The heading of the docking pose for pushing a chain of `chain_len` objects whose rear
+/// object is at `rear` toward `dir`: `dir` itself for one object; for a chain the normal of
+/// the rear's face nearest `dir` — a chain is pushed flush on its rear's face, lined up
+/// along its objects' axis, as the pushing policy's chain grid is. The execution world docks
+/// by the same rule from the observed rear pose.
+pub fn dock_heading(rear: &Pose2, dir: Vec2, chain_len: usize) -> f64 {
+    if chain_len > 1 {
+        chain_axis(rear, dir).angle()
+    } else {
+        dir.angle()
+    }
+}
+
 /// Every object's goal pose, or the index of one without.
 pub(crate) fn pose_goals(task: &Task) -> Result<Vec<PoseGoal>, usize> {
     let mut out: Vec<Option<PoseGoal>> = vec![None; task.len()];
@@ -230,6 +253,9 @@ pub(crate) struct Pusher<'a> {
     pub(crate) rng: Rng,
     pub(crate) counters: Counters,
     pub(crate) seed: u64,
+    /// How often the search started over (0 on the first pass): later passes draw docking
+    /// directions at random and, every other pass, sample RRT* paths from the start.
+    pub(crate) restart: usize,
 }
 
 impl Pusher<'_> {
@@ -274,10 +300,11 @@ impl Pusher<'_> {
         f
     }
 
-    fn rrt(&self) -> RrtStarParams {
+    pub(crate) fn rrt(&self) -> RrtStarParams {
         RrtStarParams {
             iterations: self.params.rrt_iterations,
             step: self.params.rrt_step,
+            direct_first: self.restart.is_multiple_of(2),
             ..RrtStarParams::default()
         }
     }
@@ -300,6 +327,11 @@ impl Pusher<'_> {
             if w.pusher_pose().position().dist(dock.position()) > 1e-6 {
                 return None;
             }
+            // a transit runs clear of every object: one it disturbed is a bad transit
+            let s = w.true_state();
+            if (0..s.len()).any(|k| s.poses[k].position().dist(cfg.state.position(k)) > 0.002) {
+                return None;
+            }
         } else {
             w.transit_to(*dock);
             w.lower().ok()?;
@@ -319,12 +351,7 @@ impl Pusher<'_> {
         let rear = *chain.first()?;
         let first = path.first()?.position();
         let dir = (first - cfg.state.poses[rear].position()).normalized();
-        // a chain is pushed flush on its rear's face, the lined-up axis of its objects
-        let heading0 = if chain.len() > 1 {
-            Self::chain_axis(&cfg.state.poses[rear], dir).angle()
-        } else {
-            dir.angle()
-        };
+        let heading0 = dock_heading(&cfg.state.poses[rear], dir, chain.len());
         let all: Vec<usize> = (0..self.task.len()).collect();
         let blockers = Blockers {
             task: self.task,
@@ -332,7 +359,7 @@ impl Pusher<'_> {
             objects: &all,
         };
         for attempt in 0..self.params.max_attempts {
-            let heading = if attempt == 0 {
+            let heading = if attempt == 0 && self.restart == 0 {
                 heading0
             } else {
                 heading0
@@ -432,7 +459,10 @@ impl Pusher<'_> {
         } else {
             close_chain(&mut w, self.task, chain);
             let follow = self.follow_params(front, target);
-            let out = follow_path(&mut w, self.policy, chain, &waypoints, &follow);
+            let task = self.task;
+            let out = follow_path_guarded(&mut w, self.policy, chain, &waypoints, &follow, &|p| {
+                pusher_clear_of_obstacles(task, p)
+            });
             (out.ee_path, out.end == FollowEnd::Reached)
         };
         self.counters.rollouts += 1;
@@ -668,23 +698,13 @@ impl Pusher<'_> {
         (path.last().map(|p| p.position()).unwrap_or_default(), dir)
     }
 
-    /// The axis of `pose`'s body frame (±x or ±y) closest to `dir`: the normal of the face
-    /// a chain along `dir` pushes on.
-    fn chain_axis(pose: &Pose2, dir: Vec2) -> Vec2 {
-        let x = Vec2::from_angle(pose.theta);
-        [x, -x, x.perp(), -x.perp()]
-            .into_iter()
-            .max_by(|a, b| a.dot(dir).total_cmp(&b.dot(dir)))
-            .unwrap_or(dir)
-    }
-
     /// Where object `new` joins the back of a chain whose rear object is `rear`, pushed
     /// along `dir`: face to face behind it along the rear's own axis nearest `dir` (a chain
     /// is lined up in its objects' frame, as the pushing policy's chain grid is), with the
     /// rear's orientation (Alg. 4: docking poses keep the frontal object's rotation).
     fn join_pose(&self, s: &State, rear: usize, new: usize, dir: Vec2) -> Pose2 {
         let rp = s.poses[rear];
-        let u = Self::chain_axis(&rp, dir);
+        let u = chain_axis(&rp, dir);
         let sym = self.task.objects[new].shape.symmetry;
         let theta = nearest_equivalent(rp.theta, s.poses[new].theta, sym);
         let np = Pose2::from_parts(s.poses[new].position(), theta);
@@ -701,7 +721,7 @@ impl Pusher<'_> {
         let mut order: Vec<usize> = chain.iter().rev().copied().collect();
         order.push(new);
         for w in order.windows(2) {
-            let u = Self::chain_axis(&s.poses[w[0]], dir);
+            let u = chain_axis(&s.poses[w[0]], dir);
             d += self.spacing(w[0], &s.poses[w[0]], w[1], &s.poses[w[1]], u);
         }
         d
@@ -1110,13 +1130,22 @@ impl Planner for NrsPlanner {
                 rng: stream_with(problem.seed, Stream::Planner, problem.cycle),
                 counters,
                 seed: problem.seed,
+                restart: 0,
             },
             prefix: Segment::default(),
             best: None,
             home,
         };
         let all: Vec<usize> = (0..task.len()).collect();
-        let full = search.search(&cfg, &all, &[]);
+        let mut full = search.search(&cfg, &all, &[]);
+        while full.is_none()
+            && search.pusher.restart < self.params.max_restarts
+            && !budget.exhausted(&search.pusher.counters)
+        {
+            search.pusher.restart += 1;
+            search.prefix = Segment::default();
+            full = search.search(&cfg, &all, &[]);
+        }
         let timed_out = budget.exhausted(&search.pusher.counters);
         let (status, seg) = match full {
             Some(seg) => (PlanStatus::Exact, seg),

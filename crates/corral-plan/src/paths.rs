@@ -15,6 +15,7 @@
 //!   the push direction.
 
 use corral_core::geometry::Convex;
+use corral_core::goal::GoalTerm;
 use corral_core::math::{symmetric_angle_diff, wrap_angle, Pose2, Vec2};
 use corral_core::planner::Budget;
 use corral_core::rng::Rng;
@@ -23,6 +24,7 @@ use corral_core::task::Task;
 use rand::Rng as _;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 /// Parameters of [`object_path`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,6 +41,8 @@ pub struct RrtStarParams {
     pub resolution: f64,
     /// Clearance kept from obstacles and placed objects (m).
     pub clearance: f64,
+    /// Try the straight path and the staged ones before sampling.
+    pub direct_first: bool,
 }
 
 impl Default for RrtStarParams {
@@ -50,6 +54,7 @@ impl Default for RrtStarParams {
             rewire_radius: 0.2,
             resolution: 0.01,
             clearance: 0.003,
+            direct_first: true,
         }
     }
 }
@@ -163,6 +168,18 @@ impl Blockers<'_> {
     }
 }
 
+/// Whether the end-effector at `pose` may be there and stays clear of the task's static
+/// obstacles (within the resting-contact tolerance): the guard on every policy action, since
+/// the end-effector passes through walls in the physics and an arm does not.
+pub fn pusher_clear_of_obstacles(task: &Task, pose: &Pose2) -> bool {
+    task.pusher_may_be_at(pose.position())
+        && task.pusher.parts(pose).iter().all(|part| {
+            task.obstacles
+                .iter()
+                .all(|ob| !ob.convex().overlaps(part, -CONTACT))
+        })
+}
+
 /// How far the end-effector's centre stays behind the rear object's centre when pushing
 /// along `dir` (m): the object's extent along the push plus the pusher's half depth and a
 /// small gap.
@@ -191,7 +208,15 @@ pub fn nearest_equivalent(theta: f64, reference: f64, symmetry: u32) -> f64 {
 const LEAVING: f64 = 0.02;
 /// Overlap tolerated where contact is allowed (m): the physics leaves resting contacts a few
 /// millimetres deep.
-const CONTACT: f64 = -0.004;
+pub(crate) const CONTACT: f64 = -0.004;
+/// Within this distance of its goal, an object's path must leave room for the fence right
+/// behind its centre: the policy docks centred, and a slot against a wall or between placed
+/// neighbours cannot be entered with the fence off to one side (m).
+const APPROACH: f64 = 0.06;
+/// The fence's lateral offsets behind the object that must all be free on the approach.
+const APPROACH_LATERAL: [f64; 3] = [0.0, -0.02, 0.02];
+/// How far before its goal a staged path turns onto the goal's own body axis (m).
+const STAGE: f64 = 0.1;
 
 #[allow(clippy::too_many_arguments)]
 fn segment_free(
@@ -244,9 +269,7 @@ fn segment_free(
                     0.0
                 }
             };
-            // the fence may sit off-centre behind the object (the policy's contact grid
-            // spans ±3 cm)
-            let room = [0.0, -0.02, 0.02, -0.03, 0.03].iter().any(|lat| {
+            let fits = |lat: &f64| {
                 let ee =
                     Pose2::from_parts(q.position() - dir * off + dir.perp() * *lat, dir.angle());
                 b.task.pusher_may_be_at(ee.position())
@@ -256,7 +279,15 @@ fn segment_free(
                         .parts(&ee)
                         .iter()
                         .any(|part| b.part_hits_with(part, &ee_clear, None))
-            });
+            };
+            // the fence may sit off-centre behind the object (the policy's contact grid
+            // spans ±3 cm); on the approach to the goal it must fit wherever the policy's
+            // corrections may put it, far from it somewhere
+            let room = if q.position().dist(goal) < APPROACH {
+                APPROACH_LATERAL.iter().all(fits)
+            } else {
+                [0.0, -0.02, 0.02, -0.03, 0.03].iter().any(fits)
+            };
             if !room {
                 return false;
             }
@@ -303,8 +334,31 @@ pub fn object_path(
         out
     };
     // the straight push is the optimum where it is free
-    if segment_free(blockers, i, &start, &goal, params, true) {
+    if params.direct_first && segment_free(blockers, i, &start, &goal, params, true) {
         return Some(vec![start, goal]);
+    }
+    // a slot against a wall or between placed neighbours is entered along one of the goal's
+    // body axes: try the staged paths through a point `STAGE` before the goal on each,
+    // the axis nearest the straight push first
+    let mut axes: Vec<Vec2> = {
+        let x = Vec2::from_angle(goal.theta);
+        vec![x, -x, x.perp(), -x.perp()]
+    };
+    let straight = (goal.position() - start.position()).normalized();
+    axes.sort_by(|a, b| b.dot(straight).total_cmp(&a.dot(straight)));
+    for axis in axes.into_iter().filter(|_| params.direct_first) {
+        let pts = [
+            start.position(),
+            goal.position() - axis * STAGE,
+            goal.position(),
+        ];
+        let path = interp(&pts);
+        if path
+            .windows(2)
+            .all(|w| segment_free(blockers, i, &w[0], &w[1], params, true))
+        {
+            return Some(path);
+        }
     }
     let (lo, hi) = task.workspace.inner();
     let mut nodes: Vec<(Vec2, usize, f64)> = vec![(start.position(), usize::MAX, 0.0)];
@@ -464,41 +518,70 @@ impl Default for TransitParams {
 }
 
 /// The robot's home pose: where the end-effector starts and ends (paper 000's q_I and
-/// q_F): the free spot nearest the lower-left corner of the region it may be in — its
-/// footprint's bounding disk 3 cm clear of every obstacle (a bin's walls) and of the
-/// objects where the task starts them.
+/// q_F): the pose nearest the lower-left corner of the region it may be in (on a 1 cm grid,
+/// the fence across or along the table or diagonal) whose footprint keeps 3 cm — in a tight
+/// bin 2, then 1 cm — from every obstacle (a bin's walls), from the objects where the task
+/// starts them and from their goal poses, so the final transit can end there. The lower-left
+/// corner itself when nothing is that clear.
 pub fn home_pose(task: &Task) -> Pose2 {
     let (lo, hi) = task
         .reachable
         .unwrap_or((task.workspace.min, task.workspace.max));
-    // clear enough for a transit to start there (the disk plus a grid cell to spare)
-    let r = task.pusher.reach() + 0.03;
     let all: Vec<usize> = (0..task.len()).collect();
     let b = Blockers {
         task,
         state: &task.initial,
         objects: &all,
     };
+    let goals: Vec<Convex> = task
+        .goal
+        .terms
+        .iter()
+        .flat_map(|t| match t {
+            GoalTerm::Poses { targets } => targets
+                .iter()
+                .flat_map(|g| task.objects[g.object].shape.world_parts(&g.pose))
+                .collect(),
+            _ => Vec::new(),
+        })
+        .collect();
     let step = 0.01;
-    let corner = Vec2::new(lo.x + r, lo.y + r);
-    let (nx, ny) = (
-        ((hi.x - lo.x - 2.0 * r) / step).floor().max(0.0) as usize,
-        ((hi.y - lo.y - 2.0 * r) / step).floor().max(0.0) as usize,
-    );
-    let mut best: Option<(f64, Vec2)> = None;
-    for i in 0..=nx {
-        for j in 0..=ny {
-            let p = corner + Vec2::new(i as f64 * step, j as f64 * step);
-            let d = p.dist(corner);
-            if best.is_some_and(|(bd, _)| bd <= d) {
-                continue;
-            }
-            if task.pusher_may_be_at(p) && b.point_clearance(p) >= r {
-                best = Some((d, p));
+    let headings = [0.0, FRAC_PI_2, FRAC_PI_4, 3.0 * FRAC_PI_4];
+    for clearance in [0.03, 0.02, 0.01] {
+        // the whole footprint on the table, `clearance` inside the region's edges
+        let r = task.pusher.reach() + clearance;
+        let corner = Vec2::new(lo.x + r, lo.y + r);
+        let (nx, ny) = (
+            ((hi.x - lo.x - 2.0 * r) / step).floor().max(0.0) as usize,
+            ((hi.y - lo.y - 2.0 * r) / step).floor().max(0.0) as usize,
+        );
+        let mut best: Option<(f64, Pose2)> = None;
+        for i in 0..=nx {
+            for j in 0..=ny {
+                let p = corner + Vec2::new(i as f64 * step, j as f64 * step);
+                let d = p.dist(corner);
+                if best.is_some_and(|(bd, _)| bd <= d) {
+                    continue;
+                }
+                let free = headings.iter().map(|&h| Pose2::from_parts(p, h)).find(|q| {
+                    b.pusher_free(q, clearance)
+                        && task
+                            .pusher
+                            .parts(q)
+                            .iter()
+                            .all(|part| goals.iter().all(|g| g.distance(part) >= clearance))
+                });
+                if let Some(q) = free {
+                    best = Some((d, q));
+                }
             }
         }
+        if let Some((_, q)) = best {
+            return q;
+        }
     }
-    Pose2::from_parts(best.map_or(corner, |(_, p)| p), 0.0)
+    let r = task.pusher.reach();
+    Pose2::from_parts(Vec2::new(lo.x + r, lo.y + r), 0.0)
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -523,9 +606,215 @@ impl PartialOrd for Open {
 ///
 /// It first backs out of contact along its own −x (a pusher that just pushed touches the
 /// object), then runs A* on a grid of the reachable table with the footprint's bounding disk
-/// clear, and ends with a straight approach along `to`'s +x. `None` when no such path
-/// exists on the grid.
+/// clear (or the footprint at the docking heading), and ends with a straight approach along
+/// `to`'s +x. Where that finds nothing — a tight bin, where the fence can only get by turned
+/// edgewise — it searches the lattice of positions and headings instead
+/// ([`lattice_transit`]). `None` when neither finds a path.
 pub fn transit_path(
+    blockers: &Blockers<'_>,
+    from: &Pose2,
+    to: &Pose2,
+    params: &TransitParams,
+) -> Option<Vec<Pose2>> {
+    grid_transit(blockers, from, to, params).or_else(|| lattice_transit(blockers, from, to, params))
+}
+
+/// Whether the end-effector's real footprint stays clear (by `clearance`, see
+/// [`Blockers::pusher_free`]) on the straight move from `a` to `b` as the planar transit
+/// drives it: moving and turning the short way together, checked every 5 mm of travel or of
+/// the footprint's turning rim.
+pub fn move_free(blockers: &Blockers<'_>, a: &Pose2, b: &Pose2, clearance: f64) -> bool {
+    let turn = wrap_angle(b.theta - a.theta);
+    let rim = turn.abs() * blockers.task.pusher.reach();
+    let n = ((a.position().dist(b.position()).max(rim) / 0.005).ceil() as usize).max(1);
+    (0..=n).all(|k| {
+        let s = k as f64 / n as f64;
+        let q = Pose2::from_parts(a.position().lerp(b.position(), s), a.theta + turn * s);
+        blockers.pusher_free(&q, clearance)
+    })
+}
+
+/// A pusher that just pushed may have sunk this far into the object it touches (m, as a
+/// clearance of [`Blockers::pusher_free`]).
+const SUNK: f64 = -0.003;
+
+/// Heading bins of [`lattice_transit`] over a full turn.
+const LATTICE_HEADINGS: usize = 16;
+/// Cost of one heading bin's turn in [`lattice_transit`] (m of travel): turning is slower
+/// than it looks in path length, so a path does not zig-zag its heading.
+const TURN_COST: f64 = 0.01;
+
+/// A* over the lattice of `params.cell` positions × 16 headings of the reachable table:
+/// moves to the 8 neighbouring cells at the same heading and turns in place by one bin, every
+/// pose and the poses between checked with the real footprint. The start and the goal join
+/// the lattice by a straight move (turning on the way, as [`corral_sim`]'s planar transit
+/// does) to the nearest cells and headings around them; the path is shortened where a direct
+/// move is free. `None` when the lattice has no path.
+pub fn lattice_transit(
+    blockers: &Blockers<'_>,
+    from: &Pose2,
+    to: &Pose2,
+    params: &TransitParams,
+) -> Option<Vec<Pose2>> {
+    let task = blockers.task;
+    let move_free = |a: &Pose2, b: &Pose2, c: f64| move_free(blockers, a, b, c);
+    let (lo, hi) = task
+        .reachable
+        .map(|(a, b)| {
+            (
+                Vec2::new(a.x.max(task.workspace.min.x), a.y.max(task.workspace.min.y)),
+                Vec2::new(b.x.min(task.workspace.max.x), b.y.min(task.workspace.max.y)),
+            )
+        })
+        .unwrap_or((task.workspace.min, task.workspace.max));
+    let cell = params.cell;
+    let nx = (((hi.x - lo.x) / cell).floor() as usize).max(1) + 1;
+    let ny = (((hi.y - lo.y) / cell).floor() as usize).max(1) + 1;
+    let nh = LATTICE_HEADINGS;
+    let dth = std::f64::consts::TAU / nh as f64;
+    let pose_of = |k: usize| {
+        let (c, h) = (k / nh, k % nh);
+        Pose2::new(
+            lo.x + (c % nx) as f64 * cell,
+            lo.y + (c / nx) as f64 * cell,
+            h as f64 * dth,
+        )
+    };
+    let n = nx * ny * nh;
+    let mut free = vec![0i8; n]; // 0 unknown, 1 free, -1 blocked
+    let mut is_free = |k: usize| {
+        if free[k] == 0 {
+            free[k] = if blockers.pusher_free(&pose_of(k), params.clearance) {
+                1
+            } else {
+                -1
+            };
+        }
+        free[k] == 1
+    };
+    // lattice poses around `p`: the 3 × 3 cells nearest it, the two headings either side
+    let around = |p: &Pose2| -> Vec<usize> {
+        let (fx, fy) = ((p.x - lo.x) / cell, (p.y - lo.y) / cell);
+        let h0 = (wrap_angle(p.theta).rem_euclid(std::f64::consts::TAU) / dth).floor() as usize;
+        let mut out = Vec::new();
+        for dy in -1i64..=1 {
+            for dx in -1i64..=1 {
+                let (x, y) = (fx.round() as i64 + dx, fy.round() as i64 + dy);
+                if x < 0 || y < 0 || x >= nx as i64 || y >= ny as i64 {
+                    continue;
+                }
+                for h in [h0 % nh, (h0 + 1) % nh] {
+                    out.push((y as usize * nx + x as usize) * nh + h);
+                }
+            }
+        }
+        out
+    };
+    let mut g = vec![f64::INFINITY; n];
+    let mut parent = vec![usize::MAX; n];
+    let mut open = BinaryHeap::new();
+    let zp = to.position();
+    for k in around(from) {
+        if is_free(k) && move_free(from, &pose_of(k), SUNK) {
+            let c = from.position().dist(pose_of(k).position());
+            if c < g[k] {
+                g[k] = c;
+                open.push(Open {
+                    f: c + pose_of(k).position().dist(zp),
+                    cell: k,
+                });
+            }
+        }
+    }
+    let goals: Vec<usize> = around(to)
+        .into_iter()
+        .filter(|&k| is_free(k) && move_free(&pose_of(k), to, SUNK))
+        .collect();
+    if goals.is_empty() {
+        return None;
+    }
+    let mut closed = vec![false; n];
+    let mut reached = None;
+    while let Some(Open { cell: k, .. }) = open.pop() {
+        if closed[k] {
+            continue;
+        }
+        closed[k] = true;
+        if goals.contains(&k) {
+            reached = Some(k);
+            break;
+        }
+        let (c, h) = (k / nh, k % nh);
+        let (cx, cy) = ((c % nx) as i64, (c / nx) as i64);
+        let mut next: Vec<(usize, f64)> = vec![
+            (c * nh + (h + 1) % nh, TURN_COST),
+            (c * nh + (h + nh - 1) % nh, TURN_COST),
+        ];
+        for (dx, dy) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ] {
+            let (x, y) = (cx + dx, cy + dy);
+            if x < 0 || y < 0 || x >= nx as i64 || y >= ny as i64 {
+                continue;
+            }
+            let len = if dx != 0 && dy != 0 {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            } * cell;
+            next.push(((y as usize * nx + x as usize) * nh + h, len));
+        }
+        let here = pose_of(k);
+        for (nb, step) in next {
+            if closed[nb] || !is_free(nb) {
+                continue;
+            }
+            let cand = g[k] + step;
+            if cand < g[nb] && move_free(&here, &pose_of(nb), params.clearance) {
+                g[nb] = cand;
+                parent[nb] = k;
+                open.push(Open {
+                    f: cand + pose_of(nb).position().dist(zp),
+                    cell: nb,
+                });
+            }
+        }
+    }
+    let mut k = reached?;
+    let mut poses = vec![*to];
+    while k != usize::MAX {
+        poses.push(pose_of(k));
+        k = parent[k];
+    }
+    poses.push(*from);
+    poses.reverse();
+    // shortcut: from each pose, the farthest later one a direct move reaches
+    let mut out = vec![poses[0]];
+    let mut a = 0;
+    while a + 1 < poses.len() {
+        let mut b = poses.len() - 1;
+        let last = poses.len() - 1;
+        while b > a + 1 && !move_free(&poses[a], &poses[b], params.clearance) {
+            b -= 1;
+        }
+        // the joining moves were checked allowing the sunk contact
+        debug_assert!(b > a + 1 || a == 0 || b == last || b == a + 1);
+        out.push(poses[b]);
+        a = b;
+    }
+    Some(out)
+}
+
+/// [`transit_path`]'s first search: back out, A* on positions at the docking heading, and
+/// a straight approach.
+fn grid_transit(
     blockers: &Blockers<'_>,
     from: &Pose2,
     to: &Pose2,
@@ -555,17 +844,9 @@ pub fn transit_path(
             })
     };
     let fine = 0.005;
-    // straight moves of the real footprint, checked every 5 mm; a pusher that just pushed
+    // straight moves of the real footprint (turning as they go); a pusher that just pushed
     // may have sunk a little into the object it touches
-    const SUNK: f64 = -0.003;
-    let sweep_free = |a: &Pose2, b: &Pose2| {
-        let n = ((a.position().dist(b.position()) / fine).ceil() as usize).max(1);
-        (0..=n).all(|k| {
-            let s = k as f64 / n as f64;
-            let q = Pose2::from_parts(a.position().lerp(b.position(), s), b.theta);
-            blockers.pusher_free(&q, SUNK)
-        })
-    };
+    let sweep_free = |a: &Pose2, b: &Pose2| move_free(blockers, a, b, SUNK);
     // back off until free with a cell to spare, so the grid search can start
     let spare = |p: Vec2| free_by(p, params.cell);
     // straight out of (or into) a tight spot: back along −x, else edgewise along ±y (the
@@ -603,6 +884,8 @@ pub fn transit_path(
     if exit != *from {
         out.push(exit);
     }
+    // `back` checked the turn to the docking heading in place at the exit: make it there
+    out.push(Pose2::from_parts(exit.position(), to.theta));
     // free disk segment check
     let seg_free = |a: Vec2, b: Vec2| {
         let n = ((a.dist(b) / fine).ceil() as usize).max(1);
@@ -749,6 +1032,98 @@ mod tests {
             objects: &[0, 1, 2],
         };
         assert!(b.pusher_free(&home, 0.005), "{home:?}");
+    }
+
+    #[test]
+    fn the_home_pose_is_clear_of_the_goal_slots() {
+        // with five objects in the bin no spot is 9 cm clear of everything; the home pose
+        // used to fall back to the lower-left corner, inside a goal slot and the wall
+        let task = Task::load("nrs/inside-box-5", Some(1)).unwrap();
+        let home = home_pose(&task);
+        let all: Vec<usize> = (0..task.len()).collect();
+        let b = Blockers {
+            task: &task,
+            state: &task.initial,
+            objects: &all,
+        };
+        assert!(b.pusher_free(&home, 0.01), "{home:?}");
+        let GoalTerm::Poses { targets } = &task.goal.terms[0] else {
+            panic!("inside-box has goal poses");
+        };
+        for g in targets {
+            for q in task.objects[g.object].shape.world_parts(&g.pose) {
+                for f in task.pusher.parts(&home) {
+                    assert!(q.distance(&f) >= 0.01, "{home:?} by slot {:?}", g.pose);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_short_transit_that_turns_sweeps_the_turning_footprint() {
+        // regression: a transit shorter than 10 cm was taken as one straight slide when the
+        // footprint at the *final* heading was free along it, but the pusher turns while it
+        // slides, and in Γ the turning fence swept an object away (inside-box-3, seed 1)
+        let task = Task::load("nrs/inside-box-3", Some(1)).unwrap();
+        let all: Vec<usize> = (0..task.len()).collect();
+        let b = Blockers {
+            task: &task,
+            state: &task.initial,
+            objects: &all,
+        };
+        let from = Pose2::new(-0.0248, 0.0652, std::f64::consts::FRAC_PI_4);
+        let to = Pose2::new(-0.10107, 0.08463, -1.7975);
+        assert!(b.pusher_free(&from, 0.0) && b.pusher_free(&to, SUNK));
+        assert!(
+            !move_free(&b, &from, &to, SUNK),
+            "the direct turning slide hits an object"
+        );
+        let path = transit_path(&b, &from, &to, &TransitParams::default()).expect("a transit");
+        assert_eq!((path[0], *path.last().unwrap()), (from, to));
+        for w in path.windows(2) {
+            assert!(move_free(&b, &w[0], &w[1], SUNK), "{w:?} of {path:?}");
+        }
+    }
+
+    #[test]
+    fn the_lattice_finds_transits_in_a_bin_the_grid_search_cannot() {
+        // docking poses behind every object of a crowded bin, toward its goal and turned by
+        // up to ±90°: some can only be reached by turning the fence on the way
+        let task = Task::load("nrs/inside-box-5", Some(2)).unwrap();
+        let all: Vec<usize> = (0..task.len()).collect();
+        let b = Blockers {
+            task: &task,
+            state: &task.initial,
+            objects: &all,
+        };
+        let home = home_pose(&task);
+        let GoalTerm::Poses { targets } = &task.goal.terms[0] else {
+            panic!("inside-box has goal poses");
+        };
+        let params = TransitParams::default();
+        let (mut grid, mut lattice_only) = (0, 0);
+        for g in targets {
+            let p = task.initial.poses[g.object];
+            let dir = (g.pose.position() - p.position()).normalized();
+            for turn in [-1.5, -0.75, 0.0, 0.75, 1.5] {
+                let h = dir.angle() + turn;
+                let d = Vec2::from_angle(h);
+                let off = dock_offset(&task, g.object, &p, d);
+                let dock = Pose2::from_parts(p.position() - d * off, h);
+                if !b.pusher_free(&dock, 0.0) {
+                    continue;
+                }
+                if grid_transit(&b, &home, &dock, &params).is_some() {
+                    grid += 1;
+                } else if let Some(path) = lattice_transit(&b, &home, &dock, &params) {
+                    lattice_only += 1;
+                    for w in path.windows(2) {
+                        assert!(move_free(&b, &w[0], &w[1], SUNK), "{w:?}");
+                    }
+                }
+            }
+        }
+        assert!(lattice_only > 0, "grid {grid}, lattice only {lattice_only}");
     }
 
     #[test]

@@ -36,11 +36,7 @@ impl Search<'_> {
             state: &cfg.state,
             objects: &all_obstacles,
         };
-        let rrt = crate::paths::RrtStarParams {
-            iterations: p.params.rrt_iterations,
-            step: p.params.rrt_step,
-            ..Default::default()
-        };
+        let rrt = p.rrt();
         if object_path(&free, o, &goal, &rrt, &mut p.rng, p.budget).is_some() {
             return p.push_avoiding(cfg, &[o], &goal, placed, &others);
         }
