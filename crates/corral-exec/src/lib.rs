@@ -640,6 +640,34 @@ impl<'a> Executor<'a> {
         if chain.len() != push.chain.len() {
             return record(self, false, None, false, Vec::new(), obs);
         }
+        // a push that ends at the front object's goal pose must get there within the goal the
+        // loop checks (the task's, tightened by `goal_margin`), or the loop would plan it
+        // again and again
+        let mut follow = handle.follow.clone();
+        let (Some(&f), Some(end)) = (chain.last(), push.path.last()) else {
+            return record(self, false, None, false, Vec::new(), obs);
+        };
+        for t in &self.task.goal.tightened(self.params.goal_margin).terms {
+            if let corral_core::goal::GoalTerm::Poses { targets } = t {
+                for g in targets.iter().filter(|g| g.object == f) {
+                    if g.pose.position().dist(end.position()) < 1e-6 {
+                        follow.final_position_tolerance =
+                            follow.final_position_tolerance.min(g.position_tolerance);
+                        follow.final_angle_tolerance =
+                            follow.final_angle_tolerance.min(g.rotation_tolerance);
+                    }
+                }
+            }
+        }
+        // the model may have needed a re-docking (a second push of the same chain) where Γ's
+        // first push already got the front object to the end: it is not pushed again
+        let p = obs.poses[f];
+        let sym = self.task.objects[f].shape.symmetry;
+        if p.position().dist(end.position()) <= follow.final_position_tolerance
+            && symmetric_angle_diff(p.theta, end.theta, sym).abs() <= follow.final_angle_tolerance
+        {
+            return record(self, false, None, true, Vec::new(), obs);
+        }
         let heading = corral_plan::nrs::dock_heading(
             &obs.poses[rear],
             (first.position() - obs.poses[rear].position()).normalized(),
@@ -656,7 +684,7 @@ impl<'a> Executor<'a> {
             &handle.policy,
             &chain,
             &push.path,
-            &handle.follow,
+            &follow,
             &|p| corral_plan::paths::pusher_clear_of_obstacles(task, p),
         );
         let placed = out.end == FollowEnd::Reached;

@@ -217,3 +217,35 @@ fn nrs_plans_open_loop_and_its_policy_pushes_place_both_cuboids_in_the_execution
         assert!(run.report.transit_m > 0.0);
     }
 }
+
+#[test]
+fn a_policy_push_whose_front_object_is_already_at_its_end_is_not_executed_again() {
+    // regression: NRS's model may need a re-docking (two pushes of one chain) where Γ's first
+    // push already got there; the second push drove the placed object off its goal again
+    let task = Task::load("test/nrs-2", Some(0)).unwrap();
+    let setup = corral_exec::RunSetup::new("nrs", &task, &[]).unwrap();
+    let mut ex = corral_exec::Executor::new(&task, &setup.params, 0);
+    let mut obs = ex.world.observe();
+    let here = obs.poses[0];
+    let truth = ex.world.true_state();
+    let pusher = ex.world.pusher_pose();
+    let push = corral_core::plan::PolicyPush {
+        chain: vec![task.objects[0].id],
+        transit: vec![pusher],
+        dock: Pose2::new(here.x - 0.1, here.y, 0.0),
+        path: vec![Pose2::new(here.x + 0.002, here.y, here.theta)],
+        ee_path: Vec::new(),
+    };
+    let rec = ex.execute_policy_push(0, &push, None, &mut obs);
+    assert!(!rec.executed);
+    assert_eq!(rec.placed, Some(true));
+    assert_eq!(ex.world.pusher_pose(), pusher, "the pusher did not move");
+    assert_eq!(ex.world.true_state(), truth);
+    // a push that still has somewhere to go is executed
+    let far = corral_core::plan::PolicyPush {
+        path: vec![Pose2::new(here.x + 0.05, here.y, here.theta)],
+        ..push
+    };
+    let rec = ex.execute_policy_push(0, &far, None, &mut obs);
+    assert!(rec.executed);
+}
