@@ -199,8 +199,9 @@ pub const PARAMS_PLANNING_BUDGET_S: f64 = 600.0;
 pub const SCENES_PLANNING_BUDGET_S: f64 = 600.0;
 
 /// Numbers of objects of the `nrs/open-space-N` tasks of the `nrs-paper` suite (paper 000,
-/// Fig. 5: a 2 m × 2 m workspace without obstacles).
-pub const NRS_OPEN_SPACE_SIZES: [u32; 8] = [2, 4, 6, 8, 10, 15, 20, 30];
+/// Fig. 5: a 2 m × 2 m workspace without obstacles). The catalog has open-space tasks up to
+/// 30 objects; the suite stops at 10, the sizes `docs/benchmarks.md` reports.
+pub const NRS_OPEN_SPACE_SIZES: [u32; 5] = [2, 4, 6, 8, 10];
 /// Numbers of objects of the `nrs/tabletop-N` tasks (paper 000, Fig. 5).
 pub const NRS_TABLETOP_SIZES: [u32; 5] = [2, 4, 6, 8, 10];
 /// Numbers of objects of the `nrs/inside-box-N` tasks (paper 000, Fig. 5, Fig. 6 and
@@ -579,7 +580,7 @@ mod tests {
         }
         assert_eq!(builtin("ocp-params").unwrap().configs.len(), 25);
         let nrs = builtin("nrs-paper").unwrap();
-        assert_eq!(nrs.tasks.len(), 8 + 5 + 6);
+        assert_eq!(nrs.tasks.len(), 5 + 5 + 6);
         assert_eq!(nrs.trials, 20);
         assert!(nrs
             .tasks
@@ -588,9 +589,9 @@ mod tests {
                 && t.planning_budget_s == Some(600.0)
                 && t.execution_budget_s.is_none()));
         assert_eq!(nrs.tasks[0].task, "nrs/open-space-2");
-        assert_eq!(nrs.tasks[7].task, "nrs/open-space-30");
-        assert_eq!(nrs.tasks[8].task, "nrs/tabletop-2");
-        assert_eq!(nrs.tasks[18].task, "nrs/inside-box-7");
+        assert_eq!(nrs.tasks[4].task, "nrs/open-space-10");
+        assert_eq!(nrs.tasks[5].task, "nrs/tabletop-2");
+        assert_eq!(nrs.tasks[15].task, "nrs/inside-box-7");
         let names: Vec<&str> = nrs.configs.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(names, ["nrs", "mono-nrs", "plrs", "krrt"]);
         assert!(nrs

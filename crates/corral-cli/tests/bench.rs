@@ -278,9 +278,9 @@ fn bench_list_and_dry_run() {
         "--dry-run",
     ]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(out.lines().count(), 19 * 4, "{out}");
+    assert_eq!(out.lines().count(), 16 * 4, "{out}");
     assert!(
-        out.contains("nrs/open-space-30") && out.contains("krrt"),
+        out.contains("nrs/open-space-10") && out.contains("krrt"),
         "{out}"
     );
 }

@@ -563,13 +563,18 @@ impl<'a> Executor<'a> {
             state: obs,
             objects: &all,
         };
-        let path = transit_path(
-            &blockers,
-            &self.world.pusher_pose(),
-            &target,
-            &TransitParams::default(),
-        )
-        .ok_or(LowerError::NoTransitPath)?;
+        // planned on a noisy observation: where the planned clearance finds no way in a
+        // tight spot, a millimetre of it does
+        let here = self.world.pusher_pose();
+        let path = transit_path(&blockers, &here, &target, &TransitParams::default())
+            .or_else(|| {
+                let tight = TransitParams {
+                    clearance: 0.001,
+                    ..TransitParams::default()
+                };
+                transit_path(&blockers, &here, &target, &tight)
+            })
+            .ok_or(LowerError::NoTransitPath)?;
         self.world.slide_path(path.get(1..).unwrap_or(&[]));
         Ok(())
     }
@@ -632,9 +637,7 @@ impl<'a> Executor<'a> {
                 placed: Some(placed),
             }
         };
-        let (Some(handle), Some(&rear), Some(first)) =
-            (self.pushing.clone(), chain.first(), push.path.first())
-        else {
+        let (Some(handle), Some(&rear)) = (self.pushing.clone(), chain.first()) else {
             return record(self, false, None, false, Vec::new(), obs);
         };
         if chain.len() != push.chain.len() {
@@ -668,12 +671,9 @@ impl<'a> Executor<'a> {
         {
             return record(self, false, None, true, Vec::new(), obs);
         }
-        let heading = corral_plan::nrs::dock_heading(
-            &obs.poses[rear],
-            (first.position() - obs.poses[rear].position()).normalized(),
-            chain.len(),
-        );
-        let dock = handle.policy.dock_pose(&obs.poses[rear], heading);
+        // docked as planned: the planned docking heading (path-oriented, or the random one
+        // PUSH fell back to), behind the rear object where it is observed
+        let dock = handle.policy.dock_pose(&obs.poses[rear], push.dock.theta);
         if let Err(e) = self.move_to(obs, dock) {
             return record(self, false, Some(e), false, Vec::new(), obs);
         }
