@@ -199,9 +199,8 @@ pub(crate) fn chain_axis(pose: &Pose2, dir: Vec2) -> Vec2 {
 /// The heading of the docking pose for pushing a chain of `chain_len` objects whose rear
 /// object is at `rear` toward `dir`: `dir` itself for one object; for a chain the normal of
 /// the rear's face nearest `dir` — a chain is pushed flush on its rear's face, lined up
-/// along its objects' axis, as the pushing policy's chain grid is. The execution world docks
-/// by the same rule from the observed rear pose.
-pub fn dock_heading(rear: &Pose2, dir: Vec2, chain_len: usize) -> f64 {
+/// along its objects' axis, as the pushing policy's chain grid is.
+pub(crate) fn dock_heading(rear: &Pose2, dir: Vec2, chain_len: usize) -> f64 {
     if chain_len > 1 {
         chain_axis(rear, dir).angle()
     } else {
