@@ -286,60 +286,9 @@ impl PlanObserver for Progress<'_> {
     }
 }
 
-fn plan_json(
-    task: &Task,
-    planner: &str,
-    seed: u64,
-    params: &[(String, String)],
-    start: &State,
-    plan: &Plan,
-    run: &corral_plan::ModelRun,
-) -> serde_json::Value {
-    let motions: Vec<_> = plan
-        .steps
-        .iter()
-        .filter_map(|s| match &s.step {
-            PlanStep::Motion(m) => Some(json!({
-                "object": m.object.0,
-                "mode": m.mode,
-                "waypoints": m.waypoints.iter().map(|w| [w.x, w.y, w.theta]).collect::<Vec<_>>(),
-                "predicted": s.predicted.as_ref().map(|p| p.poses.iter().map(|q| [q.x, q.y, q.theta]).collect::<Vec<_>>()),
-            })),
-            _ => None,
-        })
-        .collect();
-    let policy_pushes = policy_pushes_json(plan);
-    json!({
-        "task": task.name, "task_seed": task.seed, "planner": planner, "seed": seed,
-        "params": params.iter().map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone()))).collect::<serde_json::Map<_, _>>(),
-        "status": run.status, "goal_reached": run.goal_reached, "planning_time_s": run.planning_time_s,
-        "cycles": run.cycles, "counters": run.counters,
-        "start": start.poses.iter().map(|q| [q.x, q.y, q.theta]).collect::<Vec<_>>(),
-        "final": run.final_state.poses.iter().map(|q| [q.x, q.y, q.theta]).collect::<Vec<_>>(),
-        "object_ids": task.objects.iter().map(|o| o.id.0).collect::<Vec<_>>(),
-        "motions": motions,
-        "policy_pushes": policy_pushes,
-    })
-}
-
-/// The policy pushes of a plan (NRS and its variants) as JSON: chain (rear first), docking
-/// pose, transit, the front object's waypoints and the end-effector path in the model.
+/// The policy pushes of a plan as JSON (see [`corral_plan::model_loop::policy_pushes_json`]).
 pub fn policy_pushes_json(plan: &Plan) -> Vec<serde_json::Value> {
-    let arr = |p: &corral_core::math::Pose2| [p.x, p.y, p.theta];
-    plan.steps
-        .iter()
-        .filter_map(|s| match &s.step {
-            PlanStep::PolicyPush(p) => Some(json!({
-                "chain": p.chain.iter().map(|o| o.0).collect::<Vec<_>>(),
-                "dock": arr(&p.dock),
-                "transit": p.transit.iter().map(arr).collect::<Vec<_>>(),
-                "path": p.path.iter().map(arr).collect::<Vec<_>>(),
-                "ee_path": p.ee_path.iter().map(arr).collect::<Vec<_>>(),
-                "predicted": s.predicted.as_ref().map(|q| q.poses.iter().map(arr).collect::<Vec<_>>()),
-            })),
-            _ => None,
-        })
-        .collect()
+    corral_plan::model_loop::policy_pushes_json(plan)
 }
 
 pub fn plan(a: PlanArgs) -> Result<()> {
@@ -371,13 +320,12 @@ pub fn plan(a: PlanArgs) -> Result<()> {
     }
     let report = task.goal.report(&task, &run.final_state);
     if let Some(p) = &a.out {
-        let v = plan_json(
+        let v = corral_plan::model_loop::plan_file_json(
             &task,
             &a.planner,
             seed,
             &params,
             &task.initial,
-            &run.plan,
             &run,
         );
         std::fs::write(p, serde_json::to_string_pretty(&v)?)
@@ -390,13 +338,7 @@ pub fn plan(a: PlanArgs) -> Result<()> {
         write_picture(p, &task, &frames)?;
     }
     if a.json {
-        let v = json!({
-            "task": task.name, "planner": a.planner, "seed": seed, "budget_s": budget_s,
-            "goal_reached": run.goal_reached, "status": run.status, "motions": run.plan.motions(), "pushes": run.plan.pushes(),
-            "planning_time_s": run.planning_time_s, "nodes": run.counters.nodes, "cycles": run.cycles,
-            "rollouts": run.counters.rollouts, "heuristic": run.heuristic, "objects_at_goal": report.objects_at_goal(),
-            "objects": task.len(), "message": run.message,
-        });
+        let v = corral_plan::model_loop::plan_summary_json(&task, &a.planner, seed, budget_s, &run);
         println!("{v}");
     } else {
         println!(

@@ -189,17 +189,7 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
 }
 
 pub fn summary_json(a: &RunArgs, task: &Task, run: &Run, budget_s: f64) -> serde_json::Value {
-    let r = &run.report;
-    json!({
-        "task": task.name, "planner": a.planner, "seed": task.seed, "budget_s": budget_s,
-        "success": r.success, "observed_success": r.observed_success, "stop": r.stop,
-        "motions": r.motions, "pushes": r.pushes, "robot_pushes": r.robot_pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
-        "planning_time_s": r.planning_time_s, "planning_time_per_motion_s": r.planning_time_per_motion_s,
-        "planning_time_per_action_s": r.planning_time_per_action_s,
-        "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m,
-        "objects_at_goal": r.objects_at_goal, "objects": r.objects, "model_gap_m": r.model_gap_m, "cycles": r.cycles,
-        "final_heuristic": r.final_heuristic,
-    })
+    corral_exec::run_summary_json(task, &a.planner, task.seed, budget_s, &run.report)
 }
 
 pub fn print_summary(

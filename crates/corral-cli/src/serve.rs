@@ -204,37 +204,7 @@ impl Service {
     }
 
     fn describe_task(&self) -> Value {
-        let t = &self.task;
-        let objects: Vec<Value> = t
-            .objects
-            .iter()
-            .zip(&t.initial.poses)
-            .zip(t.instance_spec().objects)
-            .map(|((o, p), spec)| json!({"id": o.id.0, "class": t.classes[o.class.0 as usize].name, "shape": spec.shape, "pose": arr(*p), "mass": o.mass, "friction": o.friction}))
-            .collect();
-        let ids = |v: &[usize]| v.iter().map(|&i| t.objects[i].id.0).collect::<Vec<_>>();
-        let terms: Vec<Value> = t
-            .goal
-            .terms
-            .iter()
-            .map(|term| match term {
-                corral_core::goal::GoalTerm::Regions(g) => json!({"kind": "regions", "objects": ids(&g.objects), "mode": g.mode, "regions": g.regions}),
-                corral_core::goal::GoalTerm::Poses { targets } => json!({"kind": "poses", "targets": targets.iter().map(|p| json!({
-                    "object": t.objects[p.object].id.0, "pose": arr(p.pose), "position_tolerance": p.position_tolerance,
-                    "rotation_tolerance": p.rotation_tolerance, "symmetry": p.symmetry})).collect::<Vec<_>>()}),
-                corral_core::goal::GoalTerm::Clusters(c) => json!({"kind": "clusters", "epsilon": c.epsilon}),
-            })
-            .collect();
-        let (lo, hi) = t.workspace.inner();
-        json!({
-            "name": t.name,
-            "workspace": {"min": [t.workspace.min.x, t.workspace.min.y], "max": [t.workspace.max.x, t.workspace.max.y],
-                          "out_of_bounds": t.workspace.band, "inner_min": [lo.x, lo.y], "inner_max": [hi.x, hi.y]},
-            "objects": objects,
-            "goal": {"terms": terms},
-            "pusher": t.pusher,
-            "units": "SI (m, rad, kg)",
-        })
+        self.task.describe_json()
     }
 
     fn call(&mut self, method: &str, params: &Value) -> Result<Value, RpcError> {

@@ -1465,6 +1465,47 @@ impl Task {
         spec.validate(seed).map_err(|e| e.in_file(&origin))
     }
 
+    /// The task as JSON: name, workspace (outer and inner rectangle, band), objects (id,
+    /// class, shape as in a task file, initial pose, mass, friction), goal terms (object ids,
+    /// regions, goal poses with tolerances, cluster separation) and pusher, in SI units. The
+    /// planning service's `task` method answers this (docs/protocol.md), and the Python
+    /// package's `Task.describe()` returns it.
+    pub fn describe_json(&self) -> serde_json::Value {
+        use serde_json::json;
+        let t = self;
+        let arr = |p: Pose2| json!([p.x, p.y, p.theta]);
+        let objects: Vec<serde_json::Value> = t
+            .objects
+            .iter()
+            .zip(&t.initial.poses)
+            .zip(t.instance_spec().objects)
+            .map(|((o, p), spec)| json!({"id": o.id.0, "class": t.classes[o.class.0 as usize].name, "shape": spec.shape, "pose": arr(*p), "mass": o.mass, "friction": o.friction}))
+            .collect();
+        let ids = |v: &[usize]| v.iter().map(|&i| t.objects[i].id.0).collect::<Vec<_>>();
+        let terms: Vec<serde_json::Value> = t
+            .goal
+            .terms
+            .iter()
+            .map(|term| match term {
+                GoalTerm::Regions(g) => json!({"kind": "regions", "objects": ids(&g.objects), "mode": g.mode, "regions": g.regions}),
+                GoalTerm::Poses { targets } => json!({"kind": "poses", "targets": targets.iter().map(|p| json!({
+                    "object": t.objects[p.object].id.0, "pose": arr(p.pose), "position_tolerance": p.position_tolerance,
+                    "rotation_tolerance": p.rotation_tolerance, "symmetry": p.symmetry})).collect::<Vec<_>>()}),
+                GoalTerm::Clusters(c) => json!({"kind": "clusters", "epsilon": c.epsilon}),
+            })
+            .collect();
+        let (lo, hi) = t.workspace.inner();
+        json!({
+            "name": t.name,
+            "workspace": {"min": [t.workspace.min.x, t.workspace.min.y], "max": [t.workspace.max.x, t.workspace.max.y],
+                          "out_of_bounds": t.workspace.band, "inner_min": [lo.x, lo.y], "inner_max": [hi.x, hi.y]},
+            "objects": objects,
+            "goal": {"terms": terms},
+            "pusher": t.pusher,
+            "units": "SI (m, rad, kg)",
+        })
+    }
+
     /// Number of objects.
     pub fn len(&self) -> usize {
         self.objects.len()

@@ -18,7 +18,9 @@
 #![warn(missing_docs)]
 
 use corral_core::math::{symmetric_angle_diff, Pose2};
-use corral_core::plan::{MotionMode, ObjectMotion, PlanStep, PolicyPush, RobotPush, Transit};
+use corral_core::plan::{
+    MotionMode, ObjectMotion, PlanStep, PlannedStep, PolicyPush, RobotPush, Transit,
+};
 use corral_core::planner::{Budget, PlanOutcome, PlanStatus, Planner, Problem};
 use corral_core::scene::{ObjectId, State, TransitMode};
 use corral_core::task::Task;
@@ -468,6 +470,28 @@ pub struct RunReport {
     pub goal_pose_errors: Vec<[f64; 2]>,
 }
 
+/// The summary `corral run --json` prints for a closed-loop run of planner `planner` on
+/// `task` seeded by `seed` with a total planning budget `budget_s` (the field names are a
+/// contract: the Python package returns the same object).
+pub fn run_summary_json(
+    task: &Task,
+    planner: &str,
+    seed: u64,
+    budget_s: f64,
+    r: &RunReport,
+) -> serde_json::Value {
+    serde_json::json!({
+        "task": task.name, "planner": planner, "seed": seed, "budget_s": budget_s,
+        "success": r.success, "observed_success": r.observed_success, "stop": r.stop,
+        "motions": r.motions, "pushes": r.pushes, "robot_pushes": r.robot_pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
+        "planning_time_s": r.planning_time_s, "planning_time_per_motion_s": r.planning_time_per_motion_s,
+        "planning_time_per_action_s": r.planning_time_per_action_s,
+        "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m,
+        "objects_at_goal": r.objects_at_goal, "objects": r.objects, "model_gap_m": r.model_gap_m, "cycles": r.cycles,
+        "final_heuristic": r.final_heuristic,
+    })
+}
+
 /// A complete run: summary, per-cycle and per-motion records, and recorded frames.
 #[derive(Debug, Clone, Serialize)]
 pub struct Run {
@@ -519,21 +543,39 @@ pub struct Executor<'a> {
 impl<'a> Executor<'a> {
     /// An executor for an episode of Γ seeded by `seed`.
     pub fn new(task: &'a Task, params: &RunParams, seed: u64) -> Self {
-        let world = ExecutionWorld::new(task, &task.initial, params.world.clone(), seed);
+        Self::new_from(task, &task.initial, params, seed)
+    }
+
+    /// An executor for an episode of Γ seeded by `seed` that starts from arrangement
+    /// `start` instead of the task's initial one.
+    pub fn new_from(task: &'a Task, start: &State, params: &RunParams, seed: u64) -> Self {
+        let mut world = ExecutionWorld::new(task, start, params.world.clone(), seed);
+        if task.transit == TransitMode::Planar {
+            // the end-effector never lifts: it starts down at the robot's home pose
+            let _ = world.place_lowered(home_pose(task));
+        }
+        let strategy = ClosedLoopPusher::new(params.strategy.clone(), params.push);
+        Self::resume(task, params, world, strategy)
+    }
+
+    /// An executor that goes on with an episode of Γ: `world` and `strategy` (with the push
+    /// responses it has learned) as [`Executor::into_parts`] gave them back. Lets a caller
+    /// that keeps an episode between calls (an environment stepped from Python) execute
+    /// plans in it.
+    pub fn resume(
+        task: &'a Task,
+        params: &RunParams,
+        world: ExecutionWorld,
+        mut strategy: ClosedLoopPusher,
+    ) -> Self {
         let has_poses = task
             .goal
             .terms
             .iter()
             .any(|t| matches!(t, corral_core::goal::GoalTerm::Poses { .. }));
-        let mut strategy = ClosedLoopPusher::new(params.strategy.clone(), params.push);
         let track_orientation = params.exec.track_orientation.unwrap_or(has_poses);
         if track_orientation && strategy.params.orientation_weight == 0.0 {
             strategy.params.orientation_weight = 1.0;
-        }
-        let mut world = world;
-        if task.transit == TransitMode::Planar {
-            // the end-effector never lifts: it starts down at the robot's home pose
-            let _ = world.place_lowered(home_pose(task));
         }
         Self {
             task,
@@ -544,6 +586,11 @@ impl<'a> Executor<'a> {
             track_orientation,
             pushing: params.pushing_policy.clone(),
         }
+    }
+
+    /// Ends the executor and gives back the episode: the world and the strategy.
+    pub fn into_parts(self) -> (ExecutionWorld, ClosedLoopPusher) {
+        (self.world, self.strategy)
     }
 
     /// Moves the end-effector to `target`: lifted in a straight line, or along a planar
@@ -912,6 +959,112 @@ fn execute_recorded(
     pushed
 }
 
+/// What a closed loop records while it executes.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunRecords {
+    /// Every executed motion (planned and guard motions).
+    pub motions: Vec<MotionRecord>,
+    /// Every robot push planned by a robot-centric planner (planned and policy pushes).
+    pub robot_pushes: Vec<RobotPushRecord>,
+    /// (execution time s, share of objects at goal) after each motion and push.
+    pub at_goal_over_time: Vec<(f64, f64)>,
+}
+
+/// The boundary guard (Sec. VI): executes a guard motion for every object observed closer
+/// to the out-of-bounds band than the guard margin ([`Executor::guard_motions`]); returns
+/// whether anything was pushed.
+pub fn execute_guard(
+    ex: &mut Executor<'_>,
+    cycle: u64,
+    obs: &mut State,
+    observer: &mut dyn RunObserver,
+    records: &mut RunRecords,
+) -> bool {
+    let mut changed = false;
+    for m in ex.guard_motions(obs) {
+        changed |= execute_recorded(
+            ex,
+            cycle,
+            &m,
+            true,
+            obs,
+            observer,
+            &mut records.motions,
+            &mut records.at_goal_over_time,
+        );
+    }
+    changed
+}
+
+/// Executes the steps of one planning cycle's plan in Γ as the closed loop does: object
+/// motions with the closed-loop strategy, robot pushes and policy pushes (the rest of the
+/// plan is dropped when a policy push fails to place its object), transits, and the boundary
+/// guard after every motion or push. Stops early at the execution time limit or at
+/// `deadline`. `obs` is the observation, updated as execution goes; returns whether anything
+/// was pushed.
+pub fn execute_steps(
+    ex: &mut Executor<'_>,
+    cycle: u64,
+    steps: &[PlannedStep],
+    obs: &mut State,
+    observer: &mut dyn RunObserver,
+    records: &mut RunRecords,
+    deadline: Option<Instant>,
+) -> bool {
+    let task = ex.task;
+    let mut changed = false;
+    for step in steps {
+        match &step.step {
+            PlanStep::Motion(m) => {
+                changed |= execute_recorded(
+                    ex,
+                    cycle,
+                    m,
+                    false,
+                    obs,
+                    observer,
+                    &mut records.motions,
+                    &mut records.at_goal_over_time,
+                );
+            }
+            PlanStep::Push(_) | PlanStep::PolicyPush(_) => {
+                let rec = match &step.step {
+                    PlanStep::PolicyPush(p) => {
+                        ex.execute_policy_push(cycle, p, step.predicted.as_ref(), obs)
+                    }
+                    PlanStep::Push(p) => ex.execute_push(cycle, p, step.predicted.as_ref(), obs),
+                    _ => unreachable!("matched a push above"),
+                };
+                changed |= rec.executed && rec.moved_anything();
+                // paper 000 plans open-loop: a policy push whose placement fails in Γ
+                // invalidates the rest of the plan, so the loop replans from the
+                // observation
+                let failed = rec.placed == Some(false);
+                observer.push_executed(&rec, task);
+                records
+                    .at_goal_over_time
+                    .push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
+                records.robot_pushes.push(rec);
+                if failed {
+                    break;
+                }
+            }
+            PlanStep::Transit(t) => {
+                ex.execute_transit(t, obs);
+                continue;
+            }
+        }
+        // the boundary is monitored throughout execution (Sec. VI), not only between cycles
+        changed |= execute_guard(ex, cycle, obs, observer, records);
+        if ex.world.totals().time_s >= ex.params.max_execution_s
+            || deadline.is_some_and(|d| Instant::now() >= d)
+        {
+            break;
+        }
+    }
+    changed
+}
+
 /// Runs Alg. 1 closed loop: plan from the observation, execute every planned motion in Γ,
 /// observe, replan, until the goal holds on the observation or a budget ends.
 /// `planning_budget_s` limits the planner's total wall time; `record_every` > 0 records
@@ -951,12 +1104,10 @@ pub fn run_closed_loop_recorded(
     let frames_per_look = ex.params.observation_frames;
     let mut obs = ex.world.observe_filtered(frames_per_look);
     let mut cycles = Vec::new();
-    let mut motions: Vec<MotionRecord> = Vec::new();
-    let mut robot_pushes: Vec<RobotPushRecord> = Vec::new();
+    let mut records = RunRecords::default();
     let mut planning = 0.0f64;
     let mut idle = 0u32;
     let mut cycle = 0u64;
-    let mut over_time = Vec::new();
     let stop;
     loop {
         if planning_task.goal.satisfied(planning_task, &obs) {
@@ -976,7 +1127,7 @@ pub fn run_closed_loop_recorded(
             stop = StopReason::ExecutionLimit;
             break;
         }
-        if motions.len() as u64 >= ex.params.max_motions {
+        if records.motions.len() as u64 >= ex.params.max_motions {
             stop = StopReason::MotionLimit;
             break;
         }
@@ -990,19 +1141,7 @@ pub fn run_closed_loop_recorded(
             break;
         }
         // the boundary guard first, then plan from what is observed
-        let mut changed = false;
-        for m in ex.guard_motions(&obs) {
-            changed |= execute_recorded(
-                &mut ex,
-                cycle,
-                &m,
-                true,
-                &mut obs,
-                observer,
-                &mut motions,
-                &mut over_time,
-            );
-        }
+        let mut changed = execute_guard(&mut ex, cycle, &mut obs, observer, &mut records);
         if changed {
             obs = ex.world.observe_filtered(frames_per_look);
         }
@@ -1041,70 +1180,24 @@ pub fn run_closed_loop_recorded(
         }
         // InvalidStart: an object is observed outside the workspace; the boundary guard
         // brings it back before the next cycle (or the idle count ends the run).
-        for step in &out.plan.steps {
-            match &step.step {
-                PlanStep::Motion(m) => {
-                    changed |= execute_recorded(
-                        &mut ex,
-                        cycle,
-                        m,
-                        false,
-                        &mut obs,
-                        observer,
-                        &mut motions,
-                        &mut over_time,
-                    );
-                }
-                PlanStep::Push(_) | PlanStep::PolicyPush(_) => {
-                    let rec = match &step.step {
-                        PlanStep::PolicyPush(p) => {
-                            ex.execute_policy_push(cycle, p, step.predicted.as_ref(), &mut obs)
-                        }
-                        PlanStep::Push(p) => {
-                            ex.execute_push(cycle, p, step.predicted.as_ref(), &mut obs)
-                        }
-                        _ => unreachable!("matched a push above"),
-                    };
-                    changed |= rec.executed && rec.moved_anything();
-                    // paper 000 plans open-loop: a policy push whose placement fails in Γ
-                    // invalidates the rest of the plan, so the loop replans from the
-                    // observation
-                    let failed = rec.placed == Some(false);
-                    observer.push_executed(&rec, task);
-                    over_time.push((rec.time_s, rec.objects_at_goal as f64 / task.len() as f64));
-                    robot_pushes.push(rec);
-                    if failed {
-                        break;
-                    }
-                }
-                PlanStep::Transit(t) => {
-                    ex.execute_transit(t, &obs);
-                    continue;
-                }
-            }
-            // the boundary is monitored throughout execution (Sec. VI), not only between cycles
-            for g in ex.guard_motions(&obs) {
-                changed |= execute_recorded(
-                    &mut ex,
-                    cycle,
-                    &g,
-                    true,
-                    &mut obs,
-                    observer,
-                    &mut motions,
-                    &mut over_time,
-                );
-            }
-            if ex.world.totals().time_s >= ex.params.max_execution_s
-                || deadline.is_some_and(|d| Instant::now() >= d)
-            {
-                break;
-            }
-        }
+        changed |= execute_steps(
+            &mut ex,
+            cycle,
+            &out.plan.steps,
+            &mut obs,
+            observer,
+            &mut records,
+            deadline,
+        );
         idle = if changed { 0 } else { idle + 1 };
         cycle += 1;
         obs = ex.world.observe_filtered(frames_per_look);
     }
+    let RunRecords {
+        motions,
+        robot_pushes,
+        at_goal_over_time: over_time,
+    } = records;
     let truth = ex.world.true_state();
     let report_true = task.goal.report(task, &truth);
     let totals = ex.world.totals();

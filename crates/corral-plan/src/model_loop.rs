@@ -3,11 +3,13 @@
 //! replan, until the goal criterion holds or the budget ends. This is what `corral plan`
 //! runs; the closed loop in the execution world lives in the execution crate.
 
-use corral_core::plan::Plan;
+use corral_core::math::Pose2;
+use corral_core::plan::{Plan, PlanStep};
 use corral_core::planner::{Budget, Counters, PlanObserver, PlanStatus, Planner, Problem};
 use corral_core::scene::State;
 use corral_core::task::Task;
 use serde::Serialize;
+use serde_json::json;
 use std::time::Instant;
 
 /// Result of a whole planning run in Π.
@@ -139,4 +141,84 @@ pub fn plan_in_model(
             );
         }
     }
+}
+
+fn arr(p: &Pose2) -> [f64; 3] {
+    [p.x, p.y, p.theta]
+}
+
+/// The one-line summary `corral plan --json` prints for a planning run in Π (the field
+/// names are a contract: the Python package returns the same object).
+pub fn plan_summary_json(
+    task: &Task,
+    planner: &str,
+    seed: u64,
+    budget_s: f64,
+    run: &ModelRun,
+) -> serde_json::Value {
+    let report = task.goal.report(task, &run.final_state);
+    json!({
+        "task": task.name, "planner": planner, "seed": seed, "budget_s": budget_s,
+        "goal_reached": run.goal_reached, "status": run.status, "motions": run.plan.motions(), "pushes": run.plan.pushes(),
+        "planning_time_s": run.planning_time_s, "nodes": run.counters.nodes, "cycles": run.cycles,
+        "rollouts": run.counters.rollouts, "heuristic": run.heuristic, "objects_at_goal": report.objects_at_goal(),
+        "objects": task.len(), "message": run.message,
+    })
+}
+
+/// The plan file `corral plan --out` writes (and `corral render --plan` reads): the run's
+/// status and counters, the start and final arrangements, every object motion with its
+/// waypoints and Π's predicted arrangement after it, and the policy pushes.
+pub fn plan_file_json(
+    task: &Task,
+    planner: &str,
+    seed: u64,
+    params: &[(String, String)],
+    start: &State,
+    run: &ModelRun,
+) -> serde_json::Value {
+    let motions: Vec<_> = run
+        .plan
+        .steps
+        .iter()
+        .filter_map(|s| match &s.step {
+            PlanStep::Motion(m) => Some(json!({
+                "object": m.object.0,
+                "mode": m.mode,
+                "waypoints": m.waypoints.iter().map(arr).collect::<Vec<_>>(),
+                "predicted": s.predicted.as_ref().map(|p| p.poses.iter().map(arr).collect::<Vec<_>>()),
+            })),
+            _ => None,
+        })
+        .collect();
+    json!({
+        "task": task.name, "task_seed": task.seed, "planner": planner, "seed": seed,
+        "params": params.iter().map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone()))).collect::<serde_json::Map<_, _>>(),
+        "status": run.status, "goal_reached": run.goal_reached, "planning_time_s": run.planning_time_s,
+        "cycles": run.cycles, "counters": run.counters,
+        "start": start.poses.iter().map(arr).collect::<Vec<_>>(),
+        "final": run.final_state.poses.iter().map(arr).collect::<Vec<_>>(),
+        "object_ids": task.objects.iter().map(|o| o.id.0).collect::<Vec<_>>(),
+        "motions": motions,
+        "policy_pushes": policy_pushes_json(&run.plan),
+    })
+}
+
+/// The policy pushes of a plan (NRS and its variants) as JSON: chain (rear first), docking
+/// pose, transit, the front object's waypoints and the end-effector path in the model.
+pub fn policy_pushes_json(plan: &Plan) -> Vec<serde_json::Value> {
+    plan.steps
+        .iter()
+        .filter_map(|s| match &s.step {
+            PlanStep::PolicyPush(p) => Some(json!({
+                "chain": p.chain.iter().map(|o| o.0).collect::<Vec<_>>(),
+                "dock": arr(&p.dock),
+                "transit": p.transit.iter().map(arr).collect::<Vec<_>>(),
+                "path": p.path.iter().map(arr).collect::<Vec<_>>(),
+                "ee_path": p.ee_path.iter().map(arr).collect::<Vec<_>>(),
+                "predicted": s.predicted.as_ref().map(|q| q.poses.iter().map(arr).collect::<Vec<_>>()),
+            })),
+            _ => None,
+        })
+        .collect()
 }
