@@ -62,9 +62,9 @@ pub fn pose_to_py<'py>(py: Python<'py>, p: &Pose2) -> Bound<'py, PyArray1<f64>> 
 /// (a NumPy array or nested sequences), every value finite.
 pub fn state_from_py(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<State> {
     let rows: Vec<Vec<f64>> = if let Ok(a) = obj.cast::<PyArray2<f64>>() {
-        let ro = a.try_readonly().map_err(|e| {
-            PyValueError::new_err(format!("{what}: cannot read the array ({e})"))
-        })?;
+        let ro = a
+            .try_readonly()
+            .map_err(|e| PyValueError::new_err(format!("{what}: cannot read the array ({e})")))?;
         let shape = ro.shape().to_vec();
         let view = ro.as_array();
         if shape.len() != 2 || shape[1] != 3 {

@@ -117,7 +117,9 @@ impl Inner {
         let task = self.task.clone();
         let start = start.unwrap_or_else(|| task.initial.clone());
         let mut ex = Executor::new_from(&task, &start, &self.params, seed);
-        let obs = ex.world.observe_filtered(self.params.exec.observation_frames);
+        let obs = ex
+            .world
+            .observe_filtered(self.params.exec.observation_frames);
         let h = task.goal.heuristic(&task, &ex.world.true_state());
         let (world, strategy) = ex.into_parts();
         let ep = Episode {
@@ -330,9 +332,7 @@ impl Inner {
         let shape = match task.pusher {
             Pusher::Disk { radius } => PusherShape::Disk { radius },
             Pusher::Fence { width, thickness } => PusherShape::Fence { width, thickness },
-            Pusher::ThreeFinger { radius, spacing } => {
-                PusherShape::ThreeFinger { radius, spacing }
-            }
+            Pusher::ThreeFinger { radius, spacing } => PusherShape::ThreeFinger { radius, spacing },
         };
         f.pusher = Some(PusherDraw {
             pose: ep.world.pusher_pose(),
@@ -347,7 +347,12 @@ impl Inner {
             ];
         }
         let at = task.goal.report(task, &truth).objects_at_goal();
-        f.caption = format!("{}  step {}  {at}/{} at goal", task.name, ep.steps, task.len());
+        f.caption = format!(
+            "{}  step {}  {at}/{} at goal",
+            task.name,
+            ep.steps,
+            task.len()
+        );
         corral_viz::rgb_frame(task, &f, &opts)
     }
 }
@@ -365,11 +370,7 @@ pub struct EnvCore {
 impl EnvCore {
     /// Runs `f` on the environment without the GIL (a second thread waits for the first
     /// without holding the GIL, so nothing deadlocks).
-    fn with<T: Send>(
-        &self,
-        py: Python<'_>,
-        f: impl FnOnce(&mut Inner) -> T + Send,
-    ) -> PyResult<T> {
+    fn with<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut Inner) -> T + Send) -> PyResult<T> {
         py.detach(|| {
             let mut g = match self.inner.lock() {
                 Ok(g) => g,
@@ -489,9 +490,12 @@ impl EnvCore {
         let t = if Arc::ptr_eq(&inner.task, &task.get().inner) {
             task.unbind()
         } else {
-            Py::new(py, PyTask {
-                inner: inner.task.clone(),
-            })?
+            Py::new(
+                py,
+                PyTask {
+                    inner: inner.task.clone(),
+                },
+            )?
         };
         Ok(Self {
             inner: Mutex::new(inner),

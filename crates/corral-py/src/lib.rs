@@ -97,7 +97,10 @@ impl PyPlan {
     /// `"infeasible"`, `"aborted"`, `"gave-up"`.
     #[getter]
     fn status(&self) -> String {
-        self.summary["status"].as_str().unwrap_or_default().to_string()
+        self.summary["status"]
+            .as_str()
+            .unwrap_or_default()
+            .to_string()
     }
     /// Whether the goal holds on the final arrangement (in Π).
     #[getter]
@@ -135,7 +138,10 @@ impl PyPlan {
     /// arrangement), `objects_at_goal`, `objects`, `motions` and `pushes` (counts).
     #[getter]
     fn statistics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let mut m = self.file["counters"].as_object().cloned().unwrap_or_default();
+        let mut m = self.file["counters"]
+            .as_object()
+            .cloned()
+            .unwrap_or_default();
         for k in [
             "cycles",
             "planning_time_s",
@@ -161,7 +167,8 @@ impl PyPlan {
     }
     /// The plan file as JSON text, formatted as `corral plan --out` writes it.
     fn to_json(&self) -> PyResult<String> {
-        serde_json::to_string_pretty(&self.file).map_err(|e| errors::CorralError::new_err(e.to_string()))
+        serde_json::to_string_pretty(&self.file)
+            .map_err(|e| errors::CorralError::new_err(e.to_string()))
     }
     fn __repr__(&self) -> String {
         format!(

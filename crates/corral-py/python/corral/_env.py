@@ -242,3 +242,8 @@ def _parse_action(action: Any) -> Tuple[int, float, float, float]:
     if not -(2**63) <= index < 2**63:
         raise ActionError(f"action object: {index} is not an object index")
     return index, _scalar(parts[1], "alpha"), _scalar(parts[2], "beta"), _scalar(parts[3], "distance")
+
+
+if _gym is not None and "corral/Push-v0" not in _gym.registry:
+    # gymnasium.make("corral/Push-v0", task="ocp/sort-goals-24", seed=0)
+    _gym.register(id="corral/Push-v0", entry_point="corral._env:Env")
