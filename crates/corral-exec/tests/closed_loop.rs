@@ -113,3 +113,58 @@ fn a_fence_pusher_also_closes_the_loop() {
     assert!(r.report.success, "{:?}", r.report);
     assert!(r.report.pushes > 0);
 }
+
+#[test]
+fn a_resumed_executor_goes_on_with_the_episode() {
+    use corral_core::planner::Budget;
+    use corral_exec::{execute_steps, RunRecords};
+    let task = Task::load("test/sort-4", Some(0)).unwrap();
+    let params = RunParams::default();
+    let mut p = registry::create("ocp", &task, &[]).unwrap();
+    // every motion of a plan in Π, executed in Γ
+    let out = corral_plan::plan_in_model(
+        p.as_mut(),
+        &task,
+        &task.initial,
+        0,
+        &Budget::seconds(30.0),
+        &mut (),
+    );
+    let steps = &out.plan.steps;
+    assert!(steps.len() >= 2, "{} steps", steps.len());
+    let half = steps.len() / 2;
+    // all steps in one executor
+    let mut a = Executor::new(&task, &params, 3);
+    let mut obs_a = a.world.observe();
+    let mut rec_a = RunRecords::default();
+    execute_steps(&mut a, 0, steps, &mut obs_a, &mut (), &mut rec_a, None);
+    // the same steps split over an executor and its resumed episode
+    let mut b = Executor::new(&task, &params, 3);
+    let mut obs_b = b.world.observe();
+    let mut rec_b = RunRecords::default();
+    execute_steps(
+        &mut b,
+        0,
+        &steps[..half],
+        &mut obs_b,
+        &mut (),
+        &mut rec_b,
+        None,
+    );
+    let (world, strategy) = b.into_parts();
+    let mut b = Executor::resume(&task, &params, world, strategy);
+    execute_steps(
+        &mut b,
+        0,
+        &steps[half..],
+        &mut obs_b,
+        &mut (),
+        &mut rec_b,
+        None,
+    );
+    assert_eq!(rec_a, rec_b);
+    assert_eq!(
+        serde_json::to_string(&a.world.true_state()).unwrap(),
+        serde_json::to_string(&b.world.true_state()).unwrap()
+    );
+}

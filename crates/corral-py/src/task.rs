@@ -8,6 +8,7 @@ use corral_viz::{Frame, RenderOptions};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use std::sync::Arc;
 
 /// A rearrangement task: the table, the objects with their initial arrangement, the goal,
@@ -214,6 +215,38 @@ impl PyTask {
             })
             .map_err(internal_error)?;
         rgb_to_py(py, w, h, px)
+    }
+
+    /// Pickling (multiprocessing, Ray): the task file as parsed (JSON, exact) and the seed.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let me = slf.get();
+        let spec = serde_json::to_string(&me.inner.spec)
+            .map_err(|e| task_error(format!("cannot pickle the task: {e}")))?;
+        let ctor = slf.get_type().getattr("_from_spec_json")?;
+        let args = PyTuple::new(
+            py,
+            [
+                spec.into_pyobject(py)?.into_any(),
+                me.inner.seed.into_pyobject(py)?.into_any(),
+            ],
+        )?;
+        PyTuple::new(py, [ctor, args.into_any()])
+    }
+
+    /// Rebuilds a pickled task (see `__reduce__`).
+    #[staticmethod]
+    fn _from_spec_json(py: Python<'_>, spec: String, seed: u64) -> PyResult<Self> {
+        let t = py
+            .detach(move || {
+                guarded(|| {
+                    serde_json::from_str::<TaskSpec>(&spec)
+                        .map_err(|e| task_error(format!("cannot unpickle the task: {e}")))
+                        .and_then(|s| s.validate(Some(seed)).map_err(task_error))
+                })
+            })
+            .map_err(internal_error)??;
+        Ok(Self::new(t))
     }
 
     fn __repr__(&self) -> String {

@@ -114,6 +114,7 @@ def test_max_steps_truncates():
     assert env.step((0, 0.0, math.pi, 0.0))[3] is True
 
 
+@pytest.mark.filterwarnings("ignore:.*not having a spec")
 def test_gymnasium_spaces_and_checker():
     gym = pytest.importorskip("gymnasium")
     from gymnasium.utils.env_checker import check_env

@@ -83,3 +83,17 @@ def test_catalog_lists():
     ocp = ps[0]
     assert {"name", "description", "paper", "params"} == set(ocp)
     assert any(p["name"] == "s_max" for p in ocp["params"])
+
+
+def test_pickle_round_trip():
+    import pickle
+
+    t = corral.Task.load("ocp/sort-goals-24", seed=4)
+    u = pickle.loads(pickle.dumps(t))
+    assert u.name == t.name and u.seed == 4
+    np.testing.assert_array_equal(u.initial_poses, t.initial_poses)
+    assert u.goal == t.goal
+    # a plan of the copy is the plan of the original
+    a = corral.plan(t, seed=0, budget_s=30.0, params={"s_max": 50})
+    b = corral.plan(u, seed=0, budget_s=30.0, params={"s_max": 50})
+    np.testing.assert_array_equal(a.final_poses, b.final_poses)

@@ -60,3 +60,22 @@ def test_env_shared_between_threads():
     assert not errors
     obs, r, te, tr, info = env.step((0, 3.14159, 0.0, 0.005))
     assert info["step"] == 61
+
+
+def _plan_in_worker(args):
+    task, seed = args
+    p = corral.plan(task, seed=seed, budget_s=10.0)
+    return p.status, p.final_poses
+
+
+def test_multiprocessing_pool():
+    import multiprocessing as mp
+
+    task = corral.Task.load("test/sort-4", seed=0)
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        out = pool.map(_plan_in_worker, [(task, 0), (task, 1)])
+    for (status, final), seed in zip(out, [0, 1]):
+        here = corral.plan(task, seed=seed, budget_s=10.0)
+        assert status == here.status
+        np.testing.assert_array_equal(final, here.final_poses)

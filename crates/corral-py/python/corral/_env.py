@@ -60,7 +60,11 @@ class Env(_Base):
 
     With ``planner_in_loop=True``, ``step(None)`` runs one planning cycle of ``planner``
     from the observation and executes its plan in Γ (the loop of ``corral run``, one cycle
-    per step); push actions still work in between.
+    per step: boundary guard, planning for the loop's tightened goal, execution of every
+    motion with the closed-loop pushing strategy, which also learns from the agent's
+    pushes); push actions still work in between. Agent pushes always transit lifted, also
+    on tasks whose pusher stays on the table (``transit = "planar"``); planner steps follow
+    the task's transit mode.
 
     **Observation** -- ``{"poses": float64 (n, 3) observed (x, y, theta) per object,
     "pusher": float64 (3,) pusher pose}``.
