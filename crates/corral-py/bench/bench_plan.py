@@ -9,7 +9,8 @@
    Both report the same plan (checked: same motions, nodes, rollouts). Each (seed, side) pair is
    run ``--repeats`` times, alternating CLI and Python, and the minimum is kept (the
    machine is shared; the minimum is the least disturbed).
-2. ``corral.Env`` on ``ocp/sort-goals-24`` (24 objects): mean wall time of ``env.step``
+2. Threads: the same plans one after another and on two threads.
+3. ``corral.Env`` on ``ocp/sort-goals-24`` (24 objects): mean wall time of ``env.step``
    over N random pushes (from ``action_space``-like sampling, of which only some are
    feasible) and over N centred 3 cm pushes that are executed (physics runs).
 """
@@ -97,6 +98,22 @@ def bench_env(n: int):
     return random_ms, executed, centred_ms, executed2
 
 
+def bench_threads(seeds):
+    """The same plans one after another and on two threads (the GIL is released)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    tasks = [corral.Task.load(TASK, seed=s) for s in seeds]
+    t0 = time.perf_counter()
+    seq = [corral.plan(t, seed=s, budget_s=30.0).summary for t, s in zip(tasks, seeds)]
+    t_seq = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=2) as ex:
+        par = list(ex.map(lambda ts: corral.plan(ts[0], seed=ts[1], budget_s=30.0).summary, zip(tasks, seeds)))
+    t_par = time.perf_counter() - t0
+    same = all(a["motions"] == b["motions"] and a["nodes"] == b["nodes"] for a, b in zip(seq, par))
+    return t_seq, t_par, same
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cli", default="target/release/corral")
@@ -115,6 +132,9 @@ def main():
     cw = sum(r[4] for r in rows); pw = sum(r[5] for r in rows)
     print(f"| all | {sum(r[1] for r in rows)} | {cp:.4f} | {pp:.4f} | {pp / cp:.3f} | {cw:.4f} | {pw:.4f} | {pw / cw:.3f} |")
     print(f"\nmedian per-seed ratio: planning {statistics.median(r[3] / r[2] for r in rows):.3f}, wall {statistics.median(r[5] / r[4] for r in rows):.3f}")
+    t_seq, t_par, same = bench_threads(a.seeds)
+    print(f"\n{len(a.seeds)} plans one after another: {t_seq:.3f} s; on 2 threads: {t_par:.3f} s "
+          f"(speed-up {t_seq / t_par:.2f}x, same plans: {same})")
     random_ms, ex1, centred_ms, ex2 = bench_env(a.env_steps)
     print(f"\ncorral.Env on {TASK} (24 objects), {a.env_steps} steps each:")
     print(f"  random pushes: {random_ms:.3f} ms per step ({ex1} of {a.env_steps} executed)")
