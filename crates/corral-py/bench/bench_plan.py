@@ -87,14 +87,20 @@ def bench_env(n: int):
         executed += env.step(a)[4]["executed"]
     random_ms = (time.perf_counter() - t0) / n * 1e3
     obs, _ = env.reset(seed=1)
-    t0 = time.perf_counter()
     executed2 = 0
-    physics_steps = 0
+    times = []
+    t0 = time.perf_counter()
     for k in range(n):
         b = float(rng.uniform(-math.pi, math.pi))
+        t1 = time.perf_counter()
         obs, r, te, tr, info = env.step((k % 24, b + math.pi, b, 0.03))
+        if info["executed"]:
+            times.append(time.perf_counter() - t1)
         executed2 += info["executed"]
     centred_ms = (time.perf_counter() - t0) / n * 1e3
+    if times:
+        print(f"  (executed centred pushes alone: mean {np.mean(times) * 1e3:.3f} ms, "
+              f"p95 {np.percentile(times, 95) * 1e3:.3f} ms per step)")
     return random_ms, executed, centred_ms, executed2
 
 
