@@ -934,6 +934,26 @@ pub(crate) struct Search<'a> {
     pub(crate) prefix: Segment,
     pub(crate) best: Option<(usize, f64, Segment)>,
     pub(crate) home: Pose2,
+    /// Whether the goal poses are packed (some two goal footprints within
+    /// [`PACKED_GAP`]): orders the singletons of [`Search::candidates`].
+    pub(crate) packed: bool,
+}
+
+/// Goal footprints closer than this make a packed layout (m).
+pub(crate) const PACKED_GAP: f64 = 0.02;
+
+/// Whether some two goal footprints of `goals` lie within [`PACKED_GAP`] of each other.
+pub(crate) fn packed_goals(task: &Task, goals: &[PoseGoal]) -> bool {
+    let parts: Vec<_> = (0..goals.len())
+        .map(|k| task.objects[k].shape.world_parts(&goals[k].pose))
+        .collect();
+    (0..parts.len()).any(|a| {
+        (0..a).any(|b| {
+            parts[a]
+                .iter()
+                .any(|p| parts[b].iter().any(|q| p.distance(q) < PACKED_GAP))
+        })
+    })
 }
 
 impl Search<'_> {
@@ -947,6 +967,11 @@ impl Search<'_> {
                 .map(|o| o.convex().distance_to_point(g))
                 .fold(f64::INFINITY, f64::min)
         };
+        // a packed goal layout (a grid of slots, a bin's rows) is filled from the slot
+        // farthest from the robot's home inward, so that a placed object never stands
+        // between the robot and a slot still to fill; spread-out goals go nearest first
+        let packed = self.packed;
+        let home = self.home.position();
         let mut singles: Vec<(f64, usize)> = rem
             .iter()
             .map(|&k| {
@@ -955,7 +980,12 @@ impl Search<'_> {
                 } else {
                     wall(k)
                 };
-                (w + cfg.ee.position().dist(cfg.state.position(k)), k)
+                let near = cfg.ee.position().dist(cfg.state.position(k));
+                if packed {
+                    (-p.goals[k].pose.position().dist(home) + 0.1 * near, k)
+                } else {
+                    (w + near, k)
+                }
             })
             .collect();
         singles.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -1113,6 +1143,7 @@ impl Planner for NrsPlanner {
             }
         };
         let home = home_pose(task);
+        let packed = packed_goals(task, &goals);
         let cfg = Config {
             ee: problem.pusher.unwrap_or(home),
             state: problem.start.clone(),
@@ -1134,6 +1165,7 @@ impl Planner for NrsPlanner {
             prefix: Segment::default(),
             best: None,
             home,
+            packed,
         };
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search(&cfg, &all, &[]);
@@ -1166,5 +1198,68 @@ impl Planner for NrsPlanner {
             "no order of (nested) pushes places every object: each candidate failed in the model (RRT*, transit or policy)".to_string()
         });
         PlanOutcome::timed(status, plan, h, search.pusher.counters, t0, message)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn packed_goal_layouts_are_told_from_spread_out_ones() {
+        for (name, packed) in [
+            ("nrs/tabletop-6", true),
+            ("nrs/inside-box-4", true),
+            ("nrs/open-space-6", false),
+            ("test/nrs-2", false),
+        ] {
+            let task = Task::load(name, Some(1)).unwrap();
+            let goals = pose_goals(&task).unwrap();
+            assert_eq!(packed_goals(&task, &goals), packed, "{name}");
+        }
+    }
+
+    #[test]
+    fn a_packed_layout_is_filled_from_the_slot_farthest_from_home() {
+        let task = Task::load("nrs/tabletop-6", Some(1)).unwrap();
+        let planner = NrsPlanner::new(
+            NrsVariant::MonoNrs,
+            NrsParams::default(),
+            Arc::new(corral_mdp::bundled().unwrap()),
+        );
+        let goals = pose_goals(&task).unwrap();
+        let home = home_pose(&task);
+        let budget = Budget::unlimited();
+        let search = Search {
+            pusher: Pusher {
+                task: &task,
+                params: &planner.params,
+                policy: &planner.policy,
+                world: &planner.world,
+                goals: goals.clone(),
+                variant: NrsVariant::MonoNrs,
+                budget: &budget,
+                rng: stream_with(0, Stream::Planner, 0),
+                counters: Counters::default(),
+                seed: 0,
+                restart: 0,
+            },
+            prefix: Segment::default(),
+            best: None,
+            home,
+            packed: true,
+        };
+        let cfg = Config {
+            ee: home,
+            state: task.initial.clone(),
+        };
+        let all: Vec<usize> = (0..task.len()).collect();
+        let order: Vec<f64> = search
+            .candidates(&cfg, &all)
+            .iter()
+            .map(|c| goals[c[0]].pose.position().dist(home.position()))
+            .collect();
+        let farthest = order.iter().cloned().fold(0.0, f64::max);
+        assert_eq!(order[0], farthest, "{order:?}");
     }
 }
