@@ -283,7 +283,10 @@ fn segment_free(
             // the fence may sit off-centre behind the object (the policy's contact grid
             // spans ±3 cm); on the approach to the goal it must fit wherever the policy's
             // corrections may put it, far from it somewhere
-            let room = if q.position().dist(goal) < APPROACH {
+            // (a correction that starts within `LEAVING` of the goal has no approach)
+            let approaching =
+                q.position().dist(goal) < APPROACH && q.position().dist(origin) >= LEAVING;
+            let room = if approaching {
                 APPROACH_LATERAL.iter().all(fits)
             } else {
                 [0.0, -0.02, 0.02, -0.03, 0.03].iter().any(fits)
