@@ -641,6 +641,53 @@ pub fn move_free(blockers: &Blockers<'_>, a: &Pose2, b: &Pose2, clearance: f64) 
 /// clearance of [`Blockers::pusher_free`]).
 const SUNK: f64 = -0.003;
 
+/// The rectangle a transit searches: the table, cut to the task's `reachable` region.
+fn transit_region(task: &Task) -> (Vec2, Vec2) {
+    let (w0, w1) = (task.workspace.min, task.workspace.max);
+    task.reachable
+        .map(|(a, b)| {
+            (
+                Vec2::new(a.x.max(w0.x), a.y.max(w0.y)),
+                Vec2::new(b.x.min(w1.x), b.y.min(w1.y)),
+            )
+        })
+        .unwrap_or((w0, w1))
+}
+
+/// The 8 neighbours of cell `c` (row-major, `nx` × `ny` cells of size `cell`) inside the
+/// grid, each with the length of the move to it.
+fn grid_neighbours(
+    c: usize,
+    nx: usize,
+    ny: usize,
+    cell: f64,
+) -> impl Iterator<Item = (usize, f64)> {
+    let (cx, cy) = ((c % nx) as i64, (c / nx) as i64);
+    [
+        (1, 0),
+        (-1, 0),
+        (0, 1),
+        (0, -1),
+        (1, 1),
+        (1, -1),
+        (-1, 1),
+        (-1, -1),
+    ]
+    .into_iter()
+    .filter_map(move |(dx, dy)| {
+        let (x, y) = (cx + dx, cy + dy);
+        if x < 0 || y < 0 || x >= nx as i64 || y >= ny as i64 {
+            return None;
+        }
+        let len = if dx != 0 && dy != 0 {
+            std::f64::consts::SQRT_2
+        } else {
+            1.0
+        } * cell;
+        Some((y as usize * nx + x as usize, len))
+    })
+}
+
 /// Heading bins of [`lattice_transit`] over a full turn.
 const LATTICE_HEADINGS: usize = 16;
 /// Cost of one heading bin's turn in [`lattice_transit`] (m of travel): turning is slower
@@ -661,15 +708,7 @@ pub fn lattice_transit(
 ) -> Option<Vec<Pose2>> {
     let task = blockers.task;
     let move_free = |a: &Pose2, b: &Pose2, c: f64| move_free(blockers, a, b, c);
-    let (lo, hi) = task
-        .reachable
-        .map(|(a, b)| {
-            (
-                Vec2::new(a.x.max(task.workspace.min.x), a.y.max(task.workspace.min.y)),
-                Vec2::new(b.x.min(task.workspace.max.x), b.y.min(task.workspace.max.y)),
-            )
-        })
-        .unwrap_or((task.workspace.min, task.workspace.max));
+    let (lo, hi) = transit_region(task);
     let cell = params.cell;
     let nx = (((hi.x - lo.x) / cell).floor() as usize).max(1) + 1;
     let ny = (((hi.y - lo.y) / cell).floor() as usize).max(1) + 1;
@@ -748,32 +787,11 @@ pub fn lattice_transit(
             break;
         }
         let (c, h) = (k / nh, k % nh);
-        let (cx, cy) = ((c % nx) as i64, (c / nx) as i64);
         let mut next: Vec<(usize, f64)> = vec![
             (c * nh + (h + 1) % nh, TURN_COST),
             (c * nh + (h + nh - 1) % nh, TURN_COST),
         ];
-        for (dx, dy) in [
-            (1, 0),
-            (-1, 0),
-            (0, 1),
-            (0, -1),
-            (1, 1),
-            (1, -1),
-            (-1, 1),
-            (-1, -1),
-        ] {
-            let (x, y) = (cx + dx, cy + dy);
-            if x < 0 || y < 0 || x >= nx as i64 || y >= ny as i64 {
-                continue;
-            }
-            let len = if dx != 0 && dy != 0 {
-                std::f64::consts::SQRT_2
-            } else {
-                1.0
-            } * cell;
-            next.push(((y as usize * nx + x as usize) * nh + h, len));
-        }
+        next.extend(grid_neighbours(c, nx, ny, cell).map(|(nb, len)| (nb * nh + h, len)));
         let here = pose_of(k);
         for (nb, step) in next {
             if closed[nb] || !is_free(nb) {
@@ -897,15 +915,7 @@ fn grid_transit(
     let middle: Vec<Vec2> = if seg_free(exit.position(), entry.position()) {
         vec![]
     } else {
-        let (lo, hi) = task
-            .reachable
-            .map(|(a, b)| {
-                (
-                    Vec2::new(a.x.max(task.workspace.min.x), a.y.max(task.workspace.min.y)),
-                    Vec2::new(b.x.min(task.workspace.max.x), b.y.min(task.workspace.max.y)),
-                )
-            })
-            .unwrap_or((task.workspace.min, task.workspace.max));
+        let (lo, hi) = transit_region(task);
         let nx = (((hi.x - lo.x) / params.cell).floor() as usize).max(1) + 1;
         let ny = (((hi.y - lo.y) / params.cell).floor() as usize).max(1) + 1;
         let center = |c: usize| {
@@ -944,30 +954,10 @@ fn grid_transit(
                 found = true;
                 break;
             }
-            let (cx, cy) = ((cell % nx) as i64, (cell / nx) as i64);
-            for (dx, dy) in [
-                (1, 0),
-                (-1, 0),
-                (0, 1),
-                (0, -1),
-                (1, 1),
-                (1, -1),
-                (-1, 1),
-                (-1, -1),
-            ] {
-                let (x, y) = (cx + dx, cy + dy);
-                if x < 0 || y < 0 || x >= nx as i64 || y >= ny as i64 {
-                    continue;
-                }
-                let nb = y as usize * nx + x as usize;
+            for (nb, step) in grid_neighbours(cell, nx, ny, params.cell) {
                 if nb != z && !is_free(nb, &mut free) {
                     continue;
                 }
-                let step = if dx != 0 && dy != 0 {
-                    std::f64::consts::SQRT_2
-                } else {
-                    1.0
-                } * params.cell;
                 let cand = g[cell] + step;
                 if cand < g[nb] {
                     g[nb] = cand;
