@@ -284,6 +284,14 @@ impl Goal {
         self.terms.iter().find_map(|t| t.attractor(task, s, i))
     }
 
+    /// Every explicit goal pose of the goal's `Poses` terms, in term order.
+    pub fn pose_targets(&self) -> impl Iterator<Item = &PoseTarget> {
+        self.terms.iter().flat_map(|t| match t {
+            GoalTerm::Poses { targets } => targets.as_slice(),
+            _ => &[],
+        })
+    }
+
     /// Analytic minimisers of the heuristic for object `i` alone (paper 002 Sec. V-D: "for
     /// simple-formed heuristic functions, analytically finding the optimal g* is easy"): the
     /// centroids of the regions `i` may occupy and `i`'s goal position. Empty for clusters,

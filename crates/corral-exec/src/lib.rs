@@ -305,16 +305,12 @@ pub struct RobotPushRecord {
 /// `[position error, rotation error]` of every object with an explicit goal pose, in `s`.
 pub fn goal_pose_errors(task: &Task, s: &State) -> Vec<[f64; 2]> {
     let mut out = Vec::new();
-    for t in &task.goal.terms {
-        if let corral_core::goal::GoalTerm::Poses { targets } = t {
-            for g in targets {
-                if let Some(p) = s.poses.get(g.object) {
-                    out.push([
-                        p.position().dist(g.pose.position()),
-                        symmetric_angle_diff(p.theta, g.pose.theta, g.symmetry).abs(),
-                    ]);
-                }
-            }
+    for g in task.goal.pose_targets() {
+        if let Some(p) = s.poses.get(g.object) {
+            out.push([
+                p.position().dist(g.pose.position()),
+                symmetric_angle_diff(p.theta, g.pose.theta, g.symmetry).abs(),
+            ]);
         }
     }
     out
@@ -697,16 +693,13 @@ impl<'a> Executor<'a> {
         let (Some(&f), Some(end)) = (chain.last(), push.path.last()) else {
             return record(self, false, None, false, Vec::new(), obs);
         };
-        for t in &self.task.goal.tightened(self.params.goal_margin).terms {
-            if let corral_core::goal::GoalTerm::Poses { targets } = t {
-                for g in targets.iter().filter(|g| g.object == f) {
-                    if g.pose.position().dist(end.position()) < 1e-6 {
-                        follow.final_position_tolerance =
-                            follow.final_position_tolerance.min(g.position_tolerance);
-                        follow.final_angle_tolerance =
-                            follow.final_angle_tolerance.min(g.rotation_tolerance);
-                    }
-                }
+        let strict = self.task.goal.tightened(self.params.goal_margin);
+        for g in strict.pose_targets().filter(|g| g.object == f) {
+            if g.pose.position().dist(end.position()) < 1e-6 {
+                follow.final_position_tolerance =
+                    follow.final_position_tolerance.min(g.position_tolerance);
+                follow.final_angle_tolerance =
+                    follow.final_angle_tolerance.min(g.rotation_tolerance);
             }
         }
         // the model may have needed a re-docking (a second push of the same chain) where Γ's

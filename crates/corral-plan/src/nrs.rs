@@ -59,7 +59,6 @@ use crate::paths::{
     extent_behind, home_pose, nearest_equivalent, object_path, path_length,
     pusher_clear_of_obstacles, resample, transit_path, Blockers, RrtStarParams, TransitParams,
 };
-use corral_core::goal::GoalTerm;
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
 use corral_core::plan::{Plan, PlanStep, PlannedStep, PolicyPush, RobotPush, Transit};
 use corral_core::planner::{
@@ -211,18 +210,14 @@ pub(crate) fn dock_heading(rear: &Pose2, dir: Vec2, chain_len: usize) -> f64 {
 /// Every object's goal pose, or the index of one without.
 pub(crate) fn pose_goals(task: &Task) -> Result<Vec<PoseGoal>, usize> {
     let mut out: Vec<Option<PoseGoal>> = vec![None; task.len()];
-    for t in &task.goal.terms {
-        if let GoalTerm::Poses { targets } = t {
-            for g in targets {
-                if let Some(slot) = out.get_mut(g.object) {
-                    *slot = Some(PoseGoal {
-                        pose: g.pose,
-                        position_tolerance: g.position_tolerance,
-                        rotation_tolerance: g.rotation_tolerance,
-                        symmetry: g.symmetry,
-                    });
-                }
-            }
+    for g in task.goal.pose_targets() {
+        if let Some(slot) = out.get_mut(g.object) {
+            *slot = Some(PoseGoal {
+                pose: g.pose,
+                position_tolerance: g.position_tolerance,
+                rotation_tolerance: g.rotation_tolerance,
+                symmetry: g.symmetry,
+            });
         }
     }
     out.into_iter()

@@ -15,7 +15,6 @@
 //!   the push direction.
 
 use corral_core::geometry::Convex;
-use corral_core::goal::GoalTerm;
 use corral_core::math::{symmetric_angle_diff, wrap_angle, Pose2, Vec2};
 use corral_core::planner::Budget;
 use corral_core::rng::Rng;
@@ -538,15 +537,8 @@ pub fn home_pose(task: &Task) -> Pose2 {
     };
     let goals: Vec<Convex> = task
         .goal
-        .terms
-        .iter()
-        .flat_map(|t| match t {
-            GoalTerm::Poses { targets } => targets
-                .iter()
-                .flat_map(|g| task.objects[g.object].shape.world_parts(&g.pose))
-                .collect(),
-            _ => Vec::new(),
-        })
+        .pose_targets()
+        .flat_map(|g| task.objects[g.object].shape.world_parts(&g.pose))
         .collect();
     let step = 0.01;
     let headings = [0.0, FRAC_PI_2, FRAC_PI_4, 3.0 * FRAC_PI_4];
@@ -1009,6 +1001,7 @@ fn grid_transit(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use corral_core::goal::GoalTerm;
     use corral_core::rng::{stream, Stream};
 
     fn nrs2() -> Task {
