@@ -56,7 +56,7 @@
 
 use crate::params::NrsParams;
 use crate::paths::{
-    extent_behind, home_pose, nearest_equivalent, object_path, path_length,
+    chain_axis, extent_behind, home_pose, nearest_equivalent, object_path, path_length,
     pusher_clear_of_obstacles, resample, transit_path, Blockers, RrtStarParams, TransitParams,
 };
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
@@ -116,13 +116,13 @@ const CLOSED_GAP: f64 = 0.006;
 fn place_down(w: &mut ExecutionWorld, ee: Pose2) -> bool {
     let x = Vec2::from_angle(ee.theta);
     let dirs = [-x, -x + x.perp(), -x - x.perp(), x.perp(), -x.perp()];
-    (0..=5).any(|k| {
-        let d = 0.002 * k as f64;
-        dirs.iter().any(|u| {
-            let q = Pose2::from_parts(ee.position() + u.normalized() * d, ee.theta);
-            w.place_lowered(q).is_ok()
-        })
-    })
+    let at = |w: &mut ExecutionWorld, u: Vec2, d: f64| {
+        let q = Pose2::from_parts(ee.position() + u.normalized() * d, ee.theta);
+        w.place_lowered(q).is_ok()
+    };
+    (0..=5).any(|k| dirs.iter().any(|u| at(w, *u, 0.002 * k as f64)))
+        // Γ's contacts and sensing noise may show it deeper: straight back up to 2 cm
+        || (6..=10).any(|k| at(w, -x, 0.002 * k as f64))
 }
 
 /// Which algorithm of paper 000 Sec. V-A the planner runs.
@@ -183,16 +183,6 @@ pub(crate) struct PoseGoal {
     pub(crate) position_tolerance: f64,
     pub(crate) rotation_tolerance: f64,
     pub(crate) symmetry: u32,
-}
-
-/// The axis of `pose`'s body frame (±x or ±y) closest to `dir`: the normal of the face
-/// a chain along `dir` pushes on.
-pub(crate) fn chain_axis(pose: &Pose2, dir: Vec2) -> Vec2 {
-    let x = Vec2::from_angle(pose.theta);
-    [x, -x, x.perp(), -x.perp()]
-        .into_iter()
-        .max_by(|a, b| a.dot(dir).total_cmp(&b.dot(dir)))
-        .unwrap_or(dir)
 }
 
 /// The heading of the docking pose for pushing a chain of `chain_len` objects whose rear
@@ -355,6 +345,9 @@ impl Pusher<'_> {
         for attempt in 0..self.params.max_attempts {
             let heading = if attempt == 0 && self.restart == 0 {
                 heading0
+            } else if attempt == 1 && self.restart == 0 {
+                // flush on the rear's face nearest the push (as the path's room check allows)
+                chain_axis(&cfg.state.poses[rear], dir).angle()
             } else {
                 heading0
                     + self

@@ -179,6 +179,16 @@ pub fn pusher_clear_of_obstacles(task: &Task, pose: &Pose2) -> bool {
         })
 }
 
+/// The axis of `pose`'s body frame (±x or ±y) closest to `dir`: the normal of the face
+/// a push along `dir` presses on.
+pub(crate) fn chain_axis(pose: &Pose2, dir: Vec2) -> Vec2 {
+    let x = Vec2::from_angle(pose.theta);
+    [x, -x, x.perp(), -x.perp()]
+        .into_iter()
+        .max_by(|a, b| a.dot(dir).total_cmp(&b.dot(dir)))
+        .unwrap_or(dir)
+}
+
 /// How far the end-effector's centre stays behind the rear object's centre when pushing
 /// along `dir` (m): the object's extent along the push plus the pusher's half depth and a
 /// small gap.
@@ -260,7 +270,6 @@ fn segment_free(
             return false;
         }
         if with_pusher && d > 1e-9 {
-            let off = dock_offset(b.task, i, &q, dir);
             let ee_clear = |j: usize| {
                 if leaving || touching.contains(&j) {
                     CONTACT
@@ -268,9 +277,12 @@ fn segment_free(
                     0.0
                 }
             };
-            let fits = |lat: &f64| {
-                let ee =
-                    Pose2::from_parts(q.position() - dir * off + dir.perp() * *lat, dir.angle());
+            // the fence faces along the push, or flush on the object's face nearest it (a
+            // short correction beside a wall, where the fence turned along the push would
+            // reach into the wall)
+            let fits_heading = |u: Vec2, lat: f64| {
+                let off = dock_offset(b.task, i, &q, u);
+                let ee = Pose2::from_parts(q.position() - u * off + u.perp() * lat, u.angle());
                 b.task.pusher_may_be_at(ee.position())
                     && !b
                         .task
@@ -278,6 +290,10 @@ fn segment_free(
                         .parts(&ee)
                         .iter()
                         .any(|part| b.part_hits_with(part, &ee_clear, None))
+            };
+            let face = chain_axis(&q, dir);
+            let fits = |lat: &f64| {
+                fits_heading(dir, *lat) || (face.dot(dir) < 1.0 - 1e-9 && fits_heading(face, *lat))
             };
             // the fence may sit off-centre behind the object (the policy's contact grid
             // spans ±3 cm); on the approach to the goal it must fit wherever the policy's
@@ -633,6 +649,32 @@ pub fn move_free(blockers: &Blockers<'_>, a: &Pose2, b: &Pose2, clearance: f64) 
 /// clearance of [`Blockers::pusher_free`]).
 const SUNK: f64 = -0.003;
 
+/// How far a pusher backing straight out of contact may still overlap what it pushed (m):
+/// Γ's contacts and its sensing noise can leave the face deeper than [`SUNK`].
+const BACK_OUT: f64 = 0.015;
+
+/// Whether the straight move from `a` back to `b` (along `a`'s −x, no turn) leaves contact:
+/// poses within [`BACK_OUT`] of `a` may overlap (the face separating from what it pushed),
+/// and once the footprint is clear (by [`SUNK`]) it stays clear to `b`.
+fn backs_out_of_contact(blockers: &Blockers<'_>, a: &Pose2, b: &Pose2) -> bool {
+    let d = a.position().dist(b.position());
+    let n = ((d / 0.0025).ceil() as usize).max(1);
+    let mut clear = false;
+    for k in 0..=n {
+        let s = k as f64 / n as f64;
+        let q = Pose2::from_parts(a.position().lerp(b.position(), s), a.theta);
+        let free = blockers.pusher_free(&q, SUNK);
+        if clear && !free {
+            return false;
+        }
+        if !free && d * s > BACK_OUT {
+            return false;
+        }
+        clear |= free;
+    }
+    clear
+}
+
 /// The rectangle a transit searches: the table, cut to the task's `reachable` region.
 fn transit_region(task: &Task) -> (Vec2, Vec2) {
     let (w0, w1) = (task.workspace.min, task.workspace.max);
@@ -866,18 +908,26 @@ fn grid_transit(
     // thin fence slides sideways into a gap narrower than its width), else diagonally
     let back = |p: &Pose2, turn: bool| -> Option<Pose2> {
         let x = Vec2::from_angle(p.theta);
-        for dir in [
+        for (k, dir) in [
             -x,
             x.perp(),
             -x.perp(),
             (x.perp() - x).normalized(),
             (-x.perp() - x).normalized(),
-        ] {
+        ]
+        .into_iter()
+        .enumerate()
+        {
             let mut d = 0.0;
             while d <= params.max_backoff + 1e-9 {
                 let q = Pose2::from_parts(p.position() + dir * d, p.theta);
                 if spare(q.position()) && (!turn || turn_free(q.position(), p.theta)) {
-                    if d == 0.0 || sweep_free(p, &q) {
+                    // straight back from the start (k = 0) only separates the face from
+                    // what it pushed, however deep the physics let it sink
+                    let ok = d == 0.0
+                        || sweep_free(p, &q)
+                        || (turn && k == 0 && backs_out_of_contact(blockers, p, &q));
+                    if ok {
                         return Some(q);
                     }
                     break;

@@ -148,3 +148,32 @@ fn a_missing_policy_file_is_an_error_naming_it() {
         .expect("a missing policy file is an error");
     assert!(err.to_string().contains("nonexistent"), "{err}");
 }
+
+/// Regression (inside-box-4, seed 7907745166328170): after the first push in Γ, object 1 was
+/// 1 cm short of its slot, turned 6° and pressed 3.6 mm into the bin's wall, with the fence
+/// sunk into it. Every replan was infeasible, so the run stopped "stuck": the fence could not
+/// back out of contact, and the short correction toward the slot had no room for the fence
+/// turned along it (it reached into the wall) — flush on the object's face it fits.
+#[test]
+fn a_replan_from_a_fence_sunk_into_an_object_pressed_against_a_wall_is_feasible() {
+    use corral_core::math::Pose2;
+    use corral_core::planner::Problem;
+    let seed = 7907745166328170;
+    let task = Task::load("nrs/inside-box-4", Some(seed)).unwrap();
+    let mut s = task.initial.clone();
+    s.poses[0] = Pose2::new(0.139436, 0.016712, 0.898299);
+    s.poses[1] = Pose2::new(-0.140490, -0.131004, 3.030771);
+    s.poses[2] = Pose2::new(0.026126, 0.084551, -0.492466);
+    s.poses[3] = Pose2::new(0.064459, -0.067044, -0.514298);
+    let fence = Pose2::new(-0.139688, -0.096744, -1.856925);
+    let mut p = registry::create("nrs", &task, &[]).unwrap();
+    let problem = Problem {
+        task: &task,
+        start: &s,
+        seed,
+        cycle: 1,
+        pusher: Some(fence),
+    };
+    let out = p.solve(&problem, &Budget::seconds(60.0), &mut ());
+    assert_eq!(out.status, PlanStatus::Exact, "{:?}", out.message);
+}
