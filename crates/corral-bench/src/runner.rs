@@ -161,7 +161,7 @@ pub fn failed_record(spec: &TrialSpec, status: &str, message: String, wall: f64)
 /// Loads a trial's task: a fresh arrangement from the trial seed, or the file's own.
 pub fn load_task(spec: &TrialSpec) -> Result<Task, String> {
     let seed = match spec.task.arrangement {
-        Arrangement::PerTrial => Some(spec.seed),
+        Arrangement::PerTrial | Arrangement::PerScene => Some(spec.seed),
         Arrangement::Fixed => None,
     };
     let mut task = Task::load(&spec.task.task, seed).map_err(|e| e.to_string())?;

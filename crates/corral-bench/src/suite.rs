@@ -16,6 +16,10 @@ pub enum Arrangement {
     /// Every trial draws a fresh arrangement: the task is instantiated with the trial's seed
     /// (paper 002 Sec. VII-C: "objects were randomly placed at the beginning of each trial").
     PerTrial,
+    /// Like [`Arrangement::PerTrial`], but trial `k` draws the same scene — and the same
+    /// planner and execution-world seed — for every configuration, so the planners are
+    /// compared scene by scene (paper 000 Sec. V-B: "20 scenes per size").
+    PerScene,
     /// Every trial starts from the task file's own arrangement (its explicit objects, or its
     /// generator with the file's `seed`), as Sec. VII-B and Sec. VIII prescribe; only the
     /// planner and the execution world's friction, mass and noise vary with the trial seed.
@@ -27,6 +31,7 @@ impl Arrangement {
     pub fn as_str(&self) -> &'static str {
         match self {
             Arrangement::PerTrial => "per-trial",
+            Arrangement::PerScene => "per-scene",
             Arrangement::Fixed => "fixed",
         }
     }
@@ -54,6 +59,14 @@ impl SuiteTask {
             arrangement: Arrangement::PerTrial,
             planning_budget_s: None,
             execution_budget_s: None,
+        }
+    }
+
+    /// A task whose trial `k` draws the same scene for every configuration.
+    pub fn per_scene(task: &str) -> Self {
+        Self {
+            arrangement: Arrangement::PerScene,
+            ..Self::per_trial(task)
         }
     }
 
@@ -327,7 +340,7 @@ pub fn builtin(name: &str) -> Result<Suite, BenchError> {
             name: name.into(),
             description: "Paper 000 Sec. V (Song and Boularias, nested rearrangement search): \
                           open-space N in {2..30}, tabletop N in {2..10}, inside-box N in \
-                          {2..7}, a random scene per trial, 10 min planning limit; NRS, \
+                          {2..7}, a random scene per trial (the same for every planner), 10 min planning limit; NRS, \
                           mono-NRS, plRS and kinodynamic RRT (Fig. 5 travel, Fig. 6 \
                           execution time, Table I placement)."
                 .into(),
@@ -335,7 +348,7 @@ pub fn builtin(name: &str) -> Result<Suite, BenchError> {
                 .iter()
                 .flat_map(|&(family, sizes)| {
                     sizes.iter().map(move |&n| {
-                        SuiteTask::per_trial(&nrs_task(family, n))
+                        SuiteTask::per_scene(&nrs_task(family, n))
                             .planning_budget(NRS_PLANNING_BUDGET_S)
                     })
                 })
@@ -500,7 +513,11 @@ pub fn trial_specs(
                     task: task.clone(),
                     config: config.clone(),
                     trial,
-                    seed: trial_seed(&suite.name, &task.task, &config.name, trial),
+                    seed: match task.arrangement {
+                        // one scene per trial index, whatever the configuration
+                        Arrangement::PerScene => trial_seed(&suite.name, &task.task, "", trial),
+                        _ => trial_seed(&suite.name, &task.task, &config.name, trial),
+                    },
                     timeout_s: timeout_s.unwrap_or_else(|| default_timeout_s(budget)),
                 });
             }
@@ -534,6 +551,32 @@ mod tests {
         // field boundaries matter: ("ab", "c") is not ("a", "bc")
         assert_ne!(trial_seed("ab", "c", "o", 0), trial_seed("a", "bc", "o", 0));
         assert!(trial_seed("ocp-paper", "t", "c", 3) < (1u64 << 53));
+    }
+
+    #[test]
+    fn per_scene_trials_give_every_planner_the_same_scene() {
+        let suite = builtin("nrs-paper").unwrap();
+        let specs = trial_specs(&suite, 3, None, None, None);
+        let seed = |planner: &str, trial: u32| {
+            specs
+                .iter()
+                .find(|t| {
+                    t.task.task == "nrs/open-space-4"
+                        && t.config.name == planner
+                        && t.trial == trial
+                })
+                .map(|t| t.seed)
+                .unwrap()
+        };
+        for trial in 0..3 {
+            assert_eq!(seed("nrs", trial), seed("plrs", trial));
+            assert_eq!(seed("nrs", trial), seed("krrt", trial));
+        }
+        assert_ne!(seed("nrs", 0), seed("nrs", 1));
+        // per-trial suites keep a seed per configuration
+        let ocp = builtin("ocp-paper").unwrap();
+        let specs = trial_specs(&ocp, 1, None, None, None);
+        assert_ne!(specs[0].seed, specs[1].seed);
     }
 
     #[test]
@@ -585,7 +628,7 @@ mod tests {
         assert!(nrs
             .tasks
             .iter()
-            .all(|t| t.arrangement == Arrangement::PerTrial
+            .all(|t| t.arrangement == Arrangement::PerScene
                 && t.planning_budget_s == Some(600.0)
                 && t.execution_budget_s.is_none()));
         assert_eq!(nrs.tasks[0].task, "nrs/open-space-2");

@@ -431,7 +431,30 @@ impl Pusher<'_> {
             objects: &obstacles,
         };
         let rrt = self.rrt();
-        let path = object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)?;
+        // a path clear of the loose objects first (straight or staged only), else one that
+        // runs into them and lets the physics push them aside
+        let clear_first = self.params.clear_paths_first && rrt.direct_first && avoid.is_empty();
+        let clear = clear_first
+            .then(|| {
+                let loose: Vec<usize> = (0..self.task.len())
+                    .filter(|k| !chain.contains(k))
+                    .collect();
+                let all = Blockers {
+                    task: self.task,
+                    state: &cfg.state,
+                    objects: &loose,
+                };
+                let direct = RrtStarParams {
+                    iterations: 0,
+                    ..rrt
+                };
+                object_path(&all, front, target, &direct, &mut self.rng, self.budget)
+            })
+            .flatten();
+        let path = match clear {
+            Some(p) => p,
+            None => object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)?,
+        };
         let waypoints = resample(&path, self.params.horizon_length);
         if waypoints.is_empty() {
             return Some(PushTry::Done(Segment::default(), cfg.clone()));

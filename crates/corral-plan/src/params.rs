@@ -347,6 +347,8 @@ define_params! {
         min_saving: f64 = 0.05, [0.0, 100.0], "m", "an ordered pair is tried as a nested push only when its expected saving in end-effector travel over two single pushes exceeds this", "chosen 5 cm, about half an object";
         /// NEAREST-POSE by RRT* instead of projection.
         nearest_rrt: bool = false, [false, true], "-", "NEAREST-POSE variant: false projects the new object onto π_main; true takes, among the path points nearest it, the one with the shortest RRT* path", "paper 000 Sec. IV-B offers both; projection is the faster";
+        /// Prefer object paths clear of the other loose objects.
+        clear_paths_first: bool = true, [false, true], "-", "PUSH first tries the straight and staged paths of the front object clear of every object outside the chain (no RRT*), and only then the paths that run into loose objects (Alg. 6: collisions with movable objects allowed and simulated)", "chosen true: a push that knocks a loose object is where the model and Γ differ most; false is Alg. 6 as written";
         /// RRT* samples per object path.
         rrt_iterations: usize = 600, [1, 1000000], "samples", "RRT* samples per object path (Alg. 6 line 8); the straight path is tried first", "chosen 600";
         /// RRT* steering step.
