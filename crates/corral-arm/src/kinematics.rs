@@ -1,0 +1,311 @@
+//! Forward kinematics, the geometric Jacobian, manipulability and the joint-limit cost, all
+//! in the table frame (the base pose included).
+
+use crate::model::{ArmModel, Joints, Matrix6x7, FLANGE, N_JOINTS, TOOL};
+use corral_core::math::{wrap_angle, Pose2};
+use nalgebra::{
+    Isometry3, Matrix3, Matrix6, Rotation3, Translation3, UnitQuaternion, Vector3, Vector6,
+};
+
+/// Number of frames returned by [`ArmModel::frames`]: base, joints 1..7, flange, tool tip.
+pub const N_FRAMES: usize = 10;
+
+/// Frames as rotation matrices and origins, with the tool-tip Jacobian: what one control step
+/// needs, computed once per configuration.
+#[derive(Debug, Clone)]
+pub(crate) struct Kin {
+    /// Frame orientations in the table frame.
+    pub r: [Matrix3<f64>; N_FRAMES],
+    /// Frame origins in the table frame.
+    pub p: [Vector3<f64>; N_FRAMES],
+    /// Geometric Jacobian of the tool tip (linear rows first), table frame.
+    pub j: Matrix6x7<f64>,
+}
+
+impl Kin {
+    /// Tool-tip orientation.
+    #[inline]
+    pub fn tip_r(&self) -> &Matrix3<f64> {
+        &self.r[TOOL]
+    }
+    /// Tool-tip position.
+    #[inline]
+    pub fn tip_p(&self) -> &Vector3<f64> {
+        &self.p[TOOL]
+    }
+}
+
+/// Rotation about z by `a`.
+#[inline]
+pub(crate) fn rot_z(a: f64) -> Matrix3<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// An [`Isometry3`] from a rotation matrix (assumed orthonormal) and a translation.
+#[inline]
+pub(crate) fn iso(r: &Matrix3<f64>, p: &Vector3<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::from(*p),
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r)),
+    )
+}
+
+/// Logarithm of a rotation matrix as a scaled axis (rotation vector), robust near π.
+pub(crate) fn rot_log(m: &Matrix3<f64>) -> Vector3<f64> {
+    // sin θ · axis from the skew part, cos θ from the trace
+    let v = Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    ) * 0.5;
+    let s = v.norm();
+    let c = ((m.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let theta = s.atan2(c);
+    if c > -0.99 {
+        if s < 1e-12 {
+            return v;
+        }
+        return v * (theta / s);
+    }
+    // near π: the symmetric part is (1 − cos θ)·a·aᵀ + cos θ·I
+    let b = (m + m.transpose()) * 0.5 - Matrix3::identity() * c;
+    let i = (0..3)
+        .max_by(|&x, &y| b[(x, x)].total_cmp(&b[(y, y)]))
+        .unwrap_or(0);
+    let mut a = b.column(i).into_owned();
+    let n = a.norm();
+    if n < 1e-15 {
+        return Vector3::zeros();
+    }
+    a /= n;
+    if a.dot(&v) < 0.0 {
+        a = -a;
+    }
+    a * theta
+}
+
+/// Pose error `target ⊖ current` as a 6-vector in the table frame: position difference
+/// (m), then the rotation vector of `R_target · R_currentᵀ` (rad).
+pub(crate) fn pose_error(
+    target_r: &Matrix3<f64>,
+    target_p: &Vector3<f64>,
+    r: &Matrix3<f64>,
+    p: &Vector3<f64>,
+) -> Vector6<f64> {
+    let dp = target_p - p;
+    let w = rot_log(&(target_r * r.transpose()));
+    Vector6::new(dp.x, dp.y, dp.z, w.x, w.y, w.z)
+}
+
+/// The pusher orientation for yaw `theta`: tool z axis straight down, tool x axis
+/// `(cos θ, sin θ, 0)`, i.e. `Rot_z(θ) · Rot_x(π)`.
+#[inline]
+pub(crate) fn down_rotation(theta: f64) -> Matrix3<f64> {
+    let (s, c) = theta.sin_cos();
+    Matrix3::new(c, s, 0.0, s, -c, 0.0, 0.0, 0.0, -1.0)
+}
+
+/// Yaw of a (nearly) downward-pointing orientation: inverse of [`down_rotation`], and for a
+/// tilted tool the yaw of the closest downward orientation's x axis.
+#[inline]
+pub(crate) fn down_yaw(r: &Matrix3<f64>) -> f64 {
+    (r[(1, 0)] + r[(0, 1)]).atan2(r[(0, 0)] - r[(1, 1)])
+}
+
+impl ArmModel {
+    /// Frames and tool-tip Jacobian at `q` (the one kinematics pass everything else uses).
+    pub(crate) fn kin(&self, q: &Joints) -> Kin {
+        let mut r = [Matrix3::identity(); N_FRAMES];
+        let mut p = [Vector3::zeros(); N_FRAMES];
+        r[0] = rot_z(self.base.yaw);
+        p[0] = self.base_position();
+        for i in 0..N_JOINTS {
+            let row = &self.dh[i];
+            let (sa, ca) = row.alpha.sin_cos();
+            let (s, c) = q[i].sin_cos();
+            // Rot_x(α) · Rot_z(q) and Rot_x(α) · (a, 0, d)ᵀ (the rotation about z leaves the
+            // z translation unchanged)
+            let local_r = Matrix3::new(c, -s, 0.0, ca * s, ca * c, -sa, sa * s, sa * c, ca);
+            let local_t = Vector3::new(row.a, -sa * row.d, ca * row.d);
+            p[i + 1] = p[i] + r[i] * local_t;
+            r[i + 1] = r[i] * local_r;
+        }
+        r[FLANGE] = r[7];
+        p[FLANGE] = p[7] + r[7].column(2) * self.flange;
+        r[TOOL] = r[FLANGE];
+        p[TOOL] = p[FLANGE] + r[FLANGE].column(2) * self.tool.length;
+        let tip = p[TOOL];
+        let mut j = Matrix6x7::zeros();
+        for i in 0..N_JOINTS {
+            let z = r[i + 1].column(2).into_owned();
+            let v = z.cross(&(tip - p[i + 1]));
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&v);
+            j.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
+        }
+        Kin { r, p, j }
+    }
+
+    /// All frames in the table frame: `[base, joint 1, …, joint 7, flange, tool tip]`. Joint
+    /// `i`'s frame is the modified-DH frame `i` (it rotates about its own z axis by `q_i`).
+    pub fn frames(&self, q: &Joints) -> [Isometry3<f64>; N_FRAMES] {
+        let k = self.kin(q);
+        std::array::from_fn(|i| iso(&k.r[i], &k.p[i]))
+    }
+
+    /// Tool-tip pose in the table frame (tool z axis = flange z axis).
+    pub fn fk(&self, q: &Joints) -> Isometry3<f64> {
+        let k = self.kin(q);
+        iso(k.tip_r(), k.tip_p())
+    }
+
+    /// Geometric Jacobian of the tool tip in the table frame: rows 0–2 map q̇ to the tip's
+    /// linear velocity (m/s), rows 3–5 to the angular velocity (rad/s). Column `i` is
+    /// `[z_i × (p_tip − p_i); z_i]` with `z_i`, `p_i` the axis and origin of frame `i`.
+    pub fn jacobian(&self, q: &Joints) -> Matrix6x7<f64> {
+        self.kin(q).j
+    }
+
+    /// Yoshikawa's manipulability `√det(J Jᵀ)` of the tool-tip Jacobian (0 at a singularity).
+    pub fn manipulability(&self, q: &Joints) -> f64 {
+        manipulability_of(&self.kin(q).j)
+    }
+
+    /// Gradient of [`ArmModel::manipulability`] with respect to q, analytic:
+    /// `∂w/∂q_k = w · tr(J⁺ ∂J/∂q_k)` with the geometric-Jacobian derivatives (the kinematic
+    /// Hessian). At an exact singularity (J Jᵀ not positive definite) it falls back to central
+    /// differences.
+    pub fn manipulability_gradient(&self, q: &Joints) -> Joints {
+        let k = self.kin(q);
+        match manipulability_gradient_of(&k) {
+            Some(g) => g,
+            None => {
+                let h = 1e-6;
+                let mut g = Joints::zeros();
+                for i in 0..N_JOINTS {
+                    let mut qp = *q;
+                    let mut qm = *q;
+                    qp[i] += h;
+                    qm[i] -= h;
+                    g[i] = (self.manipulability(&qp) - self.manipulability(&qm)) / (2.0 * h);
+                }
+                g
+            }
+        }
+    }
+
+    /// Joint-limit cost (Zghal et al. / Chan & Dubey), scaled by 1/7 so it is 1 with every
+    /// joint mid-range:
+    /// `H(q) = (1/7) Σ (q_max − q_min)² / (4 (q_max − q)(q − q_min))`; it grows without
+    /// bound towards a limit and is `+∞` at or beyond one.
+    pub fn joint_limit_cost(&self, q: &Joints) -> f64 {
+        let mut h = 0.0;
+        for i in 0..N_JOINTS {
+            let (l, u) = (self.limits.lower[i], self.limits.upper[i]);
+            let (du, dl) = (u - q[i], q[i] - l);
+            if du <= 0.0 || dl <= 0.0 {
+                return f64::INFINITY;
+            }
+            h += (u - l) * (u - l) / (4.0 * du * dl);
+        }
+        h / N_JOINTS as f64
+    }
+
+    /// Gradient of [`ArmModel::joint_limit_cost`]:
+    /// `∂H/∂q_i = (1/7)(q_max − q_min)² (2q_i − q_max − q_min) / (4 (q_max − q_i)² (q_i − q_min)²)`.
+    /// At or beyond a limit it is evaluated 0.1 % of the range inside, so it stays finite and
+    /// points back into the range.
+    pub fn joint_limit_gradient(&self, q: &Joints) -> Joints {
+        let mut g = Joints::zeros();
+        for i in 0..N_JOINTS {
+            let (l, u) = (self.limits.lower[i], self.limits.upper[i]);
+            let range = u - l;
+            let eps = 1e-3 * range;
+            let x = q[i].clamp(l + eps, u - eps);
+            let (du, dl) = (u - x, x - l);
+            g[i] = range * range * (2.0 * x - u - l) / (4.0 * du * du * dl * dl);
+        }
+        g / N_JOINTS as f64
+    }
+
+    /// The tool-tip pose that puts the pusher at `(pose.x, pose.y, height)` in the table
+    /// frame pointing straight down (tool z axis = −z of the table) with its x axis at yaw
+    /// `pose.theta`: tool x = `(cos θ, sin θ, 0)`, tool y = `(sin θ, −cos θ, 0)`.
+    pub fn pusher_target(&self, pose: &Pose2, height: f64) -> Isometry3<f64> {
+        iso(
+            &down_rotation(pose.theta),
+            &Vector3::new(pose.x, pose.y, height),
+        )
+    }
+
+    /// The planar pusher pose of `q`: tool-tip `(x, y)` and the yaw of the tool x axis
+    /// (wrapped to (−π, π]); the inverse of [`ArmModel::pusher_target`].
+    pub fn pusher_pose(&self, q: &Joints) -> Pose2 {
+        let k = self.kin(q);
+        pusher_pose_of(&k)
+    }
+
+    /// Frame origins projected on the table, `[base, joint 1, …, joint 7, flange, tool tip]`
+    /// (for drawing the arm's shadow), metres in the table frame.
+    pub fn joint_points_xy(&self, q: &Joints) -> Vec<[f64; 2]> {
+        let k = self.kin(q);
+        k.p.iter().map(|p| [p.x, p.y]).collect()
+    }
+}
+
+/// Planar pusher pose from a kinematics pass.
+#[inline]
+pub(crate) fn pusher_pose_of(k: &Kin) -> Pose2 {
+    let p = k.tip_p();
+    Pose2::new(p.x, p.y, wrap_angle(down_yaw(k.tip_r())))
+}
+
+/// `√det(J Jᵀ)` via a Cholesky factorisation (0 when not positive definite).
+pub(crate) fn manipulability_of(j: &Matrix6x7<f64>) -> f64 {
+    let a: Matrix6<f64> = j * j.transpose();
+    match a.cholesky() {
+        Some(ch) => ch.l_dirty().diagonal().iter().product::<f64>().abs(),
+        None => 0.0,
+    }
+}
+
+/// Analytic manipulability gradient; `None` when J Jᵀ is not positive definite.
+///
+/// With `P = (J Jᵀ)⁻¹ J` (so `J⁺ = Pᵀ`), `∂w/∂q_k = w Σ_j ⟨P_j, ∂J_j/∂q_k⟩` and the columns
+/// of the kinematic Hessian are `∂J_j/∂q_k = [z_k × Jv_j; z_k × z_j]` for `k < j` and
+/// `[z_j × Jv_k; 0]` for `k ≥ j`. Triple products turn both sums into prefix/suffix sums:
+/// `∂w/∂q_k = w (⟨z_k, Σ_{j>k} (Jv_j × Pv_j + z_j × Pw_j)⟩ + ⟨Jv_k, Σ_{j≤k} Pv_j × z_j⟩)`.
+pub(crate) fn manipulability_gradient_of(k: &Kin) -> Option<Joints> {
+    let j = &k.j;
+    let a: Matrix6<f64> = j * j.transpose();
+    let ch = a.cholesky()?;
+    let w: f64 = ch.l_dirty().diagonal().iter().product::<f64>().abs();
+    let p = ch.solve(j);
+    let col = |m: &Matrix6x7<f64>, c: usize, r0: usize| -> Vector3<f64> {
+        Vector3::new(m[(r0, c)], m[(r0 + 1, c)], m[(r0 + 2, c)])
+    };
+    let mut jv = [Vector3::zeros(); N_JOINTS];
+    let mut z = [Vector3::zeros(); N_JOINTS];
+    let mut pv = [Vector3::zeros(); N_JOINTS];
+    let mut pw = [Vector3::zeros(); N_JOINTS];
+    for c in 0..N_JOINTS {
+        jv[c] = col(j, c, 0);
+        z[c] = col(j, c, 3);
+        pv[c] = col(&p, c, 0);
+        pw[c] = col(&p, c, 3);
+    }
+    // suffix sums S_k = Σ_{j>k} (Jv_j × Pv_j + z_j × Pw_j)
+    let mut suffix = [Vector3::zeros(); N_JOINTS];
+    let mut acc = Vector3::zeros();
+    for c in (0..N_JOINTS).rev() {
+        suffix[c] = acc;
+        acc += jv[c].cross(&pv[c]) + z[c].cross(&pw[c]);
+    }
+    let mut g = Joints::zeros();
+    let mut prefix = Vector3::zeros();
+    for c in 0..N_JOINTS {
+        prefix += pv[c].cross(&z[c]);
+        g[c] = w * (z[c].dot(&suffix[c]) + jv[c].dot(&prefix));
+    }
+    Some(g)
+}

@@ -1,0 +1,50 @@
+//! # corral-arm
+//!
+//! Kinematic model and controller of a 7-DoF Franka Emika Panda that executes pusher motions
+//! (paper 002, Sec. VI).
+//!
+//! * [`ArmModel`]: the Panda as data (modified DH table [`PANDA_DH`], limits
+//!   [`PANDA_LIMITS`], capsules [`PANDA_CAPSULES`]) with a cylindrical [`Tool`] at the
+//!   flange, placed on the table by a [`BasePose`]; forward kinematics
+//!   ([`ArmModel::frames`], [`ArmModel::fk`]), the geometric [`ArmModel::jacobian`],
+//!   manipulability and joint-limit cost with their gradients, self-collision distance,
+//!   the pusher pose conventions ([`ArmModel::pusher_target`], [`ArmModel::pusher_pose`]).
+//! * Eq. 8 ([`ArmModel::joint_velocity`]): `q̇ = J⁺ v + λ (I − J⁺J) ∇w` with
+//!   `∇w = w_m ∇m − w_l ∇H` ([`ControlParams`]).
+//! * [`ArmModel::ik`]: damped least squares with the same null-space term, deterministic
+//!   restarts ([`IkParams`]).
+//! * Monitors ([`ArmModel::check`], [`MonitorParams`], [`MonitorEvent`]): joint limits,
+//!   singularity (`√det(J Jᵀ)`), self-collision.
+//! * [`ArmTracker`]: what the executor calls every control tick.
+//!
+//! ## Frames and conventions
+//!
+//! Everything is in the **table frame** (corral's world frame, metres, radians; the table
+//! surface is z = 0, z up). The base sits at [`BasePose`] `(x, y, z)` turned by `yaw` about
+//! the vertical. The tool tip frame is the flange frame moved `tool.length` along the flange
+//! z axis. A planar pusher pose `(x, y, θ)` means the tip at `(x, y, height)` with the tool
+//! pointing straight down and the tool x axis at `(cos θ, sin θ, 0)`; at q = 0 the tool x axis
+//! is the base x axis, at [`PANDA_READY`] it is at yaw −π/4 relative to the base.
+//! Twists are `[v; ω]` of the tool tip in the table frame.
+#![warn(missing_docs)]
+
+mod collision;
+mod control;
+mod ik;
+mod kinematics;
+mod model;
+mod monitor;
+mod tracker;
+
+pub use control::ControlParams;
+pub use ik::{ArmError, IkParams};
+pub use kinematics::N_FRAMES;
+pub use model::{
+    checked_link_pair, panda_ready, rigid_body, ArmModel, BasePose, Capsule, DhRow, JointLimits,
+    Joints, Matrix6x7, Tool, FLANGE, N_JOINTS, PANDA_CAPSULES, PANDA_DH, PANDA_FLANGE,
+    PANDA_IGNORED_LINK_PAIRS, PANDA_LIMITS, PANDA_READY, TOOL,
+};
+pub use monitor::{MonitorEvent, MonitorParams};
+pub use tracker::{
+    default_base_for, ArmParams, ArmStats, ArmTracker, EventCounts, REACH_MAX, REACH_MIN,
+};
