@@ -71,10 +71,16 @@ fn main() {
             pct(0.5),
             pct(1.0)
         );
-        for f in fails.iter().take(4) {
+        for yaw in [0.0, FRAC_PI_2, PI, -FRAC_PI_2] {
+            let at: Vec<_> = fails.iter().filter(|f| f.3 == yaw).collect();
+            if at.is_empty() {
+                continue;
+            }
+            let near = at.iter().filter(|f| f.0 - base.x < 0.5).count();
+            let high = at.iter().filter(|f| f.2 > 0.05).count();
             println!(
-                "    e.g. ({:.2}, {:.2}) at {:.2} m, yaw {:.2}",
-                f.0, f.1, f.2, f.3
+                "    yaw {yaw:5.2}: {} unreachable ({near} nearer than 0.5 m to the base, {high} at transit height)",
+                at.len()
             );
         }
     }

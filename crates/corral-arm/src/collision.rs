@@ -67,38 +67,74 @@ impl ArmModel {
     }
 }
 
+/// A capsule in the table frame: frame index, segment ends, radius, and its bounding sphere
+/// (centre, radius including the capsule's).
+#[derive(Clone, Copy)]
+struct WorldCapsule {
+    link: usize,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    radius: f64,
+    centre: Vector3<f64>,
+    bound: f64,
+}
+
 /// Self-collision clearance from a kinematics pass.
 pub(crate) fn self_collision_of(m: &ArmModel, k: &Kin) -> (f64, (usize, usize)) {
-    // capsule ends in the table frame
-    let world: Vec<(usize, Vector3<f64>, Vector3<f64>, f64)> = m
-        .capsules
-        .iter()
-        .filter(|c| c.link < k.r.len())
-        .map(|c| {
-            let (r, p) = (&k.r[c.link], &k.p[c.link]);
-            (
-                c.link,
-                p + r * Vector3::from(c.a),
-                p + r * Vector3::from(c.b),
-                c.radius,
-            )
-        })
-        .collect();
+    // the capsules in the table frame, on the stack for the usual model size
+    const STACK: usize = 24;
+    let empty = WorldCapsule {
+        link: 0,
+        a: Vector3::zeros(),
+        b: Vector3::zeros(),
+        radius: 0.0,
+        centre: Vector3::zeros(),
+        bound: 0.0,
+    };
+    let to_world = |c: &crate::model::Capsule| {
+        let (r, p) = (&k.r[c.link], &k.p[c.link]);
+        let a = p + r * Vector3::from(c.a);
+        let b = p + r * Vector3::from(c.b);
+        WorldCapsule {
+            link: c.link,
+            a,
+            b,
+            radius: c.radius,
+            centre: (a + b) * 0.5,
+            bound: 0.5 * (b - a).norm() + c.radius,
+        }
+    };
+    let valid = m.capsules.iter().filter(|c| c.link < k.r.len());
+    if m.capsules.len() <= STACK {
+        let mut buf = [empty; STACK];
+        let mut n = 0;
+        for c in valid {
+            buf[n] = to_world(c);
+            n += 1;
+        }
+        closest_pair(&buf[..n])
+    } else {
+        let all: Vec<WorldCapsule> = valid.map(to_world).collect();
+        closest_pair(&all)
+    }
+}
+
+/// Smallest clearance over the checked pairs.
+fn closest_pair(all: &[WorldCapsule]) -> (f64, (usize, usize)) {
     let mut best = (f64::INFINITY, (0, 0));
-    for (i, ci) in world.iter().enumerate() {
-        for cj in &world[i + 1..] {
-            if !checked_link_pair(ci.0, cj.0) {
+    for (i, ci) in all.iter().enumerate() {
+        for cj in &all[i + 1..] {
+            if !checked_link_pair(ci.link, cj.link) {
                 continue;
             }
-            let d2 = segment_distance2(&ci.1, &ci.2, &cj.1, &cj.2);
-            // compare squared distances before the square root
-            let reach = best.0 + ci.3 + cj.3;
-            if reach > 0.0 && d2 >= reach * reach {
+            // bounding spheres first: skip pairs that cannot beat the best clearance so far
+            let lower = (ci.centre - cj.centre).norm() - ci.bound - cj.bound;
+            if lower >= best.0 {
                 continue;
             }
-            let d = d2.sqrt() - ci.3 - cj.3;
+            let d = segment_distance2(&ci.a, &ci.b, &cj.a, &cj.b).sqrt() - ci.radius - cj.radius;
             if d < best.0 {
-                best = (d, (ci.0.min(cj.0), ci.0.max(cj.0)));
+                best = (d, (ci.link.min(cj.link), ci.link.max(cj.link)));
             }
         }
     }

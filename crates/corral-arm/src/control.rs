@@ -9,19 +9,23 @@ use serde::{Deserialize, Serialize};
 /// Gains of the Eq. 8 controller and of the pose feedback that forms its Cartesian command.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ControlParams {
-    /// δ of the damped pseudo-inverse `J⁺ = Jᵀ(J Jᵀ + δ² I)⁻¹` (m or rad per unit of q).
-    /// Default 0.01: the smallest singular value of J over the table is ≈ 0.1–0.3, so the
-    /// damping changes the commanded twist by < 1 % there and only bites within a few
-    /// percent of a singularity, where the monitor stops the arm anyway.
+    /// δ of the damped pseudo-inverse `J⁺ = Jᵀ(J Jᵀ + δ² I)⁻¹` (same units as J).
+    /// Default 0.01: the smallest singular value of J over a 0.45 m table is 0.02–0.21
+    /// (median 0.14), so δ² = 1e-4 shortens the commanded twist by 0.5 % in the weakest
+    /// direction typically and by 16 % at the worst near-edge point (the pose feedback makes
+    /// up for it); it only dominates near a singularity, where the monitor stops the arm.
     pub damping: f64,
-    /// λ of Eq. 8 (1/s per unit gradient). Default 1.0: with the weights below the
-    /// null-space speed is 0.01–0.1 rad/s, slow next to pushing motions (≈ 0.1–0.3 rad/s).
+    /// λ of Eq. 8 (1/s per unit gradient). Default 1.0: at IK solutions over the table the
+    /// null-space speed is then 0.008 rad/s (median), at most 0.09 rad/s, small next to the
+    /// joint speeds of a push (≈ 0.1–0.3 rad/s) but growing fast near a joint limit.
     pub nullspace_gain: f64,
-    /// w_m: weight of the manipulability gradient in q̇_null. Default 1.0.
+    /// w_m: weight of the manipulability gradient in q̇_null. Default 1.0 (‖∇m‖ is
+    /// 0.03–0.12 over the table).
     pub manipulability_weight: f64,
     /// w_l: weight of the joint-limit cost gradient in q̇_null (subtracted: descend the
-    /// cost). Default 0.05: the cost's gradient is ≈ 0.02–0.5 over the table but grows like
-    /// 1/distance³ next to a limit, where it then dominates the manipulability term.
+    /// cost). Default 0.05: ‖∇H‖ is 0.3–0.8 over most of the table, so both terms weigh about
+    /// the same there (≈ 0.04 vs ≈ 0.05), while ∇H grows like 1/distance² towards a limit
+    /// (‖∇H‖ up to 42 at the table's edges) and then dominates.
     pub joint_limit_weight: f64,
     /// Position feedback gain (1/s) on top of the feed-forward velocity. Default 50: a time
     /// constant of 20 ms, stable for control periods up to 40 ms.

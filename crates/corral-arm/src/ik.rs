@@ -48,7 +48,7 @@ pub struct IkParams {
     pub tolerance_m: f64,
     /// Orientation tolerance (rad). Default 1e-3.
     pub tolerance_rad: f64,
-    /// Iterations per start. Default 100 (a reachable target converges in 5–30).
+    /// Iterations per start. Default 100.
     pub max_iterations: usize,
     /// Restarts after the seed, taken in order from a fixed list around
     /// [`crate::PANDA_READY`] turned towards the target (no randomness). Default 8.

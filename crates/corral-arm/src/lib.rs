@@ -25,7 +25,20 @@
 //! z axis. A planar pusher pose `(x, y, θ)` means the tip at `(x, y, height)` with the tool
 //! pointing straight down and the tool x axis at `(cos θ, sin θ, 0)`; at q = 0 the tool x axis
 //! is the base x axis, at [`PANDA_READY`] it is at yaw −π/4 relative to the base.
-//! Twists are `[v; ω]` of the tool tip in the table frame.
+//! Twists are `[v; ω]` of the tool tip in the table frame. Joint indices in events are
+//! 0-based (0 = joint 1); capsule/frame indices are those of [`ArmModel::frames`]
+//! (0 base, 1–7 links, [`FLANGE`] = 8 hand, [`TOOL`] = 9 tool).
+//!
+//! ## Measured
+//!
+//! * One [`ArmTracker::track`] control step (Eq. 8, integration, all three monitors):
+//!   ≈ 2.2–2.5 µs on the development VM (`cargo bench -p corral-arm`), i.e. ≈ 0.25 % of a
+//!   1 kHz control period.
+//! * Manipulability over a 0.45 m × 0.42 m table (tool down at 1 cm): 0.006–0.123, median
+//!   0.059; threshold 0.005 (see [`MonitorParams::manipulability_min`]).
+//! * Reach with the default tool pointing down: 0.27–0.80 m from the base axis; tables up
+//!   to ≈ 0.45 m × 0.45 m are fully reachable from [`default_base_for`].
+//! * A 10 cm push at 0.1 m/s at 1 kHz is followed within 0.1 mm.
 #![warn(missing_docs)]
 
 mod collision;

@@ -124,7 +124,7 @@ pub struct Tool {
 
 impl Default for Tool {
     /// 0.20 m × 0.01 m: pushing with the tip 1 cm above the table keeps the flange 21 cm up,
-    /// so the hand (8 cm below the flange at most) clears the table and objects by 13 cm.
+    /// so the hand (8.5 cm deep below the flange) stays 12.5 cm above the table.
     fn default() -> Self {
         Self {
             length: 0.20,
@@ -165,7 +165,9 @@ const fn cap(link: usize, a: [f64; 3], b: [f64; 3], radius: f64) -> Capsule {
 }
 
 /// Coarse capsule model of the Panda (base, links 1–7, hand), in the modified-DH (= URDF)
-/// link frames; sized from the link meshes of `franka_description` and slightly generous.
+/// link frames; sized after the Panda's link geometry, a few millimetres generous. With it
+/// the hand meets the forearm for q6 ≲ 0.3 (the real joint-6 stop is at −0.02) and a folded
+/// arm brings the hand or tool onto link 1 and the base.
 /// The hand is the Franka Hand (mounted −π/4 about the flange z axis, so its long side lies
 /// along the flange's (1, 1, 0) diagonal) without fingers. The tool capsule is added by
 /// [`ArmModel::set_tool`] from [`Tool`].

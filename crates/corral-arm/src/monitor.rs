@@ -9,11 +9,15 @@ use serde::{Deserialize, Serialize};
 /// Thresholds of the monitors.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MonitorParams {
-    /// Smallest acceptable manipulability `√det(J Jᵀ)`. Default 0.01. Measured with the
-    /// default tool pointing down at 1 cm over the table (base from [`crate::default_base_for`]):
-    /// 0.05–0.11 over a 0.6 m × 0.6 m table (median ≈ 0.09, ready pose 0.098); it drops below
-    /// 0.01 only within a few centimetres of full stretch (≈ 0.85 m from the shoulder axis)
-    /// or with the wrist aligned (q6 ≈ 0 or π) — see the crate docs for the survey.
+    /// Smallest acceptable manipulability `√det(J Jᵀ)`. Default 0.005.
+    ///
+    /// Measured (`examples/survey.rs`, default tool pointing down 1 cm over a 0.45 m ×
+    /// 0.42 m table, base from [`crate::default_base_for`]): IK solutions have 0.006–0.123,
+    /// 5th percentile 0.011, median 0.059 (ready pose 0.080). The lowest values are at the
+    /// near edge (≈ 0.29 m from the base axis, elbow folded to its limit; smallest singular
+    /// value still ≈ 0.1), the far reach drops from 0.04 at 0.80 m to < 0.005 at 0.81 m, and
+    /// the arm straight up (`[0, 0, 0, −0.1, 0, 1.5, 0]`, two singular values ≈ 0.04) has
+    /// 0.003. 0.005 passes the whole reachable table and stops genuine stretch-outs.
     pub manipulability_min: f64,
     /// Margin kept from each joint's position limit (rad). Default 0.02 (≈ 1.1°).
     pub joint_limit_margin: f64,
@@ -25,7 +29,7 @@ pub struct MonitorParams {
 impl Default for MonitorParams {
     fn default() -> Self {
         Self {
-            manipulability_min: 0.01,
+            manipulability_min: 0.005,
             joint_limit_margin: 0.02,
             self_collision_margin: 0.005,
         }

@@ -13,15 +13,17 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Inner radius (m, horizontal distance from the base axis) of the annulus the default
-/// pusher reaches pointing down at push and transit height: closer in, the elbow runs into
-/// its limit (q4 → −3.07) and the manipulability falls under 0.01.
-pub const REACH_MIN: f64 = 0.32;
-/// Outer radius (m) of that annulus: the tool tip reaches 0.80 m with the arm nearly
-/// stretched (manipulability ≈ 0.04); 1 cm is kept as margin.
-pub const REACH_MAX: f64 = 0.79;
+/// pusher reaches pointing down at push and transit height: IK from the ready pose succeeds
+/// from 0.265–0.285 m (depending on the direction) outwards; closer in the elbow runs into its
+/// limit (q4 → −3.07). 1–2 cm kept as margin.
+pub const REACH_MIN: f64 = 0.29;
+/// Outer radius (m) of that annulus: the tool tip reaches 0.79–0.805 m (push and transit
+/// height, all directions) before the arm stretches out; 1 cm kept as margin.
+pub const REACH_MAX: f64 = 0.78;
 
-/// A base pose behind the middle of the −x edge of a `width` (x) × `depth` (y) table
-/// centred at the origin, facing +x, mounted on the table plane: `(−width/2 − gap, 0, 0)`,
+/// A base pose behind the middle of the −x edge of a `width` (x extent) × `depth` (y
+/// extent) table centred at the origin — the order of a task file's `size = [x, y]` —
+/// facing +x, mounted on the table plane: `(−width/2 − gap, 0, 0)`,
 /// yaw 0.
 ///
 /// The gap puts the table inside the reachable annulus [`REACH_MIN`, `REACH_MAX`] with the
@@ -30,11 +32,21 @@ pub const REACH_MAX: f64 = 0.79;
 /// base housing). When the table is too large the near strip and the far corners lose
 /// equally.
 ///
-/// Measured with `examples/survey.rs` (IK on a 2 cm grid over the whole table, tool tip at 1
-/// cm and 10 cm, yaw 0, ±π/2, π; default tool and monitors): fully reachable up to
-/// 0.45 m × 0.45 m (e.g. 0.40 × 0.40, 0.45 × 0.42, 0.45 × 0.45, 0.40 × 0.60); a 0.514 × 0.45
-/// table misses ≈ 2 % of the grid, 0.6 × 0.43 ≈ 6 %, 0.6 × 0.6 ≈ 10 % (the Panda's reach
-/// with a vertical pusher, 0.32–0.80 m from the base axis, is narrower than such a table).
+/// Measured with `examples/survey.rs` (IK on a 2 cm grid over the whole table, tool tip at
+/// 1 cm and 10 cm, yaws 0, ±π/2, π; default tool, IK and monitors), share of grid poses
+/// unreachable:
+///
+/// | table (x × y, m) | base x (m) | unreachable |
+/// |---|---|---|
+/// | 0.40 × 0.40, 0.42 × 0.42, 0.45 × 0.42, 0.45 × 0.45, 0.40 × 0.60 | −0.52 … −0.505 | 0 (fully reachable) |
+/// | 0.50 × 0.50 | −0.514 | 0.1 % (the far corners at transit height) |
+/// | 0.514 × 0.45 | −0.518 | 0.5 % (far corners, two near-edge points) |
+/// | 0.59 × 0.43 | −0.520 | 7.7 % (near edge and far corners) |
+/// | 0.60 × 0.60 | −0.505 | 8.8 % |
+///
+/// So a table is fully reachable from the middle of one edge up to about 0.45 m × 0.45 m
+/// (or 0.40 m along x × 0.60 m along y); a 0.6 m table is not — the Panda's annulus with a
+/// vertical pusher (0.27–0.80 m) is only 0.53 m deep.
 pub fn default_base_for(width: f64, depth: f64) -> BasePose {
     let half_d = (0.5 * depth).min(REACH_MAX);
     let far = (REACH_MAX * REACH_MAX - half_d * half_d).sqrt();
