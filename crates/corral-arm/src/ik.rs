@@ -2,7 +2,7 @@
 //! and then from a fixed list of restarts around the ready pose.
 
 use crate::control::ControlParams;
-use crate::kinematics::{down_yaw, pose_error, rot_z};
+use crate::kinematics::{clamp_to, down_yaw, pose_error, rot_z};
 use crate::model::{panda_ready, ArmModel, Joints};
 use crate::monitor::{MonitorEvent, MonitorParams};
 use corral_core::math::wrap_angle;
@@ -141,15 +141,23 @@ impl ArmModel {
             joint_limit_weight: p.joint_limit_weight,
             ..ControlParams::default()
         };
-        let lo = self.lower().add_scalar(p.limit_margin);
-        let hi = self.upper().add_scalar(-p.limit_margin);
+        // the box the iterates stay in: `limit_margin` inside the limits (a margin larger
+        // than half a joint's range pins that joint to the middle)
+        let margin = if p.limit_margin >= 0.0 {
+            p.limit_margin
+        } else {
+            0.0
+        };
+        let mid = (self.lower() + self.upper()) * 0.5;
+        let lo = self.lower().add_scalar(margin).zip_map(&mid, f64::min);
+        let hi = self.upper().add_scalar(-margin).zip_map(&mid, f64::max);
         let mut best = (f64::INFINITY, f64::INFINITY);
         let mut last_event = None;
         let mut attempts = 0;
         let starts = std::iter::once(*seed).chain(self.restart_seeds(target, p.restarts));
         for start in starts {
             attempts += 1;
-            let mut q = start.zip_zip_map(&lo, &hi, |x, l, h| x.clamp(l, h));
+            let mut q = start.zip_zip_map(&lo, &hi, clamp_to);
             let mut converged = false;
             for _ in 0..p.max_iterations.max(1) {
                 let k = self.kin(&q);
@@ -177,7 +185,7 @@ impl ArmModel {
                 if n > p.max_step_rad {
                     dq *= p.max_step_rad / n;
                 }
-                q = (q + dq).zip_zip_map(&lo, &hi, |x, l, h| x.clamp(l, h));
+                q = (q + dq).zip_zip_map(&lo, &hi, clamp_to);
             }
             if converged {
                 match self.check(&q, monitor) {
@@ -217,7 +225,7 @@ impl ArmModel {
                 // turning joint 1 by a turns the tool yaw by +a, joint 7 by b turns it by −b
                 let want = wrap_angle(ready_yaw + q[0] - target_yaw);
                 q[6] = pick_branch(ready[6] + want + off[6], lo[6], hi[6]);
-                q.zip_zip_map(&lo, &hi, |x, l, h| x.clamp(l, h))
+                q.zip_zip_map(&lo, &hi, clamp_to)
             })
             .collect()
     }
@@ -228,5 +236,20 @@ fn pick_branch(x: f64, lo: f64, hi: f64) -> f64 {
     let mid = 0.5 * (lo + hi);
     let k = ((mid - x) / (2.0 * PI)).round();
     let y = x + 2.0 * PI * k;
-    y.clamp(lo, hi)
+    clamp_to(y, lo, hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pick_branch_prefers_the_middle_of_the_range() {
+        // joint 7: [−2.8973, 2.8973]
+        assert!((pick_branch(0.5, -2.8973, 2.8973) - 0.5).abs() < 1e-12);
+        assert!((pick_branch(0.5 + 2.0 * PI, -2.8973, 2.8973) - 0.5).abs() < 1e-12);
+        assert!((pick_branch(-3.5, -2.8973, 2.8973) - (2.0 * PI - 3.5)).abs() < 1e-12);
+        // inside the gap of a range shorter than 2π: clamped
+        assert_eq!(pick_branch(3.0, -2.8973, 2.8973), 2.8973);
+    }
 }

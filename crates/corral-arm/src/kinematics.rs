@@ -35,6 +35,13 @@ impl Kin {
     }
 }
 
+/// `x` limited to `[lo, hi]` without `f64::clamp`'s panic on `lo > hi` or NaN bounds
+/// (the upper bound wins then).
+#[inline]
+pub(crate) fn clamp_to(x: f64, lo: f64, hi: f64) -> f64 {
+    x.max(lo).min(hi)
+}
+
 /// Rotation about z by `a`.
 #[inline]
 pub(crate) fn rot_z(a: f64) -> Matrix3<f64> {
@@ -221,7 +228,7 @@ impl ArmModel {
             let (l, u) = (self.limits.lower[i], self.limits.upper[i]);
             let range = u - l;
             let eps = 1e-3 * range;
-            let x = q[i].clamp(l + eps, u - eps);
+            let x = clamp_to(q[i], l + eps, u - eps);
             let (du, dl) = (u - x, x - l);
             g[i] = range * range * (2.0 * x - u - l) / (4.0 * du * du * dl * dl);
         }
@@ -308,4 +315,42 @@ pub(crate) fn manipulability_gradient_of(k: &Kin) -> Option<Joints> {
         g[c] = w * (z[c].dot(&suffix[c]) + jv[c].dot(&prefix));
     }
     Some(g)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Unit;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn rot_log_inverts_the_exponential_including_near_pi() {
+        assert_eq!(rot_log(&Matrix3::identity()), Vector3::zeros());
+        let axes = [
+            Vector3::new(0.0, 0.0, 1.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.5, 0.8).normalize(),
+        ];
+        for axis in axes {
+            for angle in [1e-9, 0.3, 2.0, PI - 0.05, PI - 1e-7, PI] {
+                let r = Rotation3::from_axis_angle(&Unit::new_normalize(axis), angle);
+                let w = rot_log(r.matrix());
+                let back = Rotation3::new(w);
+                assert!(
+                    (back.matrix() - r.matrix()).amax() < 1e-9,
+                    "axis {axis} angle {angle}: {w}"
+                );
+                assert!((w.norm() - angle).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn down_yaw_inverts_down_rotation() {
+        for theta in [-3.0, -1.0, 0.0, 0.5, 2.0, 3.1] {
+            let r = down_rotation(theta);
+            assert!((r.determinant() - 1.0).abs() < 1e-12);
+            assert!((down_yaw(&r) - theta).abs() < 1e-12);
+        }
+    }
 }

@@ -59,5 +59,6 @@ pub use model::{
 };
 pub use monitor::{MonitorEvent, MonitorParams};
 pub use tracker::{
-    default_base_for, ArmParams, ArmStats, ArmTracker, EventCounts, REACH_MAX, REACH_MIN,
+    default_base_for, ArmParams, ArmStats, ArmTracker, EventCounts, MAX_TRACK_DT, REACH_MAX,
+    REACH_MIN,
 };

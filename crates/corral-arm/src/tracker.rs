@@ -59,6 +59,9 @@ pub fn default_base_for(width: f64, depth: f64) -> BasePose {
     }
 }
 
+/// Longest `dt` (s) one [`ArmTracker::track`] call accepts (a minute of control steps).
+pub const MAX_TRACK_DT: f64 = 60.0;
+
 /// Everything the tracker needs: where the robot stands, its tool, the controller, IK and
 /// monitor settings, and the heights of the pusher.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -73,7 +76,8 @@ pub struct ArmParams {
     pub ik: IkParams,
     /// Monitor thresholds.
     pub monitor: MonitorParams,
-    /// Control rate (Hz). Default 1000 (the Panda's FCI rate).
+    /// Control rate (Hz). Default 1000 (the Panda's FCI rate). Values outside (0, 100 kHz]
+    /// are replaced by 1000.
     pub rate_hz: f64,
     /// Tool-tip height above the table while pushing (m). Default 0.01.
     pub push_height: f64,
@@ -309,7 +313,8 @@ impl ArmTracker {
     /// to the configuration of [`Self::begin_push`] (or of the last `move_to`), the event is
     /// counted and returned. After the steps, a tool-tip error above
     /// [`ArmParams::max_tracking_error`] is reported as [`MonitorEvent::Unreachable`] the same
-    /// way. Returns the pusher pose reached.
+    /// way. Returns the pusher pose reached. A non-finite target, or `dt` negative, NaN or
+    /// above [`MAX_TRACK_DT`], is refused as [`MonitorEvent::Unreachable`] without moving.
     pub fn track(&mut self, target: &Pose2, dt: f64) -> Result<Pose2, MonitorEvent> {
         let t0 = Instant::now();
         let r = self.track_inner(target, dt);
@@ -318,13 +323,13 @@ impl ArmTracker {
     }
 
     fn track_inner(&mut self, target: &Pose2, dt: f64) -> Result<Pose2, MonitorEvent> {
-        if !(target.is_finite() && dt.is_finite() && dt >= 0.0) {
+        if !(target.is_finite() && (0.0..=MAX_TRACK_DT).contains(&dt)) {
             return Err(self.refuse(MonitorEvent::Unreachable));
         }
         if dt == 0.0 {
             return Ok(self.pusher_pose());
         }
-        let rate = if self.params.rate_hz.is_finite() && self.params.rate_hz > 0.0 {
+        let rate = if self.params.rate_hz > 0.0 && self.params.rate_hz <= 1e5 {
             self.params.rate_hz
         } else {
             1000.0
@@ -412,5 +417,54 @@ impl ArmTracker {
         let k = self.model.kin(&self.q);
         self.reference_r = *k.tip_r();
         self.reference_p = *k.tip_p();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_base_sits_behind_the_minus_x_edge() {
+        for (w, d) in [(0.3, 0.3), (0.45, 0.42), (0.6, 0.6), (1.5, 1.5)] {
+            let b = default_base_for(w, d);
+            let gap = -0.5 * w - b.x;
+            assert!(gap >= 0.2 - 1e-12, "{w} x {d}: gap {gap}");
+            assert_eq!((b.y, b.z, b.yaw), (0.0, 0.0, 0.0));
+        }
+        // a table that fits: near edge and far corners inside the annulus
+        let b = default_base_for(0.45, 0.42);
+        let near = -0.225 - b.x;
+        let far = ((0.225 - b.x).powi(2) + 0.21f64.powi(2)).sqrt();
+        assert!(near >= REACH_MIN && far <= REACH_MAX, "{near} {far}");
+        assert!(((near - REACH_MIN) - (REACH_MAX - far)).abs() < 0.02);
+    }
+
+    #[test]
+    fn event_counts_add_up() {
+        let mut c = EventCounts::default();
+        c.count(&MonitorEvent::Unreachable);
+        c.count(&MonitorEvent::Singularity {
+            manipulability: 0.0,
+        });
+        c.count(&MonitorEvent::JointLimit {
+            joint: 1,
+            value: 0.0,
+        });
+        c.count(&MonitorEvent::SelfCollision {
+            links: (0, 9),
+            distance: -0.1,
+        });
+        c.count(&MonitorEvent::Unreachable);
+        assert_eq!(
+            c,
+            EventCounts {
+                joint_limit: 1,
+                singularity: 1,
+                self_collision: 1,
+                unreachable: 2
+            }
+        );
+        assert_eq!(c.total(), 5);
     }
 }

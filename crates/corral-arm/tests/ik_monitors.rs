@@ -219,3 +219,28 @@ fn monitor_events_serialise() {
     assert_eq!(back, e);
     assert!(e.to_string().contains("self-collision"));
 }
+
+#[test]
+fn absurd_ik_parameters_do_not_panic() {
+    let m = ArmModel::panda(default_base_for(0.45, 0.42));
+    let t = m.pusher_target(&Pose2::new(0.0, 0.0, 0.0), 0.01);
+    for margin in [2.0, -1.0, f64::NAN] {
+        let p = IkParams {
+            limit_margin: margin,
+            ..IkParams::default()
+        };
+        let _ = m.ik(&t, &panda_ready(), &p);
+    }
+    let p = IkParams {
+        max_iterations: 0,
+        restarts: 100,
+        ..IkParams::default()
+    };
+    let _ = m.ik(&t, &panda_ready(), &p);
+    // inverted limits in the model data
+    let mut bad = m.clone();
+    bad.limits.lower[3] = 1.0;
+    bad.limits.upper[3] = -1.0;
+    let _ = bad.ik(&t, &panda_ready(), &IkParams::default());
+    let _ = bad.joint_limit_gradient(&panda_ready());
+}

@@ -238,3 +238,25 @@ fn stats_and_params_serialise() {
     let back: ArmParams = serde_json::from_str(&p).expect("params back");
     assert_eq!(&back, arm.params());
 }
+
+#[test]
+fn a_rotated_base_behind_another_edge_works_the_same() {
+    // the robot behind the −y edge of a 0.42 m table, facing +y
+    let b = default_base_for(0.42, 0.42);
+    let base = BasePose {
+        x: 0.0,
+        y: b.x,
+        z: 0.0,
+        yaw: std::f64::consts::FRAC_PI_2,
+    };
+    let mut arm = ArmTracker::new(ArmParams {
+        base,
+        ..ArmParams::default()
+    });
+    let (a, c) = (Pose2::new(0.05, -0.05, 1.0), Pose2::new(0.05, 0.05, 1.0));
+    lower_at(&mut arm, &a);
+    let (ep, ey) = follow(&mut arm, a, c, 0.1, 0.01);
+    assert!(ep < 1e-3 && ey < 1e-2, "{ep} {ey}");
+    let pts = arm.model().joint_points_xy(&arm.q());
+    assert_eq!(pts[0], [0.0, b.x]);
+}
