@@ -32,7 +32,7 @@
 //! ## Measured
 //!
 //! * One [`ArmTracker::track`] control step (Eq. 8, integration, all three monitors):
-//!   ≈ 2.2–2.5 µs on the development VM (`cargo bench -p corral-arm`), i.e. ≈ 0.25 % of a
+//!   ≈ 2.0–2.5 µs on the development VM (`cargo bench -p corral-arm`), i.e. ≈ 0.25 % of a
 //!   1 kHz control period.
 //! * Manipulability over a 0.45 m × 0.42 m table (tool down at 1 cm): 0.006–0.123, median
 //!   0.059; threshold 0.005 (see [`MonitorParams::manipulability_min`]).
