@@ -133,8 +133,15 @@ pub fn plan_frames(
 
 /// Writes a picture by extension: `.gif` animates the frames, `.svg`/`.png` show the last.
 pub fn write_picture(path: &Path, task: &Task, frames: &[Frame]) -> Result<()> {
+    // an arm's base stands off the table: the view takes in every point an arm reaches
+    let include = frames
+        .iter()
+        .filter_map(|f| f.arm.as_ref())
+        .flat_map(|a| a.points.iter().copied())
+        .collect();
     let opts = RenderOptions {
         title: Some(task.name.clone()),
+        include,
         ..RenderOptions::default()
     };
     let ext = path

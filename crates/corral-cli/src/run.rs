@@ -3,13 +3,13 @@
 use crate::render::write_picture;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use corral_core::math::Pose2;
 use corral_core::planner::PlanOutcome;
-use corral_core::scene::{Pusher, State};
+use corral_core::scene::Pusher;
 use corral_core::task::Task;
 use corral_exec::{run_closed_loop_recorded, MotionRecord, Run, RunObserver, RunSetup};
 use corral_plan::registry;
-use corral_viz::{Frame, PusherDraw, PusherShape};
+use corral_sim::WorldFrame;
+use corral_viz::{ArmDraw, Frame, PusherDraw, PusherShape};
 use serde_json::json;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -43,6 +43,11 @@ pub struct RunArgs {
     /// Print one JSON object instead of the human summary.
     #[arg(long)]
     pub json: bool,
+    /// The robot that executes the pushes: `floating` (the planners' floating pusher) or
+    /// `panda` (a 7-DoF Franka Emika Panda with null-space control and constraint monitors,
+    /// its base behind the table's −x edge; `--param robot.*` for the rest).
+    #[arg(long, value_parser = ["floating", "panda"])]
+    pub robot: Option<String>,
 }
 
 /// `corral demo`
@@ -82,7 +87,7 @@ impl RunObserver for Progress {
     }
 }
 
-fn to_frames(task: &Task, frames: &[(State, Pose2, bool)], max: usize) -> Vec<Frame> {
+fn to_frames(task: &Task, frames: &[WorldFrame], max: usize) -> Vec<Frame> {
     let shape = match task.pusher {
         Pusher::Disk { radius } => PusherShape::Disk { radius },
         Pusher::Fence { width, thickness } => PusherShape::Fence { width, thickness },
@@ -93,14 +98,17 @@ fn to_frames(task: &Task, frames: &[(State, Pose2, bool)], max: usize) -> Vec<Fr
         .iter()
         .enumerate()
         .filter(|(k, _)| k % stride == 0 || *k + 1 == frames.len())
-        .map(|(_, (s, p, lifted))| {
-            let mut f = Frame::new(s.clone());
+        .map(|(_, w)| {
+            let mut f = Frame::new(w.state.clone());
             f.pusher = Some(PusherDraw {
-                pose: *p,
+                pose: w.pusher,
                 shape,
-                lifted: *lifted,
+                lifted: w.lifted,
             });
-            let at = task.goal.report(task, s).objects_at_goal();
+            f.arm = w.arm.as_ref().map(|points| ArmDraw {
+                points: points.clone(),
+            });
+            let at = task.goal.report(task, &w.state).objects_at_goal();
             f.caption = format!("{}  {at}/{} at goal", task.name, task.len());
             f
         })
@@ -123,12 +131,17 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
     if !(budget_s.is_finite() && budget_s > 0.0) {
         bail!("--budget must be a positive number of seconds, got {budget_s}");
     }
-    // `world.*`, `strategy.*`, `push.*`, `exec.*`, `model.*` configure the run; the rest the planner
+    // `world.*`, `strategy.*`, `push.*`, `exec.*`, `model.*`, `robot.*` configure the run;
+    // the rest the planner
+    let mut overrides = a.params.clone();
+    if let Some(r) = &a.robot {
+        overrides.push(format!("robot.kind={r}"));
+    }
     let RunSetup {
         mut planner,
         params,
         planner_overrides,
-    } = RunSetup::new(&a.planner, &task, &a.params)?;
+    } = RunSetup::new(&a.planner, &task, &overrides)?;
     let mut progress = Progress {
         enabled: !quiet_progress && std::io::stderr().is_terminal(),
         motions: 0,
@@ -139,6 +152,9 @@ pub fn execute(a: &RunArgs, quiet_progress: bool) -> Result<(Task, Run, f64)> {
         .is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("gif")))
     {
         4
+    } else if a.render.is_some() {
+        // a picture of the end: the first and the last frame only
+        u32::MAX
     } else {
         0
     };
@@ -227,6 +243,23 @@ pub fn print_summary(
         "  model gap (Π vs Γ, mean end-position error of moved objects per motion): {:.1} mm",
         r.model_gap_m * 1e3
     );
+    if let Some(arm) = &r.arm {
+        let e = &arm.monitor_events;
+        println!(
+            "  arm ({}): joint path {:.2} rad; monitor events {} (joint limit {}, singularity {}, self-collision {}, unreachable {}), {} motions/pushes stopped; control {:.3} s ({:.1} % of the run's {:.1} s)",
+            arm.robot,
+            arm.joint_path_rad,
+            e.total(),
+            e.joint_limit,
+            e.singularity,
+            e.self_collision,
+            e.unreachable,
+            arm.stopped,
+            arm.control_time_s,
+            100.0 * arm.control_time_s / arm.run_wall_time_s.max(1e-9),
+            arm.run_wall_time_s
+        );
+    }
     if let Some(p) = render {
         println!("  animation written to {}", p.display());
     }
@@ -263,6 +296,7 @@ pub fn demo(d: DemoArgs) -> Result<()> {
         render: Some(d.out.clone()),
         trace: None,
         json: false,
+        robot: None,
     };
     eprintln!("corral demo: OCP plans object motions in the physics model, a pusher executes them in a world with different friction and noisy sensing, and it replans until the goal holds.");
     let (task, run, budget_s) = execute(&a, false)?;

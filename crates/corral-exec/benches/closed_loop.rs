@@ -4,7 +4,8 @@
 //! time (mean per task and per motion), robot time, travel and the model gap.
 //!
 //! Arguments: `--seeds N` (default 50), `--tasks a,b,c` (default the three Fig. 11 tasks),
-//! `--param name=value` (repeatable).
+//! `--param name=value` (repeatable; `--param robot.kind=panda` executes with the Panda arm
+//! and adds its joint path, monitor events and control-time share).
 
 use corral_core::task::Task;
 use corral_exec::{run_closed_loop, RunParams};
@@ -57,6 +58,9 @@ fn main() {
         let (mut ok, mut motions, mut pushes, mut plan, mut per, mut exec, mut travel, mut gap) =
             (0, vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
         let mut failures = Vec::new();
+        // with `--param robot.kind=panda`: joint path, monitor events, arm control time
+        let (mut joint, mut events, mut stopped, mut arm_s, mut run_s) =
+            (vec![], 0u64, 0u64, 0.0f64, 0.0f64);
         for seed in 0..seeds {
             let task = Task::load(name, Some(seed)).expect("task");
             let budget = task.budget_s.unwrap_or(30.0);
@@ -64,6 +68,13 @@ fn main() {
                 corral_plan::registry::create("ocp", &task, &params).expect("planner");
             let run = run_closed_loop(planner.as_mut(), &task, seed, budget, &run_params, &mut ());
             let r = &run.report;
+            if let Some(a) = &r.arm {
+                joint.push(a.joint_path_rad);
+                events += a.monitor_events.total() as u64;
+                stopped += a.stopped;
+                arm_s += a.control_time_s;
+                run_s += a.run_wall_time_s;
+            }
             plan.push(r.planning_time_s);
             gap.push(r.model_gap_m * 1e3);
             if r.success {
@@ -97,6 +108,14 @@ fn main() {
             mean(&gap),
             t0.elapsed().as_secs_f64()
         );
+        if !joint.is_empty() {
+            println!(
+                "    arm: joint path {:.1} ± {:.1} rad per run, {events} monitor events, {stopped} motions stopped, control {arm_s:.2} s of {run_s:.2} s run wall time ({:.1} %)",
+                mean(&joint),
+                std(&joint),
+                100.0 * arm_s / run_s.max(1e-9)
+            );
+        }
         for f in failures {
             println!("    failed {f}");
         }

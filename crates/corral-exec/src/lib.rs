@@ -27,8 +27,10 @@ use corral_core::task::Task;
 use corral_mdp::{follow_path_guarded, FollowEnd, FollowParams, Policy};
 use corral_plan::paths::{home_pose, transit_path, Blockers, TransitParams};
 use corral_push::{ClosedLoopPusher, PushCommand, PushParams, StrategyParams};
+use corral_arm::{default_base_for, ArmParams, ArmTracker, EventCounts};
 use corral_sim::{
-    ExecutionWorld, LowerError, ObjectCentricModel, PhysicsParams, RapierObjectModel, WorldParams,
+    ArmActuator, ExecutionWorld, LowerError, ObjectCentricModel, PhysicsParams,
+    RapierObjectModel, WorldFrame, WorldParams,
 };
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -120,6 +122,70 @@ impl PartialEq for PolicyHandle {
     }
 }
 
+/// What moves the pusher in Γ.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RobotKind {
+    /// The floating pusher the planners assume: it reaches every pose.
+    #[default]
+    Floating,
+    /// A 7-DoF Franka Emika Panda moves the pusher ([`corral_arm`]): inverse kinematics for
+    /// transits and push starts, Eq. 8's null-space control along pushes, and the joint-limit,
+    /// singularity and self-collision monitors at the control rate.
+    Panda,
+}
+
+impl RobotKind {
+    /// The name (`--robot`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RobotKind::Floating => "floating",
+            RobotKind::Panda => "panda",
+        }
+    }
+}
+
+/// The robot that executes in Γ (`robot.*` run parameters).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotParams {
+    /// `floating` (default) or `panda` (`--robot`).
+    pub kind: RobotKind,
+    /// Put the arm's base behind the middle of the table's −x edge, at the distance
+    /// [`corral_arm::default_base_for`] computes for the task's workspace (default); `false`
+    /// uses `arm.base`.
+    pub auto_base: bool,
+    /// The arm: base pose (table frame), tool, Eq. 8 gains, IK, monitor thresholds, control
+    /// rate and heights.
+    pub arm: ArmParams,
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        Self {
+            kind: RobotKind::Floating,
+            auto_base: true,
+            arm: ArmParams::default(),
+        }
+    }
+}
+
+impl RobotParams {
+    /// The arm's parameters for `task` (the base placed for its workspace with `auto_base`).
+    pub fn arm_for(&self, task: &Task) -> ArmParams {
+        let mut a = self.arm;
+        if self.auto_base {
+            let size = task.workspace.max - task.workspace.min;
+            let mut base = default_base_for(size.x, size.y);
+            // the table need not be centred at the origin
+            let c = (task.workspace.min + task.workspace.max) * 0.5;
+            base.x += c.x;
+            base.y += c.y;
+            a.base = base;
+        }
+        a
+    }
+}
+
 /// Everything a closed-loop run is configured by.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RunParams {
@@ -133,6 +199,9 @@ pub struct RunParams {
     pub exec: ExecParams,
     /// Π used to measure the model gap (should match the planner's).
     pub model: PhysicsParams,
+    /// The robot executing the pushes (floating pusher or Panda arm).
+    #[serde(default)]
+    pub robot: RobotParams,
     /// The pushing policy for policy pushes (set by [`RunSetup`] for the NRS family).
     #[serde(skip)]
     pub pushing_policy: Option<PolicyHandle>,
@@ -148,13 +217,19 @@ impl RunParams {
         for part in name.split('.') {
             slot = slot
                 .get_mut(part)
-                .ok_or_else(|| format!("unknown run parameter `{name}` (see docs/parameters.md: world.*, strategy.*, push.*, exec.*, model.*)"))?;
+                .ok_or_else(|| format!("unknown run parameter `{name}` (see docs/parameters.md: world.*, strategy.*, push.*, exec.*, model.*, robot.*)"))?;
         }
         if slot.is_object() && !value.trim_start().starts_with('{') {
             return Err(format!("`{name}` is a group; set one of its fields"));
         }
-        let parsed: serde_json::Value = serde_json::from_str(value)
-            .map_err(|_| format!("`{name}`: `{value}` is not a number, boolean or JSON value"))?;
+        // a bare word is a string (`robot.kind=panda`)
+        let parsed: serde_json::Value = serde_json::from_str(value).or_else(|_| {
+            if !value.is_empty() && value.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+                Ok(serde_json::Value::String(value.to_string()))
+            } else {
+                Err(format!("`{name}`: `{value}` is not a number, boolean or JSON value"))
+            }
+        })?;
         *slot = parsed;
         let mut updated: RunParams =
             serde_json::from_value(root).map_err(|e| format!("`{name}` = `{value}`: {e}"))?;
@@ -163,10 +238,10 @@ impl RunParams {
         Ok(())
     }
 
-    /// Whether a `name=value` override is for the run (world, strategy, push, exec, model)
-    /// rather than for the planner.
+    /// Whether a `name=value` override is for the run (world, strategy, push, exec, model,
+    /// robot) rather than for the planner.
     pub fn is_run_param(name: &str) -> bool {
-        ["world.", "strategy.", "push.", "exec.", "model."]
+        ["world.", "strategy.", "push.", "exec.", "model.", "robot."]
             .iter()
             .any(|p| name.starts_with(p))
     }
@@ -267,6 +342,9 @@ pub enum MotionEnd {
     Occluded,
     /// A waypoint was given up (no progress, push limit, or every push blocked).
     GaveUp,
+    /// The arm refused a push or a monitor stopped it (Sec. VI): it went back to the push's
+    /// start and the executor skips to the next object.
+    ArmStopped,
 }
 
 /// One robot push planned by a robot-centric planner and executed in Γ.
@@ -278,7 +356,8 @@ pub struct RobotPushRecord {
     pub push: RobotPush,
     /// Whether the pusher could be lowered at the start and pushed.
     pub executed: bool,
-    /// Why not, when it could not.
+    /// Why not, when it could not; or the arm's monitor event ([`LowerError::Arm`]) that
+    /// stopped an executed push on the way.
     pub blocked: Option<LowerError>,
     /// True arrangement before.
     pub before: State,
@@ -464,6 +543,28 @@ pub struct RunReport {
     /// 000's Table I counts successes by position and by rotation from these.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub goal_pose_errors: Vec<[f64; 2]>,
+    /// What the arm did, when an arm executed the run (`--robot panda`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arm: Option<ArmReport>,
+}
+
+/// The arm's part of a run's summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArmReport {
+    /// The robot (`panda`).
+    pub robot: String,
+    /// Joint-space path length (rad): Σ ‖Δq‖ over transits, pushes and returns.
+    pub joint_path_rad: f64,
+    /// Monitor events by kind (each stopped or refused one motion).
+    pub monitor_events: EventCounts,
+    /// Control steps run (at the arm's control rate).
+    pub control_steps: u64,
+    /// Wall time spent in the arm's control, IK and monitors (s).
+    pub control_time_s: f64,
+    /// Wall time of the whole run (s), for the share the arm costs.
+    pub run_wall_time_s: f64,
+    /// Motions and pushes the arm stopped or refused.
+    pub stopped: u64,
 }
 
 /// The summary `corral run --json` prints for a closed-loop run of planner `planner` on
@@ -476,7 +577,7 @@ pub fn run_summary_json(
     budget_s: f64,
     r: &RunReport,
 ) -> serde_json::Value {
-    serde_json::json!({
+    let mut out = serde_json::json!({
         "task": task.name, "planner": planner, "seed": seed, "budget_s": budget_s,
         "success": r.success, "observed_success": r.observed_success, "stop": r.stop,
         "motions": r.motions, "pushes": r.pushes, "robot_pushes": r.robot_pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
@@ -485,7 +586,28 @@ pub fn run_summary_json(
         "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m,
         "objects_at_goal": r.objects_at_goal, "objects": r.objects, "model_gap_m": r.model_gap_m, "cycles": r.cycles,
         "final_heuristic": r.final_heuristic,
-    })
+        "robot": r.arm.as_ref().map_or("floating", |a| a.robot.as_str()),
+    });
+    if let (Some(a), Some(obj)) = (&r.arm, out.as_object_mut()) {
+        obj.insert("joint_path_rad".into(), a.joint_path_rad.into());
+        obj.insert(
+            "monitor_events".into(),
+            serde_json::json!({
+                "joint_limit": a.monitor_events.joint_limit,
+                "singularity": a.monitor_events.singularity,
+                "self_collision": a.monitor_events.self_collision,
+                "unreachable": a.monitor_events.unreachable,
+                "total": a.monitor_events.total(),
+            }),
+        );
+        obj.insert("arm_stopped".into(), a.stopped.into());
+        obj.insert("arm_control_time_s".into(), a.control_time_s.into());
+        obj.insert(
+            "arm_control_share".into(),
+            (a.control_time_s / a.run_wall_time_s.max(1e-9)).into(),
+        );
+    }
+    out
 }
 
 /// A complete run: summary, per-cycle and per-motion records, and recorded frames.
@@ -499,9 +621,9 @@ pub struct Run {
     pub motions: Vec<MotionRecord>,
     /// Robot pushes planned by a robot-centric planner.
     pub robot_pushes: Vec<RobotPushRecord>,
-    /// Recorded frames (true arrangement, pusher pose, lifted), when requested.
+    /// Recorded frames, when requested.
     #[serde(skip)]
-    pub frames: Vec<(State, Pose2, bool)>,
+    pub frames: Vec<WorldFrame>,
 }
 
 /// Observer hooks of a run (no-op defaults; `()` observes nothing).
@@ -546,6 +668,12 @@ impl<'a> Executor<'a> {
     /// `start` instead of the task's initial one.
     pub fn new_from(task: &'a Task, start: &State, params: &RunParams, seed: u64) -> Self {
         let mut world = ExecutionWorld::new(task, start, params.world.clone(), seed);
+        if params.robot.kind == RobotKind::Panda {
+            world.set_actuator(Box::new(ArmActuator {
+                arm: ArmTracker::new(params.robot.arm_for(task)),
+                round: matches!(task.pusher, corral_core::scene::Pusher::Disk { .. }),
+            }));
+        }
         if task.transit == TransitMode::Planar {
             // the end-effector never lifts: it starts down at the robot's home pose
             let _ = world.place_lowered(home_pose(task));
@@ -727,8 +855,9 @@ impl<'a> Executor<'a> {
             &follow,
             &|p| corral_plan::paths::pusher_clear_of_obstacles(task, p),
         );
-        let placed = out.end == FollowEnd::Reached;
-        record(self, true, None, placed, out.ee_path, obs)
+        let stop = self.world.arm_stop().map(LowerError::Arm);
+        let placed = out.end == FollowEnd::Reached && stop.is_none();
+        record(self, true, stop, placed, out.ee_path, obs)
     }
 
     fn reached(&self, pose: &Pose2, wp: &Pose2, last: bool, symmetry: u32) -> bool {
@@ -819,10 +948,20 @@ impl<'a> Executor<'a> {
                         },
                     };
                     let Some(rec) = self.do_push(&cmd) else {
-                        end = MotionEnd::GaveUp;
+                        end = if self.world.arm_stop().is_some() {
+                            MotionEnd::ArmStopped
+                        } else {
+                            MotionEnd::GaveUp
+                        };
                         break 'waypoints;
                     };
                     pushes.push(rec);
+                    // Sec. VI: a monitor stopped the push; the arm is back at its start
+                    if self.world.arm_stop().is_some() {
+                        *obs = self.world.observe();
+                        end = MotionEnd::ArmStopped;
+                        break 'waypoints;
+                    }
                     let new_obs = self.world.observe();
                     self.strategy
                         .record(task, i, &cmd, &obs.poses[i], &new_obs.poses[i]);
@@ -877,16 +1016,19 @@ impl<'a> Executor<'a> {
         obs: &mut State,
     ) -> RobotPushRecord {
         let before = self.world.true_state();
-        let blocked = self.move_to(obs, push.start).err();
-        if blocked.is_none() {
+        let mut blocked = self.move_to(obs, push.start).err();
+        let executed = blocked.is_none();
+        if executed {
             self.world.push_path(&push.path);
+            // a monitor stopped it on the way (the arm went back to the start)
+            blocked = self.world.arm_stop().map(LowerError::Arm);
         }
         let actual = self.world.true_state();
         *obs = self.world.observe();
         RobotPushRecord {
             cycle,
             push: push.clone(),
-            executed: blocked.is_none(),
+            executed,
             blocked,
             model_gap_m: predicted.map(|p| model_gap(&before, p, &actual)),
             before,
@@ -1006,8 +1148,11 @@ pub fn execute_steps(
 ) -> bool {
     let task = ex.task;
     let mut changed = false;
+    // Sec. VI: after a monitor event the executor skips to the next object
+    let mut skipped: Vec<ObjectId> = Vec::new();
     for step in steps {
         match &step.step {
+            PlanStep::Motion(m) if skipped.contains(&m.object) => continue,
             PlanStep::Motion(m) => {
                 changed |= execute_recorded(
                     ex,
@@ -1019,6 +1164,13 @@ pub fn execute_steps(
                     &mut records.motions,
                     &mut records.at_goal_over_time,
                 );
+                if records
+                    .motions
+                    .last()
+                    .is_some_and(|r| r.end == MotionEnd::ArmStopped)
+                {
+                    skipped.push(m.object);
+                }
             }
             PlanStep::Push(_) | PlanStep::PolicyPush(_) => {
                 let rec = match &step.step {
@@ -1083,6 +1235,7 @@ pub fn run_closed_loop_recorded(
     observer: &mut dyn RunObserver,
     record_every: u32,
 ) -> Run {
+    let started = Instant::now();
     // the loop plans for and checks a slightly stricter goal than the task's (see goal_margin)
     let mut strict = task.clone();
     strict.goal = task.goal.tightened(params.exec.goal_margin);
@@ -1090,9 +1243,12 @@ pub fn run_closed_loop_recorded(
     let mut ex = Executor::new(task, params, seed);
     ex.world.record_every = record_every;
     if record_every > 0 {
-        ex.world
-            .frames
-            .push((ex.world.true_state(), ex.world.pusher_pose(), true));
+        ex.world.frames.push(WorldFrame {
+            state: ex.world.true_state(),
+            pusher: ex.world.pusher_pose(),
+            lifted: true,
+            arm: ex.world.arm_outline(),
+        });
     }
     let frames_per_look = ex.params.observation_frames;
     let mut obs = ex.world.observe_filtered(frames_per_look);
@@ -1241,7 +1397,27 @@ pub fn run_closed_loop_recorded(
             .first()
             .is_some_and(|c| c.status == PlanStatus::Exact),
         goal_pose_errors: goal_pose_errors(task, &truth),
+        arm: ex.world.arm_stats().map(|a| ArmReport {
+            robot: params.robot.kind.name().to_string(),
+            joint_path_rad: a.joint_path_rad,
+            monitor_events: a.events,
+            control_steps: a.control_steps,
+            control_time_s: a.control_time_s,
+            run_wall_time_s: started.elapsed().as_secs_f64(),
+            stopped: motions
+                .iter()
+                .filter(|m| m.end == MotionEnd::ArmStopped)
+                .count() as u64
+                + robot_pushes
+                    .iter()
+                    .filter(|p| matches!(p.blocked, Some(LowerError::Arm(_))))
+                    .count() as u64,
+        }),
     };
+    if record_every > 0 {
+        // the end as it is, whatever the stride
+        ex.world.push_frame();
+    }
     let frames = std::mem::take(&mut ex.world.frames);
     Run {
         report,

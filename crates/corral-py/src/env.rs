@@ -12,7 +12,7 @@ use corral_core::task::Task;
 use corral_exec::{execute_guard, execute_steps, Executor, RunParams, RunRecords, RunSetup};
 use corral_push::{check_start, ClosedLoopPusher, PushAction, PushCommand};
 use corral_sim::{ExecutionWorld, LowerError};
-use corral_viz::{Frame, PusherDraw, PusherShape, RenderOptions};
+use corral_viz::{ArmDraw, Frame, PusherDraw, PusherShape, RenderOptions};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -76,6 +76,7 @@ fn lower_error_message(e: LowerError) -> String {
             "the push start is outside the area the task lets the pusher reach".to_string()
         }
         LowerError::NoTransitPath => "no collision-free transit path to the push start".to_string(),
+        LowerError::Arm(e) => format!("the arm cannot execute the push: {e}"),
     }
 }
 
@@ -100,6 +101,14 @@ impl Inner {
         info.insert("push_travel_m".into(), json!(totals.push_travel_m));
         info.insert("transit_m".into(), json!(totals.transit_travel_m));
         info.insert("planning_time_s".into(), json!(ep.planning_s));
+        if let Some(a) = ep.world.arm_stats() {
+            info.insert("joint_path_rad".into(), json!(a.joint_path_rad));
+            info.insert("monitor_events".into(), json!(a.events.total()));
+            info.insert(
+                "arm_stop".into(),
+                json!(ep.world.arm_stop().map(|e| e.to_string())),
+            );
+        }
         StepOut {
             obs: ep.obs.clone(),
             pusher: ep.world.pusher_pose(),
@@ -320,7 +329,7 @@ impl Inner {
 
     fn render(&self, width: u32) -> (u32, u32, Vec<u8>) {
         let task = &self.task;
-        let opts = RenderOptions {
+        let mut opts = RenderOptions {
             width_px: width,
             ..RenderOptions::default()
         };
@@ -339,6 +348,10 @@ impl Inner {
             shape,
             lifted: ep.world.is_lifted(),
         });
+        if let Some(points) = ep.world.arm_outline() {
+            opts.include = points.clone();
+            f.arm = Some(ArmDraw { points });
+        }
         if let Some((i, start, d)) = ep.last_push {
             f.active = Some(i);
             f.path = vec![
@@ -414,7 +427,7 @@ fn out_to_py<'py>(py: Python<'py>, o: StepOut, full: bool) -> PyResult<Bound<'py
 impl EnvCore {
     /// See `corral.Env`.
     #[new]
-    #[pyo3(signature = (task, planner_in_loop = false, seed = 0, planner = "ocp".to_string(), params = Vec::new(), budget_s = None, max_steps = 200, max_push_distance = 0.1, success_reward = 1.0))]
+    #[pyo3(signature = (task, planner_in_loop = false, seed = 0, planner = "ocp".to_string(), params = Vec::new(), budget_s = None, max_steps = 200, max_push_distance = 0.1, success_reward = 1.0, robot = "floating".to_string()))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -427,7 +440,15 @@ impl EnvCore {
         max_steps: u64,
         max_push_distance: f64,
         success_reward: f64,
+        robot: String,
     ) -> PyResult<Self> {
+        if robot != "floating" && robot != "panda" {
+            return Err(PyValueError::new_err(format!(
+                "robot must be \"floating\" or \"panda\", got {robot:?}"
+            )));
+        }
+        let mut params = params;
+        params.push(format!("robot.kind={robot}"));
         if !(max_push_distance.is_finite() && max_push_distance > 0.0) {
             return Err(PyValueError::new_err(format!(
                 "max_push_distance must be a positive number of metres, got {max_push_distance}"
@@ -460,7 +481,7 @@ impl EnvCore {
                             let (k, v) = split_param(o).map_err(planner_error)?;
                             if !RunParams::is_run_param(k) {
                                 return Err(planner_error(format!(
-                                    "`{k}` is a planner parameter, and this environment has no planner (pass planner_in_loop=True); run parameters are world.*, strategy.*, push.*, exec.*, model.*"
+                                    "`{k}` is a planner parameter, and this environment has no planner (pass planner_in_loop=True); run parameters are world.*, strategy.*, push.*, exec.*, model.*, robot.*"
                                 )));
                             }
                             p.set(k, v).map_err(planner_error)?;

@@ -145,3 +145,20 @@ def test_gymnasium_make():
     assert truncated
     assert env.render().ndim == 3
     env.close()
+
+
+def test_panda_executes_pushes_and_draws_the_arm():
+    env = corral.Env("test/sort-4", seed=0, robot="panda")
+    obs, info = env.reset(seed=0)
+    before = info["true_poses"][0].copy()
+    obs, reward, terminated, truncated, info = env.step(centred_push(obs, 0, 0.0))
+    assert info["executed"] and info["blocked"] is None
+    assert info["true_poses"][0][0] - before[0] > 0.005
+    assert info["joint_path_rad"] > 0.0 and info["monitor_events"] == 0
+    # the arm's base stands off the table (-x): the view takes it in, so the same width
+    # shows more and the picture is less tall than the floating pusher's
+    floating = corral.Env("test/sort-4", seed=0)
+    floating.reset(seed=0)
+    assert env.render().shape[0] < floating.render().shape[0]
+    with pytest.raises(ValueError, match="robot"):
+        corral.Env("test/sort-4", robot="kuka")

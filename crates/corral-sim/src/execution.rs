@@ -13,7 +13,9 @@ use crate::world::{
     apply_table_friction, empty_world, insert_object, object_templates, obstacle_shapes,
     read_poses, to_pose, BodyTemplate,
 };
+use crate::actuator::PusherActuator;
 use crate::TABLE_GRAVITY;
+use corral_arm::{ArmStats, MonitorEvent};
 use corral_core::math::{wrap_angle, Pose2, Vec2};
 use corral_core::rng::{stream, Rng, Stream};
 use corral_core::scene::{Pusher, State};
@@ -121,6 +123,22 @@ pub enum LowerError {
     /// The pusher stays on the table (planar transit) and no collision-free path leads to
     /// the pose.
     NoTransitPath,
+    /// The arm cannot get the pusher there, or stopped on the way (a monitor event).
+    Arm(MonitorEvent),
+}
+
+/// One recorded picture of an episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldFrame {
+    /// The true arrangement.
+    pub state: State,
+    /// The pusher's pose.
+    pub pusher: Pose2,
+    /// Whether the pusher is lifted.
+    pub lifted: bool,
+    /// The arm's joint origins projected on the table (base first), when an arm moves the
+    /// pusher.
+    pub arm: Option<Vec<Vec2>>,
 }
 
 /// Running totals of an episode.
@@ -164,8 +182,10 @@ pub struct ExecutionWorld {
     task: Task,
     /// Record the true arrangement and pusher every this many steps (0 = off).
     pub record_every: u32,
-    /// Recorded (arrangement, pusher pose, lifted) frames.
-    pub frames: Vec<(State, Pose2, bool)>,
+    /// Recorded frames.
+    pub frames: Vec<WorldFrame>,
+    actuator: Box<dyn PusherActuator>,
+    arm_stop: Option<MonitorEvent>,
 }
 
 impl ExecutionWorld {
@@ -226,7 +246,59 @@ impl ExecutionWorld {
             task: task.clone(),
             record_every: 0,
             frames: Vec::new(),
+            actuator: Box::new(()),
+            arm_stop: None,
         }
+    }
+
+    /// Lets `actuator` execute the pusher's motions from now on (the default is `()`, the
+    /// floating pusher). With an arm, a motion the arm refuses or stops is not executed
+    /// (see [`Self::arm_stop`]).
+    pub fn set_actuator(&mut self, actuator: Box<dyn PusherActuator>) {
+        self.actuator = actuator;
+        self.arm_stop = None;
+    }
+
+    /// The monitor event that stopped or refused the last pusher motion, if any: the arm is
+    /// back in the configuration of the push's start and the pusher lifted there. Cleared by
+    /// the next transit the arm executes ([`Self::transit_to`], [`Self::place_lowered`]);
+    /// until then [`Self::lower`] refuses.
+    pub fn arm_stop(&self) -> Option<MonitorEvent> {
+        self.arm_stop
+    }
+
+    /// The arm's counters (`None` for the floating pusher).
+    pub fn arm_stats(&self) -> Option<ArmStats> {
+        self.actuator.arm_stats()
+    }
+
+    /// The arm's joint origins projected on the table, base first (`None` for the floating
+    /// pusher).
+    pub fn arm_outline(&self) -> Option<Vec<Vec2>> {
+        self.actuator.outline()
+    }
+
+    /// Stops the motion under way on a monitor event: the arm went back to the push's start,
+    /// so the pusher is lifted and taken there.
+    fn stop_on(&mut self, e: MonitorEvent) {
+        self.arm_stop = Some(e);
+        if !self.lifted {
+            self.lifted = true;
+            if let Some(c) = self.world.colliders.get_mut(self.pusher_collider) {
+                c.set_enabled(false);
+            }
+            self.totals.time_s += self.params.lift_time;
+        }
+        if let Some(back) = self.actuator.pose() {
+            let d = self.pusher_pose.position().dist(back.position());
+            self.totals.transit_travel_m += d;
+            self.totals.time_s += d / self.params.transit_speed;
+            self.pusher_pose = Pose2::from_parts(back.position(), back.theta);
+            if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
+                b.set_position(to_pose(&self.pusher_pose), true);
+            }
+        }
+        self.settle();
     }
 
     /// The parameters.
@@ -301,14 +373,26 @@ impl ExecutionWorld {
 
     fn record(&mut self) {
         if self.record_every > 0 && self.totals.steps.is_multiple_of(self.record_every as u64) {
-            self.frames
-                .push((self.true_state(), self.pusher_pose, self.lifted));
+            self.push_frame();
         }
     }
 
+    /// Records a frame now (as the recording every `record_every` steps does).
+    pub fn push_frame(&mut self) {
+        let f = WorldFrame {
+            state: self.true_state(),
+            pusher: self.pusher_pose,
+            lifted: self.lifted,
+            arm: self.actuator.outline(),
+        };
+        self.frames.push(f);
+    }
+
     /// Lifts the pusher (if down) and moves it above the table in a straight line to `pose`.
-    /// Returns the transit length (m).
+    /// Returns the transit length (m). An arm that cannot get there leaves the pusher lifted
+    /// where it was (0 m) and sets [`Self::arm_stop`].
     pub fn transit_to(&mut self, pose: Pose2) -> f64 {
+        let arm = self.actuator.transit(&pose);
         if !self.lifted {
             self.lifted = true;
             if let Some(c) = self.world.colliders.get_mut(self.pusher_collider) {
@@ -316,6 +400,11 @@ impl ExecutionWorld {
             }
             self.totals.time_s += self.params.lift_time;
         }
+        if let Err(e) = arm {
+            self.arm_stop = Some(e);
+            return 0.0;
+        }
+        self.arm_stop = None;
         let d = self.pusher_pose.position().dist(pose.position());
         self.totals.transit_travel_m += d;
         self.totals.time_s += d / self.params.transit_speed;
@@ -324,8 +413,7 @@ impl ExecutionWorld {
             b.set_position(to_pose(&pose), true);
         }
         if self.record_every > 0 {
-            self.frames
-                .push((self.true_state(), self.pusher_pose, true));
+            self.push_frame();
         }
         d
     }
@@ -338,6 +426,7 @@ impl ExecutionWorld {
         if !pose.is_finite() {
             return Err(LowerError::OffTable);
         }
+        self.arm_stop = None;
         if !self.lifted {
             self.lifted = true;
             if let Some(c) = self.world.colliders.get_mut(self.pusher_collider) {
@@ -411,6 +500,13 @@ impl ExecutionWorld {
                 return Err(LowerError::Obstacle(k));
             }
         }
+        if let Some(e) = self.arm_stop {
+            return Err(LowerError::Arm(e));
+        }
+        if let Err(e) = self.actuator.lower(&self.pusher_pose) {
+            self.arm_stop = Some(e);
+            return Err(LowerError::Arm(e));
+        }
         self.lifted = false;
         if let Some(c) = self.world.colliders.get_mut(self.pusher_collider) {
             c.set_enabled(true);
@@ -467,17 +563,30 @@ impl ExecutionWorld {
         }
         let n = ((duration / self.params.dt).ceil() as u64).max(1);
         let dt = duration / n as f64;
-        for _ in 0..n {
-            let next = Pose2::from_parts(
-                self.pusher_pose.position() + v * dt,
-                wrap_angle(self.pusher_pose.theta + omega * dt),
+        let mut done = n;
+        // the command integrates on its own: an arm's small tracking errors must not add up
+        // into the next step's command (for the floating pusher command and pose agree)
+        let mut cmd = self.pusher_pose;
+        for k in 0..n {
+            cmd = Pose2::from_parts(
+                cmd.position() + v * dt,
+                wrap_angle(cmd.theta + omega * dt),
             );
+            let next = match self.actuator.step(&cmd, dt) {
+                Ok(p) => p,
+                Err(e) => {
+                    done = k;
+                    self.stop_on(e);
+                    break;
+                }
+            };
             if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
                 b.set_next_kinematic_position(to_pose(&next));
             }
             self.pusher_pose = next;
             self.step();
         }
+        let duration = duration * done as f64 / n as f64;
         let len = v.norm() * duration;
         match travel {
             Travel::Push => self.totals.push_travel_m += len,

@@ -11,6 +11,8 @@
 //!   same physics with the task's pusher as the actuator; an action is a robot push.
 //! * [`ExecutionWorld`] — the execution world Γ: a pusher moved by velocity commands, with
 //!   per-episode randomised friction and mass and noisy observations.
+//! * [`PusherActuator`] — what moves Γ's pusher: `()` the floating pusher, [`ArmActuator`] a
+//!   Panda arm whose monitors can stop a push (issue 8).
 //!
 //! Branching is exact: every rollout builds a fresh rapier world from the stored
 //! [`State`](corral_core::State) (poses only; objects are at rest between motions), so no
@@ -18,12 +20,15 @@
 //! gives a bit-identical output.
 #![warn(missing_docs)]
 
+mod actuator;
 mod execution;
 mod robot;
 mod world;
 
+pub use actuator::{ArmActuator, PusherActuator};
 pub use execution::{
-    DrawnMaterial, ExecutionWorld, LowerError, Span, WorldParams, WorldTotals, PUSH_ANGULAR_SPEED,
+    DrawnMaterial, ExecutionWorld, LowerError, Span, WorldFrame, WorldParams, WorldTotals,
+    PUSH_ANGULAR_SPEED,
 };
 
 pub use robot::{PushEnd, PushRollout, RapierPushModel, RobotCentricModel};

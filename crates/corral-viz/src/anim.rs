@@ -78,8 +78,9 @@ impl Palette {
 
     /// Builds the palette from the scheme's colours, the task's class colours, blends
     /// between colours that meet at anti-aliased edges, a grey ramp, and the most frequent
-    /// remaining colours of a few sample pictures.
-    pub(crate) fn build(task: &Task, samples: &[Vec<u8>]) -> Palette {
+    /// remaining colours of a few sample pictures. With `arm`, also the colours of the
+    /// translucent arm over the table, the band and the background.
+    pub(crate) fn build(task: &Task, samples: &[Vec<u8>], arm: bool) -> Palette {
         let mut list: Vec<[u8; 3]> = Vec::with_capacity(256);
         fn push(c: [u8; 3], list: &mut Vec<[u8; 3]>) {
             if list.len() < 256 && !list.contains(&c) {
@@ -149,6 +150,16 @@ impl Palette {
         for g in 0..16u32 {
             let v = (g * 255 / 15) as u8;
             push([v, v, v], &mut list);
+        }
+        if arm {
+            let a = colors::ARM_ALPHA as f64;
+            // one layer (links, base), two layers (a joint over a link)
+            for t in [a, 1.0 - (1.0 - a) * (1.0 - a)] {
+                for under in [colors::TABLE, colors::BAND, colors::BACKGROUND] {
+                    push(rgb(under.blend(colors::ARM, t)), &mut list);
+                }
+            }
+            push(rgb(colors::ARM_EDGE), &mut list);
         }
         let mut pal = Palette {
             colors: list,
@@ -264,7 +275,8 @@ pub(crate) fn write<W: Write>(
     let mut idx: Vec<usize> = vec![0, n / 4, n / 2, (3 * n) / 4, n - 1];
     idx.dedup();
     let samples: Vec<Vec<u8>> = idx.iter().map(|&i| render(&frames[i]).take()).collect();
-    let mut palette = Palette::build(task, &samples);
+    let has_arm = frames.iter().any(|f| f.arm.is_some());
+    let mut palette = Palette::build(task, &samples, has_arm);
     drop(samples);
 
     let mut enc = gif::Encoder::new(out, gw, gh, &palette.flat())?;
@@ -330,7 +342,7 @@ mod tests {
     #[test]
     fn palette_is_small_and_exact_on_class_colors() {
         let task = Task::load("test/sort-4", Some(0)).expect("catalog task");
-        let mut p = Palette::build(&task, &[]);
+        let mut p = Palette::build(&task, &[], false);
         assert!(p.colors.len() <= 256 && p.colors.len() > 20);
         let red = rgb(class_color(&task, 0));
         let i = p.index(red) as usize;

@@ -7,8 +7,8 @@
 //! the hatched out-of-bounds band, obstacles, goal regions and goal poses (with
 //! [`RenderOptions::show_goals`]), the objects filled with their class colour and labelled
 //! with their ids (with [`RenderOptions::show_ids`]), a check-mark badge on objects that
-//! are at their goal, the highlighted active object, the pusher, the path being followed,
-//! and a title and caption line.
+//! are at their goal, the highlighted active object, the robot arm's projection (see
+//! [`ArmDraw`]), the pusher, the path being followed, and a title and caption line.
 //!
 //! ```
 //! use corral_core::task::Task;
@@ -41,7 +41,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Picture options.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RenderOptions {
     /// Picture width in pixels (clamped to 32–8192). The height follows the workspace's
     /// aspect ratio, plus a line for the title and one for the caption when present.
@@ -52,6 +52,12 @@ pub struct RenderOptions {
     pub show_goals: bool,
     /// Title line above the table.
     pub title: Option<String>,
+    /// Extra world points (m) the view must contain besides the workspace, e.g. a robot's
+    /// base standing off the table. Each is padded by 4 cm so that a marker drawn there is
+    /// not cut off; non-finite points are ignored. Empty (the default): the view is the
+    /// workspace. GIFs use one view for all frames, so list here every off-table point
+    /// that any frame should show (see [`Frame::arm`]).
+    pub include: Vec<Vec2>,
 }
 
 impl Default for RenderOptions {
@@ -61,6 +67,7 @@ impl Default for RenderOptions {
             show_ids: true,
             show_goals: true,
             title: None,
+            include: Vec::new(),
         }
     }
 }
@@ -90,6 +97,18 @@ pub enum PusherShape {
     },
 }
 
+/// A robot arm seen from above: its joint origins projected on the table.
+///
+/// Drawn as a translucent dark-grey band about 5 cm wide through `points`, with a small
+/// circle at each joint and a disk of 6 cm radius at the base. Parts outside the picture
+/// are clipped; use [`RenderOptions::include`] to keep an off-table base in view.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmDraw {
+    /// The arm's joint origins projected on the table, world coordinates in metres, base
+    /// first, tool tip last. Non-finite points are skipped.
+    pub points: Vec<Vec2>,
+}
+
 /// The pusher of a frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PusherDraw {
@@ -110,6 +129,9 @@ pub struct Frame {
     pub active: Option<usize>,
     /// The pusher, if shown.
     pub pusher: Option<PusherDraw>,
+    /// The arm carrying the pusher, if shown; drawn above the objects and below the
+    /// pusher and the path.
+    pub arm: Option<ArmDraw>,
     /// Trajectory being followed (world coordinates), drawn as a dashed line.
     pub path: Vec<Vec2>,
     /// Caption line below the table (empty: none).
@@ -123,6 +145,7 @@ impl Frame {
             state,
             active: None,
             pusher: None,
+            arm: None,
             path: Vec::new(),
             caption: String::new(),
         }

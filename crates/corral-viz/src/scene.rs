@@ -85,6 +85,11 @@ pub(crate) mod colors {
     pub const REGION_ALPHA: f32 = 0.18;
     /// Opacity of a lifted pusher.
     pub const LIFTED_ALPHA: f32 = 0.35;
+    /// The robot arm (drawn translucent).
+    pub const ARM: Rgba = Rgba::rgb(0x3c, 0x3c, 0x3c);
+    pub const ARM_EDGE: Rgba = Rgba::rgb(0x26, 0x26, 0x26);
+    /// Opacity of the arm's links, joints and base.
+    pub const ARM_ALPHA: f32 = 0.35;
 }
 
 /// Display colour of a class (grey for an unknown class index).
@@ -115,7 +120,10 @@ pub(crate) struct Layout {
     pub x0: f64,
     /// Pixel y of `max.y` (world y up, pixel y down).
     pub y0: f64,
+    /// Lower-left corner of the view (world): the workspace's, or lower where
+    /// [`RenderOptions::include`] points lie beyond it.
     pub min: Vec2,
+    /// Upper-right corner of the view (world).
     pub max: Vec2,
     pub margin: f64,
     /// Scale of the bitmap font for title and caption (glyph cell 6k × 7k px).
@@ -128,6 +136,15 @@ pub(crate) struct Layout {
     pub caption_y: Option<f64>,
 }
 
+/// Margin (m) kept around each [`RenderOptions::include`] point: an arm's base disk and
+/// its outline fit inside.
+pub(crate) const INCLUDE_PAD: f64 = ARM_BASE_RADIUS + 0.01;
+
+/// Width (m) of the band drawn along an arm's links.
+pub(crate) const ARM_WIDTH: f64 = 0.05;
+/// Radius (m) of the disk drawn at an arm's base.
+pub(crate) const ARM_BASE_RADIUS: f64 = 0.06;
+
 /// Smallest and largest accepted picture widths (px).
 pub(crate) const MIN_WIDTH: u32 = 32;
 pub(crate) const MAX_WIDTH: u32 = 8192;
@@ -136,8 +153,13 @@ impl Layout {
     pub fn new(task: &Task, opts: &RenderOptions, has_caption: bool) -> Layout {
         let w = opts.width_px.clamp(MIN_WIDTH, MAX_WIDTH);
         let wf = w as f64;
-        let min = task.workspace.min;
-        let max = task.workspace.max;
+        // The view: the workspace, grown to contain the padded `include` points.
+        let mut min = task.workspace.min;
+        let mut max = task.workspace.max;
+        for p in opts.include.iter().filter(|p| p.is_finite()) {
+            min = Vec2::new(min.x.min(p.x - INCLUDE_PAD), min.y.min(p.y - INCLUDE_PAD));
+            max = Vec2::new(max.x.max(p.x + INCLUDE_PAD), max.y.max(p.y + INCLUDE_PAD));
+        }
         let ww = (max.x - min.x).abs().max(1e-9);
         let wh = (max.y - min.y).abs().max(1e-9);
         let margin = (wf / 40.0).round().max(4.0);
@@ -607,6 +629,11 @@ pub(crate) fn build(task: &Task, frame: &Frame, opts: &RenderOptions, lay: &Layo
     }
     items.extend(labels);
 
+    // --- the arm's projection, above the objects, below the path and the pusher
+    if let Some(arm) = &frame.arm {
+        items.extend(arm_items(arm, lay));
+    }
+
     // --- path being followed
     let pts: Vec<(f64, f64)> = frame
         .path
@@ -709,6 +736,69 @@ pub(crate) fn build(task: &Task, frame: &Frame, opts: &RenderOptions, lay: &Layo
             });
         }
     }
+    items
+}
+
+/// The display items of an arm: one SVG group `class="arm"` with the links (a wide
+/// translucent polyline), the joints (small rings) and the base (a disk).
+fn arm_items(arm: &crate::ArmDraw, lay: &Layout) -> Vec<Item> {
+    let lw = lay.lw;
+    let base = arm
+        .points
+        .first()
+        .filter(|p| p.is_finite())
+        .map(|p| lay.px(*p));
+    let pts: Vec<(f64, f64)> = arm
+        .points
+        .iter()
+        .filter(|p| p.is_finite())
+        .map(|p| lay.px(*p))
+        .collect();
+    if pts.is_empty() {
+        return Vec::new();
+    }
+    let width = (ARM_WIDTH * lay.scale).max(2.0);
+    let fill = colors::ARM.with_alpha(colors::ARM_ALPHA);
+    let mut items = vec![Item::Begin("class=\"arm\"".to_string())];
+    if pts.len() >= 2 {
+        items.push(Item::Shape {
+            class: Some("arm-links"),
+            geoms: vec![Geom::Poly {
+                pts: pts.clone(),
+                closed: false,
+            }],
+            style: Style::stroke(fill, width),
+        });
+    }
+    // Joints: one ring per distinct point (vertical links project onto their joint; the
+    // base has its own disk). One shape, so overlapping rings do not darken each other.
+    let mut joints: Vec<(f64, f64)> = Vec::new();
+    for &p in &pts {
+        let near = |q: &(f64, f64)| (q.0 - p.0).hypot(q.1 - p.1) < 1.0;
+        if base.as_ref().is_some_and(near) || joints.iter().any(near) {
+            continue;
+        }
+        joints.push(p);
+    }
+    if !joints.is_empty() {
+        let r = 0.6 * width;
+        items.push(Item::Shape {
+            class: Some("arm-joint"),
+            geoms: joints.iter().map(|&c| Geom::Circle { c, r }).collect(),
+            style: Style::both(fill, colors::ARM_EDGE.with_alpha(0.6), 1.0 * lw),
+        });
+    }
+    if let Some(c) = base {
+        items.push(Item::Shape {
+            class: Some("arm-base"),
+            geoms: vec![Geom::Circle {
+                c,
+                r: (ARM_BASE_RADIUS * lay.scale).max(3.0),
+            }],
+            style: Style::both(fill, colors::ARM_EDGE.with_alpha(0.8), 1.2 * lw),
+        });
+    }
+    items.push(Item::End);
     items
 }
 

@@ -432,3 +432,204 @@ fn band_is_hatched() {
     assert!(svg.contains("class=\"out-of-bounds\""));
     assert!(svg.contains("class=\"out-of-bounds-hatch\""));
 }
+
+/// A Panda-like arm standing 15 cm off the table's left edge, reaching to `tip`.
+fn arm_to(task: &Task, tip: Vec2) -> ArmDraw {
+    let base = Vec2::new(task.workspace.min.x - 0.15, 0.0);
+    ArmDraw {
+        points: vec![
+            base,
+            base, // a vertical link projects onto its joint
+            Vec2::new(base.x + 0.12, 0.02),
+            Vec2::new(base.x + 0.25, -0.03),
+            tip,
+        ],
+    }
+}
+
+#[test]
+fn arm_is_drawn_in_svg_and_raster_below_the_pusher() {
+    let task = sort4();
+    let base = Vec2::new(task.workspace.min.x - 0.15, 0.0);
+    let opts = RenderOptions {
+        show_ids: false,
+        show_goals: false,
+        include: vec![base],
+        ..Default::default()
+    };
+    let tip = Vec2::new(0.09, -0.09);
+    let mut frame = Frame::new(task.initial.clone());
+    frame.arm = Some(arm_to(&task, tip));
+    frame.pusher = Some(PusherDraw {
+        pose: Pose2::new(tip.x, tip.y, 0.0),
+        shape: PusherShape::Disk { radius: 0.01 },
+        lifted: false,
+    });
+    let svg = svg_frame(&task, &frame, &opts);
+    assert_eq!(svg.matches("<g class=\"arm\">").count(), 1);
+    assert_eq!(svg.matches("<polyline class=\"arm-links\"").count(), 1);
+    assert_eq!(svg.matches("<circle class=\"arm-base\"").count(), 1);
+    assert!(svg.contains("class=\"arm-joint\""));
+    assert_eq!(svg.matches("<g").count(), svg.matches("</g>").count());
+    // the arm comes after the objects and before the pusher
+    let arm_at = svg.find("class=\"arm\"").unwrap();
+    assert!(svg.rfind("class=\"object\"").unwrap() < arm_at);
+    assert!(arm_at < svg.find("class=\"pusher\"").unwrap());
+
+    let pm = raster_frame(&task, &frame, &opts);
+    let lay = Layout::new(&task, &opts, false);
+    let (bx, by) = lay.px(base);
+    assert!(bx > 0.0 && by > 0.0, "base inside the picture");
+    let at_base = pixel(&pm, bx, by);
+    assert_ne!(at_base, rgb_of(colors::BACKGROUND));
+    // translucent: lighter than the opaque arm colour
+    assert!(at_base[0] > colors::ARM.r + 40, "{at_base:?}");
+    // a link over the table darkens it without hiding it
+    let (lx, ly) = lay.px(Vec2::new(
+        0.5 * (task.workspace.min.x + tip.x),
+        0.5 * (-0.03 + tip.y),
+    ));
+    let on_link = pixel(&pm, lx, ly);
+    assert_ne!(on_link, rgb_of(colors::TABLE));
+    assert!(on_link[0] > colors::ARM.r && on_link[0] < colors::TABLE.r);
+    // the pusher stays opaque on top
+    let (px, py) = lay.px(tip);
+    assert_eq!(pixel(&pm, px, py), rgb_of(colors::PUSHER));
+    // without the arm the base spot is background
+    frame.arm = None;
+    let bare = raster_frame(&task, &frame, &opts);
+    assert_eq!(pixel(&bare, bx, by), rgb_of(colors::BACKGROUND));
+    assert!(!svg_frame(&task, &frame, &opts).contains("class=\"arm"));
+}
+
+#[test]
+fn arm_with_odd_points_still_renders() {
+    let task = sort4();
+    let opts = RenderOptions::default();
+    for points in [
+        vec![],
+        vec![Vec2::new(0.0, 0.0)],
+        vec![
+            Vec2::new(f64::NAN, 0.0),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.1, 0.0),
+        ],
+    ] {
+        let mut frame = Frame::new(task.initial.clone());
+        frame.arm = Some(ArmDraw { points });
+        let svg = svg_frame(&task, &frame, &opts);
+        assert_eq!(svg.matches("<g").count(), svg.matches("</g>").count());
+        let (w, h, px) = rgb_frame(&task, &frame, &opts);
+        assert_eq!(px.len(), (w * h * 3) as usize);
+    }
+}
+
+#[test]
+fn arm_animates_in_a_gif() {
+    let task = sort4();
+    let base = Vec2::new(task.workspace.min.x - 0.15, 0.0);
+    let opts = RenderOptions {
+        width_px: 200,
+        include: vec![base],
+        ..Default::default()
+    };
+    let frames: Vec<Frame> = (0..4)
+        .map(|i| {
+            let mut f = Frame::new(task.initial.clone());
+            f.arm = Some(arm_to(&task, Vec2::new(0.02 * i as f64, -0.05)));
+            f
+        })
+        .collect();
+    let mut buf = Vec::new();
+    write_gif(&task, &frames, &opts, 10, &mut buf).expect("GIF encoded");
+    assert!(buf.starts_with(b"GIF89a"));
+    let lay = Layout::new(&task, &opts, false);
+    assert_eq!(u16::from_le_bytes([buf[6], buf[7]]) as u32, lay.w);
+    assert_eq!(u16::from_le_bytes([buf[8], buf[9]]) as u32, lay.h);
+}
+
+#[test]
+fn empty_include_keeps_the_layout() {
+    let task = sort4();
+    for opts in [
+        RenderOptions::default(),
+        RenderOptions {
+            width_px: 333,
+            title: Some("t".into()),
+            ..Default::default()
+        },
+    ] {
+        for caption in [false, true] {
+            let lay = Layout::new(&task, &opts, caption);
+            assert_eq!((lay.min, lay.max), (task.workspace.min, task.workspace.max));
+            // the golden of the square table: 640 × 640 px, a 16 px margin
+            if opts == RenderOptions::default() && !caption {
+                assert_eq!((lay.w, lay.h), (640, 640));
+                assert_eq!((lay.x0, lay.y0), (16.0, 16.0));
+                let ww = task.workspace.max.x - task.workspace.min.x;
+                assert_eq!(lay.scale, (640.0 - 32.0) / ww);
+            }
+            // a point well inside the table (and a non-finite one) changes nothing
+            let inside = RenderOptions {
+                include: vec![Vec2::new(0.0, 0.0), Vec2::new(f64::NAN, 5.0)],
+                ..opts.clone()
+            };
+            let same = Layout::new(&task, &inside, caption);
+            assert_eq!(
+                (same.w, same.h, same.scale, same.x0, same.y0, same.min, same.max),
+                (lay.w, lay.h, lay.scale, lay.x0, lay.y0, lay.min, lay.max)
+            );
+        }
+    }
+    // and the pictures are the same
+    let inside = RenderOptions {
+        include: vec![Vec2::new(0.0, 0.0)],
+        ..Default::default()
+    };
+    let frame = Frame::new(task.initial.clone());
+    assert_eq!(
+        svg_frame(&task, &frame, &RenderOptions::default()),
+        svg_frame(&task, &frame, &inside)
+    );
+}
+
+#[test]
+fn far_include_point_enlarges_the_view_and_keeps_the_table_in_place() {
+    let task = sort4();
+    let ws = task.workspace;
+    let plain = Layout::new(&task, &RenderOptions::default(), false);
+    // a point 0.5 m below the table: same width and scale, a taller picture
+    let below = Vec2::new(0.0, ws.min.y - 0.5);
+    let opts = RenderOptions {
+        show_goals: false,
+        show_ids: false,
+        include: vec![below],
+        ..Default::default()
+    };
+    let lay = Layout::new(&task, &opts, false);
+    assert_eq!(lay.w, plain.w);
+    assert!((lay.scale - plain.scale).abs() < 1e-9);
+    assert!(lay.h as f64 >= plain.h as f64 + 0.5 * plain.scale);
+    assert!(lay.min.y < below.y && lay.max == ws.max);
+    let (_, y) = lay.px(below);
+    assert!(y > 0.0 && y < lay.h as f64);
+    let pm = raster_frame(&task, &Frame::new(task.initial.clone()), &opts);
+    assert_eq!((pm.width(), pm.height()), (lay.w, lay.h));
+    // the table is where the workspace is: its free inner corner has the table colour,
+    // the world below the table is background
+    let (x, y) = lay.px(ws.inner().0 + Vec2::new(0.003, 0.003));
+    assert_eq!(pixel(&pm, x, y), rgb_of(colors::TABLE));
+    let (x, y) = lay.px(below);
+    assert_eq!(pixel(&pm, x, y), rgb_of(colors::BACKGROUND));
+    // a point far to the left: the same width now holds more world, so a smaller scale
+    let left = RenderOptions {
+        include: vec![Vec2::new(ws.min.x - 1.0, 0.0)],
+        ..Default::default()
+    };
+    let lay = Layout::new(&task, &left, false);
+    assert_eq!(lay.w, plain.w);
+    assert!(lay.scale < 0.5 * plain.scale);
+    assert!(lay.min.x <= ws.min.x - 1.0 && lay.max == ws.max);
+    let (x, _) = lay.px(ws.min);
+    assert!(x > 0.5 * lay.w as f64);
+}

@@ -181,6 +181,11 @@ class Env:
     Reward: decrease of the goal heuristic on the true arrangement, plus ``success_reward``
     on reaching the goal. terminated: the goal holds; truncated: ``max_steps`` reached (or
     the planner's budget used up).
+
+    ``robot="panda"``: a 7-DoF Franka Emika Panda executes every push (inverse kinematics,
+    null-space control, joint-limit, singularity and self-collision monitors); a push it
+    cannot execute is not made (``info["blocked"]``), and ``info`` adds ``joint_path_rad``,
+    ``monitor_events`` and ``arm_stop``. The default is the floating pusher.
     """
 
     metadata: Dict[str, Any]
@@ -207,6 +212,7 @@ class Env:
         success_reward: float = 1.0,
         render_mode: Optional[str] = "rgb_array",
         render_width: int = 480,
+        robot: str = "floating",
     ) -> None: ...
     def reset(
         self, seed: Optional[int] = None, options: Optional[Mapping[str, Any]] = None

@@ -97,6 +97,13 @@ class Env(_Base):
         success_reward: reward added on reaching the goal.
         render_mode: ``"rgb_array"`` (``render()`` returns an RGB frame) or None.
         render_width: width of rendered frames in pixels.
+        robot: ``"floating"`` (the planners' floating pusher, default) or ``"panda"``: a
+            7-DoF Franka Emika Panda executes every push and transit (inverse kinematics,
+            Eq. 8 null-space control, joint-limit, singularity and self-collision monitors,
+            base behind the table's -x edge; ``robot.*`` params for the rest). A push the
+            arm refuses or stops is reported in ``info["blocked"]``; ``info`` adds
+            ``joint_path_rad``, ``monitor_events`` and ``arm_stop``, and ``render()`` draws
+            the arm's projection.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
@@ -115,6 +122,7 @@ class Env(_Base):
         success_reward: float = 1.0,
         render_mode: Optional[str] = "rgb_array",
         render_width: int = 480,
+        robot: str = "floating",
     ) -> None:
         if isinstance(task, str):
             task = Task.load(task)
@@ -130,6 +138,7 @@ class Env(_Base):
             int(max_steps),
             float(max_push_distance),
             float(success_reward),
+            str(robot),
         )
         self.task: Task = self._core.task
         self.n_objects: int = self._core.n_objects
