@@ -32,6 +32,19 @@ pub struct ControlParams {
     pub position_gain: f64,
     /// Orientation feedback gain (1/s). Default 50, as the position gain.
     pub orientation_gain: f64,
+    /// Control steps of [`crate::ArmTracker::track`] for which the null-space gradient
+    /// `w_m ∇m − w_l ∇H` is held before it is recomputed (1 = every step; 0 counts as 1).
+    /// Default 10, i.e. every 10 ms at 1 kHz. The gradient is a secondary objective that
+    /// changes slowly (the joints move ≤ 3 mrad in 10 ms); the projection `(I − J⁺J)` uses the
+    /// current step's J every step, so the held gradient never moves the tool to first
+    /// order, and the monitors still check every step's configuration. [`ArmModel::joint_velocity`]
+    /// always evaluates the gradient at the given q.
+    #[serde(default = "default_nullspace_period")]
+    pub nullspace_period: u32,
+}
+
+fn default_nullspace_period() -> u32 {
+    10
 }
 
 impl Default for ControlParams {
@@ -43,6 +56,7 @@ impl Default for ControlParams {
             joint_limit_weight: 0.05,
             position_gain: 50.0,
             orientation_gain: 50.0,
+            nullspace_period: default_nullspace_period(),
         }
     }
 }

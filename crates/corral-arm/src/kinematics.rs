@@ -4,7 +4,8 @@
 use crate::model::{ArmModel, Joints, Matrix6x7, FLANGE, N_JOINTS, TOOL};
 use corral_core::math::{wrap_angle, Pose2};
 use nalgebra::{
-    Isometry3, Matrix3, Matrix6, Rotation3, Translation3, UnitQuaternion, Vector3, Vector6,
+    ArrayStorage, Isometry3, Matrix3, Matrix6, Rotation3, Translation3, UnitQuaternion, Vector3,
+    Vector6,
 };
 
 /// Number of frames returned by [`ArmModel::frames`]: base, joints 1..7, flange, tool tip.
@@ -12,7 +13,7 @@ pub const N_FRAMES: usize = 10;
 
 /// Frames as rotation matrices and origins, with the tool-tip Jacobian: what one control step
 /// needs, computed once per configuration.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct Kin {
     /// Frame orientations in the table frame.
     pub r: [Matrix3<f64>; N_FRAMES],
@@ -20,6 +21,93 @@ pub(crate) struct Kin {
     pub p: [Vector3<f64>; N_FRAMES],
     /// Geometric Jacobian of the tool tip (linear rows first), table frame.
     pub j: Matrix6x7<f64>,
+}
+
+impl Default for Kin {
+    fn default() -> Self {
+        Self {
+            r: [Matrix3::identity(); N_FRAMES],
+            p: [Vector3::zeros(); N_FRAMES],
+            j: Matrix6x7::zeros(),
+        }
+    }
+}
+
+/// The configuration-independent trigonometry of a model: `(sin α, cos α)` of each DH row
+/// and the base rotation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct KinConsts {
+    /// `(sin α_{i−1}, cos α_{i−1})` per joint.
+    pub alpha: [(f64, f64); N_JOINTS],
+    /// Base orientation `Rot_z(yaw)`.
+    pub base_r: Matrix3<f64>,
+}
+
+impl KinConsts {
+    /// The constants of `m`.
+    pub fn of(m: &ArmModel) -> Self {
+        Self {
+            alpha: std::array::from_fn(|i| m.dh[i].alpha.sin_cos()),
+            base_r: rot_z(m.base.yaw),
+        }
+    }
+}
+
+/// Sines and cosines of the seven joint angles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Trig {
+    /// `sin q_i`.
+    pub s: [f64; N_JOINTS],
+    /// `cos q_i`.
+    pub c: [f64; N_JOINTS],
+}
+
+impl Trig {
+    /// Largest joint increment [`Trig::advance`] takes by series (rad); larger ones are
+    /// evaluated directly.
+    const SERIES_MAX: f64 = 0.05;
+
+    /// `sin`/`cos` of `q`, evaluated directly.
+    pub fn of(q: &Joints) -> Self {
+        let mut t = Self {
+            s: [0.0; N_JOINTS],
+            c: [1.0; N_JOINTS],
+        };
+        for i in 0..N_JOINTS {
+            (t.s[i], t.c[i]) = q[i].sin_cos();
+        }
+        t
+    }
+
+    /// The trig of `q_new` from that of `q_old` (`self`) by the angle-addition formulas, with
+    /// `sin δ`, `cos δ` of the increment `δ = q_new − q_old` by their Taylor series (truncation
+    /// error below 1e-17 for `|δ| ≤ 0.05`; a control step moves a joint by ≤ 0.003 rad at
+    /// 1 kHz). If any joint moved more (or is not finite) all are evaluated directly. Rounding
+    /// drifts by ~1e-16 per step, so callers resynchronise with [`Trig::of`] now and then.
+    #[inline]
+    pub fn advance(&self, q_old: &Joints, q_new: &Joints) -> Self {
+        let d: [f64; N_JOINTS] = std::array::from_fn(|i| q_new[i] - q_old[i]);
+        if !d.iter().all(|x| x.abs() <= Self::SERIES_MAX) {
+            return Self::of(q_new);
+        }
+        let mut t = *self;
+        for i in 0..N_JOINTS {
+            let d = d[i];
+            let d2 = d * d;
+            // Horner forms of the series, with the reciprocals as constants (no division)
+            let sd = d
+                * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+            let cd = 1.0
+                - d2 * 0.5
+                    * (1.0
+                        - d2 * (1.0 / 12.0)
+                            * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
+            let (s, c) = (self.s[i], self.c[i]);
+            t.s[i] = s * cd + c * sd;
+            t.c[i] = c * cd - s * sd;
+        }
+        t
+    }
 }
 
 impl Kin {
@@ -123,34 +211,68 @@ pub(crate) fn down_yaw(r: &Matrix3<f64>) -> f64 {
 impl ArmModel {
     /// Frames and tool-tip Jacobian at `q` (the one kinematics pass everything else uses).
     pub(crate) fn kin(&self, q: &Joints) -> Kin {
-        let mut r = [Matrix3::identity(); N_FRAMES];
-        let mut p = [Vector3::zeros(); N_FRAMES];
-        r[0] = rot_z(self.base.yaw);
-        p[0] = self.base_position();
+        let mut k = Kin::default();
+        self.kin_into(&KinConsts::of(self), &Trig::of(q), &mut k);
+        k
+    }
+
+    /// The kinematics pass from the sines and cosines of the joint angles and the model's
+    /// configuration-independent trigonometry, written into `out` (no allocation, no trig).
+    ///
+    /// Per joint, `R_i = R_{i−1} Rot_x(α) Rot_z(q_i)` is formed column-wise (`R_{i−1} Rot_x(α)`
+    /// mixes columns 1 and 2, `Rot_z(q_i)` then columns 0 and 1) and the origin moves by
+    /// `R_{i−1} Rot_x(α) (a, 0, d)ᵀ = a x_{i−1} + d z_i`.
+    pub(crate) fn kin_into(&self, kc: &KinConsts, t: &Trig, out: &mut Kin) {
+        type V3 = [f64; 3];
+        #[inline(always)]
+        fn lin(u: &V3, a: f64, v: &V3, b: f64) -> V3 {
+            [
+                u[0] * a + v[0] * b,
+                u[1] * a + v[1] * b,
+                u[2] * a + v[2] * b,
+            ]
+        }
+        let [mut x, mut y, mut z] = kc.base_r.data.0;
+        let mut p: V3 = [self.base.x, self.base.y, self.base.z];
+        let mut zs = [[0.0; 3]; N_JOINTS];
+        let mut ps = [[0.0; 3]; N_JOINTS];
+        out.r[0] = kc.base_r;
+        out.p[0] = Vector3::from(p);
         for i in 0..N_JOINTS {
             let row = &self.dh[i];
-            let (sa, ca) = row.alpha.sin_cos();
-            let (s, c) = q[i].sin_cos();
-            // Rot_x(α) · Rot_z(q) and Rot_x(α) · (a, 0, d)ᵀ (the rotation about z leaves the
-            // z translation unchanged)
-            let local_r = Matrix3::new(c, -s, 0.0, ca * s, ca * c, -sa, sa * s, sa * c, ca);
-            let local_t = Vector3::new(row.a, -sa * row.d, ca * row.d);
-            p[i + 1] = p[i] + r[i] * local_t;
-            r[i + 1] = r[i] * local_r;
+            let (sa, ca) = kc.alpha[i];
+            let (s, c) = (t.s[i], t.c[i]);
+            let m1 = lin(&y, ca, &z, sa);
+            let m2 = lin(&z, ca, &y, -sa);
+            let dp = lin(&x, row.a, &m2, row.d);
+            p = [p[0] + dp[0], p[1] + dp[1], p[2] + dp[2]];
+            let nx = lin(&x, c, &m1, s);
+            y = lin(&m1, c, &x, -s);
+            x = nx;
+            z = m2;
+            out.r[i + 1] = Matrix3::from_data(ArrayStorage([x, y, z]));
+            out.p[i + 1] = Vector3::from(p);
+            zs[i] = z;
+            ps[i] = p;
         }
-        r[FLANGE] = r[7];
-        p[FLANGE] = p[7] + r[7].column(2) * self.flange;
-        r[TOOL] = r[FLANGE];
-        p[TOOL] = p[FLANGE] + r[FLANGE].column(2) * self.tool.length;
-        let tip = p[TOOL];
-        let mut j = Matrix6x7::zeros();
+        let flange = lin(&p, 1.0, &z, self.flange);
+        let tip = lin(&flange, 1.0, &z, self.tool.length);
+        out.r[FLANGE] = out.r[7];
+        out.p[FLANGE] = Vector3::from(flange);
+        out.r[TOOL] = out.r[7];
+        out.p[TOOL] = Vector3::from(tip);
         for i in 0..N_JOINTS {
-            let z = r[i + 1].column(2).into_owned();
-            let v = z.cross(&(tip - p[i + 1]));
-            j.fixed_view_mut::<3, 1>(0, i).copy_from(&v);
-            j.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
+            let (z, o) = (&zs[i], &ps[i]);
+            let d = [tip[0] - o[0], tip[1] - o[1], tip[2] - o[2]];
+            out.j.data.0[i] = [
+                z[1] * d[2] - z[2] * d[1],
+                z[2] * d[0] - z[0] * d[2],
+                z[0] * d[1] - z[1] * d[0],
+                z[0],
+                z[1],
+                z[2],
+            ];
         }
-        Kin { r, p, j }
     }
 
     /// All frames in the table frame: `[base, joint 1, …, joint 7, flange, tool tip]`. Joint

@@ -31,9 +31,16 @@
 //!
 //! ## Measured
 //!
-//! * One [`ArmTracker::track`] control step (Eq. 8, integration, all three monitors):
-//!   ≈ 2.0–2.5 µs on the development VM (`cargo bench -p corral-arm`), i.e. ≈ 0.25 % of a
-//!   1 kHz control period.
+//! * One [`ArmTracker::track`] control step (Eq. 8, integration, all three monitors) on the
+//!   development VM (`cargo bench -p corral-arm`, `track: table pushes`: 12 pushes of
+//!   10–20 cm across a 0.4 m table at 0.05 m/s, one call per 1/60 s, base from
+//!   `default_base_for(0.56, 0.56)`, best of 7 sessions): ≈ 0.31 µs (0.43 µs with
+//!   [`ControlParams::nullspace_period`] = 1), i.e. ≈ 0.03 % of a 1 kHz control period; it
+//!   was ≈ 1.9 µs with everything recomputed every step. The saving: one kinematics pass
+//!   and one `J Jᵀ` factorisation per step shared by the monitors and Eq. 8, trig by angle
+//!   addition, the null-space gradient held for 10 steps, and the capsule test skipped
+//!   while provably clear (≈ 1 full test per 100 steps); see [`ArmTracker::track`].
+//!   A `move_to` (IK) costs ≈ 8 µs.
 //! * Manipulability over a 0.45 m × 0.42 m table (tool down at 1 cm): 0.006–0.123, median
 //!   0.059; threshold 0.005 (see [`MonitorParams::manipulability_min`]).
 //! * Reach with the default tool pointing down: 0.27–0.80 m from the base axis; tables up
@@ -47,6 +54,7 @@ mod ik;
 mod kinematics;
 mod model;
 mod monitor;
+mod step;
 mod tracker;
 
 pub use control::ControlParams;
