@@ -17,6 +17,7 @@
 //! ```
 #![warn(missing_docs)]
 
+use corral_arm::{default_base_for, ArmParams, ArmTracker, EventCounts};
 use corral_core::math::{symmetric_angle_diff, Pose2};
 use corral_core::plan::{
     MotionMode, ObjectMotion, PlanStep, PlannedStep, PolicyPush, RobotPush, Transit,
@@ -27,10 +28,9 @@ use corral_core::task::Task;
 use corral_mdp::{follow_path_guarded, FollowEnd, FollowParams, Policy};
 use corral_plan::paths::{home_pose, transit_path, Blockers, TransitParams};
 use corral_push::{ClosedLoopPusher, PushCommand, PushParams, StrategyParams};
-use corral_arm::{default_base_for, ArmParams, ArmTracker, EventCounts};
 use corral_sim::{
-    ArmActuator, ExecutionWorld, LowerError, ObjectCentricModel, PhysicsParams,
-    RapierObjectModel, WorldFrame, WorldParams,
+    ArmActuator, ExecutionWorld, LowerError, ObjectCentricModel, PhysicsParams, RapierObjectModel,
+    WorldFrame, WorldParams,
 };
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -74,6 +74,20 @@ pub struct ExecParams {
     /// Planning cycles in a row that change nothing (no motion or every push blocked) after
     /// which the run stops.
     pub max_idle_cycles: u32,
+    /// A correcting policy push (its front object starts within 3 cm of the goal pose it
+    /// ends at) follows until the front object is within this share of the loop's goal
+    /// tolerances: the loop decides on a noisy look whether to push again, so a correction
+    /// that stops right at the loop's threshold gets planned again and again (each time with
+    /// a transit) as the noise flips the decision.
+    #[serde(default = "default_policy_final_share")]
+    pub policy_final_share: f64,
+}
+
+/// A policy push whose front object starts this close to the push's end is a correction (m).
+const CORRECTION_RANGE: f64 = 0.03;
+
+fn default_policy_final_share() -> f64 {
+    0.6
 }
 
 impl Default for ExecParams {
@@ -94,6 +108,7 @@ impl Default for ExecParams {
             max_idle_cycles: 25,
             observation_frames: 4,
             goal_margin: 0.002,
+            policy_final_share: default_policy_final_share(),
         }
     }
 }
@@ -224,10 +239,16 @@ impl RunParams {
         }
         // a bare word is a string (`robot.kind=panda`)
         let parsed: serde_json::Value = serde_json::from_str(value).or_else(|_| {
-            if !value.is_empty() && value.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+            if !value.is_empty()
+                && value
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            {
                 Ok(serde_json::Value::String(value.to_string()))
             } else {
-                Err(format!("`{name}`: `{value}` is not a number, boolean or JSON value"))
+                Err(format!(
+                    "`{name}`: `{value}` is not a number, boolean or JSON value"
+                ))
             }
         })?;
         *slot = parsed;
@@ -669,10 +690,10 @@ impl<'a> Executor<'a> {
     pub fn new_from(task: &'a Task, start: &State, params: &RunParams, seed: u64) -> Self {
         let mut world = ExecutionWorld::new(task, start, params.world.clone(), seed);
         if params.robot.kind == RobotKind::Panda {
-            world.set_actuator(Box::new(ArmActuator {
-                arm: ArmTracker::new(params.robot.arm_for(task)),
-                round: matches!(task.pusher, corral_core::scene::Pusher::Disk { .. }),
-            }));
+            world.set_actuator(Box::new(ArmActuator::new(
+                ArmTracker::new(params.robot.arm_for(task)),
+                matches!(task.pusher, corral_core::scene::Pusher::Disk { .. }),
+            )));
         }
         if task.transit == TransitMode::Planar {
             // the end-effector never lifts: it starts down at the robot's home pose
@@ -838,6 +859,18 @@ impl<'a> Executor<'a> {
             && symmetric_angle_diff(p.theta, end.theta, sym).abs() <= follow.final_angle_tolerance
         {
             return record(self, false, None, true, Vec::new(), obs);
+        }
+        // a correction (the front object starts near its goal pose) it was decided to make
+        // goes well inside the goal, not just to its edge
+        let correction = p.position().dist(end.position()) < CORRECTION_RANGE;
+        if correction
+            && strict
+                .pose_targets()
+                .any(|g| g.object == f && g.pose.position().dist(end.position()) < 1e-6)
+        {
+            let share = self.params.policy_final_share.clamp(0.05, 1.0);
+            follow.final_position_tolerance *= share;
+            follow.final_angle_tolerance *= share;
         }
         // docked as planned: the planned docking heading (path-oriented, or the random one
         // PUSH fell back to), behind the rear object where it is observed

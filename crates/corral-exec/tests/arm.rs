@@ -28,7 +28,14 @@ fn a_small_task_succeeds_with_the_arm() {
     assert!(json["monitor_events"]["total"].is_u64());
     // the floating pusher's summary says so and has no arm fields
     let mut planner = registry::create("ocp", &task, &[]).unwrap();
-    let free = run_closed_loop(planner.as_mut(), &task, 0, 30.0, &RunParams::default(), &mut ());
+    let free = run_closed_loop(
+        planner.as_mut(),
+        &task,
+        0,
+        30.0,
+        &RunParams::default(),
+        &mut (),
+    );
     assert!(free.report.arm.is_none());
     let json = run_summary_json(&task, "ocp", 0, 30.0, &free.report);
     assert_eq!(json["robot"], "floating");
@@ -52,7 +59,10 @@ fn an_arm_out_of_reach_stops_motions_and_the_run_ends_cleanly() {
         .filter(|m| !m.guard)
         .all(|m| m.end == MotionEnd::ArmStopped || m.end == MotionEnd::Occluded));
     let arm = run.report.arm.unwrap();
-    assert!(arm.monitor_events.unreachable > 0 && arm.stopped > 0, "{arm:?}");
+    assert!(
+        arm.monitor_events.unreachable > 0 && arm.stopped > 0,
+        "{arm:?}"
+    );
     // nothing was pushed: every object is where it started
     assert_eq!(run.report.push_travel_m, 0.0);
     // skip to the next object: one cycle's plan tries each object at most once

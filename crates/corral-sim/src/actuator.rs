@@ -58,19 +58,36 @@ impl PusherActuator for () {}
 /// heading is ignored and the wrist keeps its yaw, so joint 7 does not turn for nothing.
 #[derive(Debug, Clone)]
 pub struct ArmActuator {
-    /// The arm.
-    pub arm: ArmTracker,
-    /// The pusher is round: its heading is the arm's, not the command's.
-    pub round: bool,
+    arm: ArmTracker,
+    round: bool,
+    /// The pusher's yaw as the arm holds it (kept so a round pusher's command needs no
+    /// forward kinematics per step).
+    yaw: f64,
 }
 
 impl ArmActuator {
+    /// The arm `arm` moving a pusher that is `round` (a disk: its heading is the arm's, not
+    /// the command's) or not.
+    pub fn new(arm: ArmTracker, round: bool) -> Self {
+        let yaw = arm.pusher_pose().theta;
+        Self { arm, round, yaw }
+    }
+
+    /// The arm.
+    pub fn arm(&self) -> &ArmTracker {
+        &self.arm
+    }
+
     fn aim(&self, p: &Pose2) -> Pose2 {
         if self.round {
-            Pose2::new(p.x, p.y, self.arm.pusher_pose().theta)
+            Pose2::new(p.x, p.y, self.yaw)
         } else {
             *p
         }
+    }
+
+    fn held(&mut self) {
+        self.yaw = self.arm.pusher_pose().theta;
     }
 }
 
@@ -78,18 +95,30 @@ impl PusherActuator for ArmActuator {
     fn transit(&mut self, to: &Pose2) -> Result<(), MonitorEvent> {
         let h = self.arm.params().transit_height;
         let to = self.aim(to);
-        self.arm.move_to(&to, h)
+        let r = self.arm.move_to(&to, h);
+        self.held();
+        r
     }
     fn lower(&mut self, at: &Pose2) -> Result<(), MonitorEvent> {
         let h = self.arm.params().push_height;
         let at = self.aim(at);
-        self.arm.move_to(&at, h)?;
+        let r = self.arm.move_to(&at, h);
+        self.held();
+        r?;
         self.arm.begin_push();
         Ok(())
     }
     fn step(&mut self, target: &Pose2, dt: f64) -> Result<Pose2, MonitorEvent> {
         let t = self.aim(target);
-        let reached = self.arm.track(&t, dt)?;
+        let reached = match self.arm.track(&t, dt) {
+            Ok(p) => p,
+            Err(e) => {
+                // back at the push's start
+                self.held();
+                return Err(e);
+            }
+        };
+        self.yaw = reached.theta;
         Ok(if self.round {
             Pose2::new(reached.x, reached.y, target.theta)
         } else {

@@ -9,11 +9,11 @@
 //! ([`ExecutionWorld::place_lowered`]) and slides along planned transit paths
 //! ([`ExecutionWorld::slide_path`]), touching whatever such a path runs into.
 
+use crate::actuator::PusherActuator;
 use crate::world::{
     apply_table_friction, empty_world, insert_object, object_templates, obstacle_shapes,
     read_poses, to_pose, BodyTemplate,
 };
-use crate::actuator::PusherActuator;
 use crate::TABLE_GRAVITY;
 use corral_arm::{ArmStats, MonitorEvent};
 use corral_core::math::{wrap_angle, Pose2, Vec2};
@@ -568,10 +568,7 @@ impl ExecutionWorld {
         // into the next step's command (for the floating pusher command and pose agree)
         let mut cmd = self.pusher_pose;
         for k in 0..n {
-            cmd = Pose2::from_parts(
-                cmd.position() + v * dt,
-                wrap_angle(cmd.theta + omega * dt),
-            );
+            cmd = Pose2::from_parts(cmd.position() + v * dt, wrap_angle(cmd.theta + omega * dt));
             let next = match self.actuator.step(&cmd, dt) {
                 Ok(p) => p,
                 Err(e) => {

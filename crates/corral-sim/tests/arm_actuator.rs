@@ -20,7 +20,7 @@ fn world_with_arm(base_x: f64) -> (Task, ExecutionWorld) {
         },
         ..ArmParams::default()
     });
-    w.set_actuator(Box::new(ArmActuator { arm, round: true }));
+    w.set_actuator(Box::new(ArmActuator::new(arm, true)));
     (task, w)
 }
 
@@ -102,10 +102,7 @@ fn a_reachable_push_follows_the_command_like_the_floating_pusher() {
                 base: corral_arm::default_base_for(0.4, 0.4),
                 ..ArmParams::default()
             };
-            w.set_actuator(Box::new(ArmActuator {
-                arm: ArmTracker::new(params),
-                round: true,
-            }));
+            w.set_actuator(Box::new(ArmActuator::new(ArmTracker::new(params), true)));
         }
         w.transit_to(start);
         w.lower().unwrap();
