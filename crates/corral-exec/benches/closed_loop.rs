@@ -59,8 +59,8 @@ fn main() {
             (0, vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
         let mut failures = Vec::new();
         // with `--param robot.kind=panda`: joint path, monitor events, arm control time
-        let (mut joint, mut events, mut stopped, mut arm_s, mut run_s) =
-            (vec![], 0u64, 0u64, 0.0f64, 0.0f64);
+        let (mut joint, mut events, mut stopped, mut arm_s, mut run_s, mut steps) =
+            (vec![], corral_arm::EventCounts::default(), 0u64, 0.0f64, 0.0f64, 0u64);
         for seed in 0..seeds {
             let task = Task::load(name, Some(seed)).expect("task");
             let budget = task.budget_s.unwrap_or(30.0);
@@ -70,7 +70,11 @@ fn main() {
             let r = &run.report;
             if let Some(a) = &r.arm {
                 joint.push(a.joint_path_rad);
-                events += a.monitor_events.total() as u64;
+                events.joint_limit += a.monitor_events.joint_limit;
+                events.singularity += a.monitor_events.singularity;
+                events.self_collision += a.monitor_events.self_collision;
+                events.unreachable += a.monitor_events.unreachable;
+                steps += a.control_steps;
                 stopped += a.stopped;
                 arm_s += a.control_time_s;
                 run_s += a.run_wall_time_s;
@@ -110,9 +114,15 @@ fn main() {
         );
         if !joint.is_empty() {
             println!(
-                "    arm: joint path {:.1} ± {:.1} rad per run, {events} monitor events, {stopped} motions stopped, control {arm_s:.2} s of {run_s:.2} s run wall time ({:.1} %)",
+                "    arm: joint path {:.1} ± {:.1} rad per run, {} monitor events (joint limit {}, singularity {}, self-collision {}, unreachable {}), {stopped} motions stopped, {steps} control steps ({:.2} µs each), control {arm_s:.2} s of {run_s:.2} s run wall time ({:.1} %)",
                 mean(&joint),
                 std(&joint),
+                events.total(),
+                events.joint_limit,
+                events.singularity,
+                events.self_collision,
+                events.unreachable,
+                1e6 * arm_s / steps.max(1) as f64,
                 100.0 * arm_s / run_s.max(1e-9)
             );
         }

@@ -10,8 +10,9 @@ RUN_JSON_KEYS = {
     "pushes", "robot_pushes", "guard_motions", "skipped_motions", "planning_time_s",
     "planning_time_per_motion_s", "planning_time_per_action_s", "execution_time_s",
     "travel_m", "push_travel_m", "transit_m", "objects_at_goal", "objects", "model_gap_m",
-    "cycles", "final_heuristic",
+    "cycles", "final_heuristic", "robot",
 }
+ARM_JSON_KEYS = {"joint_path_rad", "monitor_events", "arm_stopped", "arm_control_time_s", "arm_control_share"}
 TIMES = {"planning_time_s", "planning_time_per_motion_s", "planning_time_per_action_s"}
 
 
@@ -24,6 +25,16 @@ def test_run_closed_loop():
     assert r["pushes"] > 0 and r["motions"] > 0
     again = corral.run(t, planner="ocp", seed=0, budget_s=5.0)
     assert {k: v for k, v in r.items() if k not in TIMES} == {k: v for k, v in again.items() if k not in TIMES}
+
+
+def test_run_with_the_panda_arm():
+    t = corral.Task.load("test/sort-4", seed=0)
+    r = corral.run(t, planner="ocp", seed=0, budget_s=5.0, params=["robot.kind=panda"])
+    assert set(r) == RUN_JSON_KEYS | ARM_JSON_KEYS
+    assert r["robot"] == "panda" and r["success"] is True
+    assert r["joint_path_rad"] > 0.0 and 0.0 < r["arm_control_share"] < 1.0
+    assert set(r["monitor_events"]) == {"joint_limit", "singularity", "self_collision", "unreachable", "total"}
+    assert corral.run(t, planner="ocp", seed=0, budget_s=5.0)["robot"] == "floating"
 
 
 def test_run_params_and_errors():
