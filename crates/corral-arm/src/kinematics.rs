@@ -423,6 +423,18 @@ pub(crate) fn manipulability_gradient_of(k: &Kin) -> Option<Joints> {
         pv[c] = col(&p, c, 0);
         pw[c] = col(&p, c, 3);
     }
+    Some(gradient_sums(w, &jv, &z, &pv, &pw))
+}
+
+/// The prefix/suffix sums of [`manipulability_gradient_of`] from the columns of J
+/// (`jv`, `z`) and of `P = (J Jᵀ)⁻¹ J` (`pv`, `pw`), scaled by the manipulability `w`.
+pub(crate) fn gradient_sums(
+    w: f64,
+    jv: &[Vector3<f64>; N_JOINTS],
+    z: &[Vector3<f64>; N_JOINTS],
+    pv: &[Vector3<f64>; N_JOINTS],
+    pw: &[Vector3<f64>; N_JOINTS],
+) -> Joints {
     // suffix sums S_k = Σ_{j>k} (Jv_j × Pv_j + z_j × Pw_j)
     let mut suffix = [Vector3::zeros(); N_JOINTS];
     let mut acc = Vector3::zeros();
@@ -436,7 +448,7 @@ pub(crate) fn manipulability_gradient_of(k: &Kin) -> Option<Joints> {
         prefix += pv[c].cross(&z[c]);
         g[c] = w * (z[c].dot(&suffix[c]) + jv[c].dot(&prefix));
     }
-    Some(g)
+    g
 }
 
 #[cfg(test)]

@@ -259,19 +259,7 @@ fn manipulability_gradient(j: &Matrix6x7<f64>, ch: &Ldl6) -> Joints {
         pv[c] = Vector3::new(pc[0], pc[1], pc[2]);
         pw[c] = Vector3::new(pc[3], pc[4], pc[5]);
     }
-    let mut suffix = [Vector3::zeros(); N_JOINTS];
-    let mut acc = Vector3::zeros();
-    for c in (0..N_JOINTS).rev() {
-        suffix[c] = acc;
-        acc += jv[c].cross(&pv[c]) + z[c].cross(&pw[c]);
-    }
-    let mut g = Joints::zeros();
-    let mut prefix = Vector3::zeros();
-    for c in 0..N_JOINTS {
-        prefix += pv[c].cross(&z[c]);
-        g[c] = w * (z[c].dot(&suffix[c]) + jv[c].dot(&prefix));
-    }
-    g
+    crate::kinematics::gradient_sums(w, &jv, &z, &pv, &pw)
 }
 
 /// [`crate::kinematics::pose_error`] with the small-angle case of the rotation logarithm by

@@ -59,8 +59,14 @@ fn main() {
             (0, vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
         let mut failures = Vec::new();
         // with `--param robot.kind=panda`: joint path, monitor events, arm control time
-        let (mut joint, mut events, mut stopped, mut arm_s, mut run_s, mut steps) =
-            (vec![], corral_arm::EventCounts::default(), 0u64, 0.0f64, 0.0f64, 0u64);
+        let (mut joint, mut events, mut stopped, mut arm_s, mut run_s, mut steps) = (
+            vec![],
+            corral_arm::EventCounts::default(),
+            0u64,
+            0.0f64,
+            0.0f64,
+            0u64,
+        );
         for seed in 0..seeds {
             let task = Task::load(name, Some(seed)).expect("task");
             let budget = task.budget_s.unwrap_or(30.0);
