@@ -23,7 +23,14 @@ impl Convex {
     pub fn transformed(&self, pose: &Pose2) -> Convex {
         match self {
             Convex::Polygon(v) => {
-                Convex::Polygon(v.iter().map(|p| pose.transform_point(*p)).collect())
+                // one sin/cos for all vertices (the same arithmetic as `transform_point`)
+                let (s, c) = pose.theta.sin_cos();
+                let t = pose.position();
+                Convex::Polygon(
+                    v.iter()
+                        .map(|p| Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y) + t)
+                        .collect(),
+                )
             }
             Convex::Circle { center, radius } => Convex::Circle {
                 center: pose.transform_point(*center),

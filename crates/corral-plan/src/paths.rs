@@ -95,16 +95,36 @@ impl Blockers<'_> {
                 q.overlaps(part, -c)
             }
         };
-        t.obstacles
-            .iter()
-            .any(|ob| hits(&ob.convex(), clearance(usize::MAX)))
-            || self.objects.iter().any(|&j| {
-                Some(j) != skip && {
-                    let p = &self.state.poses[j];
-                    let c = clearance(j);
-                    t.objects[j].shape.world_parts(p).iter().any(|q| hits(q, c))
-                }
-            })
+        // broad phase: a blocker whose bounds stay farther than the clearance from the
+        // part's bounds cannot hit it (the exact test only runs near the part)
+        let (lo, hi) = part.aabb();
+        let gap_to_box = |a: Vec2, b: Vec2| {
+            let dx = (a.x - hi.x).max(lo.x - b.x).max(0.0);
+            let dy = (a.y - hi.y).max(lo.y - b.y).max(0.0);
+            (dx * dx + dy * dy).sqrt()
+        };
+        let near_obstacle = |ob: &corral_core::scene::Obstacle, c: f64| {
+            let mut a = Vec2::new(f64::INFINITY, f64::INFINITY);
+            let mut b = Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+            for v in &ob.polygon {
+                a = Vec2::new(a.x.min(v.x), a.y.min(v.y));
+                b = Vec2::new(b.x.max(v.x), b.y.max(v.y));
+            }
+            gap_to_box(a, b) <= c.max(0.0)
+        };
+        t.obstacles.iter().any(|ob| {
+            let c = clearance(usize::MAX);
+            near_obstacle(ob, c) && hits(&ob.convex(), c)
+        }) || self.objects.iter().any(|&j| {
+            Some(j) != skip && {
+                let p = &self.state.poses[j];
+                let c = clearance(j);
+                let r = t.objects[j].shape.bounding_radius();
+                let centre = p.position();
+                let far = gap_to_box(centre, centre) > r + c.max(0.0);
+                !far && t.objects[j].shape.world_parts(p).iter().any(|q| hits(q, c))
+            }
+        })
     }
 
     /// The blockers object `i` touches (within 5 mm) where it is in `state`: a chain's rear
