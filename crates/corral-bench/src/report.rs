@@ -1057,6 +1057,32 @@ impl<'a> NrsView<'a> {
         }
     }
 
+    /// Scene by scene: the median of `a`'s travel over `b`'s on the trials of (family, n)
+    /// both solved on the same seed (the same scene, in a per-scene suite), and how many.
+    fn paired_travel(&self, a: usize, b: usize, family: &str, n: u32) -> Option<(f64, usize)> {
+        let (ta, tb) = (self.trials(a, family, n)?, self.trials(b, family, n)?);
+        let mut ratios: Vec<f64> = ta
+            .iter()
+            .filter(|x| x.success && x.travel_m.is_some_and(|t| t > 0.0))
+            .filter_map(|x| {
+                tb.iter()
+                    .find(|y| y.seed == x.seed && y.success)
+                    .and_then(|y| Some(x.travel_m? / y.travel_m.filter(|t| *t > 0.0)?))
+            })
+            .collect();
+        if ratios.is_empty() {
+            return None;
+        }
+        ratios.sort_by(f64::total_cmp);
+        let k = ratios.len();
+        let median = if k % 2 == 1 {
+            ratios[k / 2]
+        } else {
+            0.5 * (ratios[k / 2 - 1] + ratios[k / 2])
+        };
+        Some((median, k))
+    }
+
     /// The columns of a planner.
     fn of_planner(&self, planner: &str) -> Vec<usize> {
         (0..self.cols.len())
@@ -1171,7 +1197,8 @@ fn nrs_section(
         md,
         "## Paper 000 (NRS)\n\nNested rearrangement search (Song and Boularias, paper 000 \
          Sec. V) on the `nrs/open-space-N`, `nrs/tabletop-N` and `nrs/inside-box-N` tasks of \
-         this database (suite `nrs-paper`: a random scene per trial, 10 min planning limit), \
+         this database (suite `nrs-paper`: a random scene per trial, the same for every \
+         planner, 10 min planning limit), \
          closed loop in Γ unless a configuration says `open-loop`. Planners: `nrs` (NRS), \
          `mono-nrs` (one object per push), `plrs` (plRS [2] extended to pushing), `krrt` \
          (NRS with kinodynamic RRT [25] as PUSH). Means ± sample std over successful trials \
@@ -1227,6 +1254,41 @@ fn nrs_section(
                 md,
                 "corral: `nrs`'s mean travel is {}.\n",
                 checks.join(", ")
+            );
+        }
+        // the same scenes side by side: the ratio is free of the scene-to-scene spread
+        let nrs_cols = v.of_planner("nrs");
+        let others: Vec<(usize, &str)> = ["mono-nrs", "plrs", "krrt"]
+            .iter()
+            .flat_map(|b| v.of_planner(b).into_iter().map(move |k| (k, *b)))
+            .collect();
+        if let (Some(&a), false) = (nrs_cols.first(), others.is_empty()) {
+            let rows: Vec<String> = sizes
+                .iter()
+                .map(|&n| {
+                    let mut row = format!("| {n} |");
+                    for &(b, _) in &others {
+                        let cell = v
+                            .paired_travel(a, b, family, n)
+                            .map(|(r, k)| format!("{r:.2} (n = {k})"))
+                            .unwrap_or_else(|| "–".into());
+                        let _ = write!(row, " {cell} |");
+                    }
+                    row
+                })
+                .collect();
+            let mut head = String::from("| objects |");
+            let mut rule = String::from("| --- |");
+            for &(b, _) in &others {
+                let _ = write!(head, " `nrs` / `{}` |", v.cols[b].2);
+                rule.push_str(" --- |");
+            }
+            let _ = writeln!(
+                md,
+                "Scene by scene (trials with the same seed that both planners solved): median \
+                 ratio of `nrs`'s travel to the other planner's; below 1, NRS travelled less.\n\n\
+                 {head}\n{rule}\n{}\n",
+                rows.join("\n")
             );
         }
         write_chart(
@@ -1677,6 +1739,9 @@ mod tests {
             "| objects | `nrs` travel (m) | `nrs` push / transit (m) | `mono-nrs` travel (m) |",
             "| 2 | 2.00 ± 1.41 (n = 2) | 0.70 / 1.30 | 4.00 ± 0.00 (n = 1) | 2.50 / 1.50 | – | – |",
             "corral: `nrs`'s mean travel is below `mono-nrs`'s at 1 of 1 sizes.",
+            // scene by scene: only scene 0 was solved by both, 1 m against 4 m
+            "| objects | `nrs` / `mono-nrs` | `nrs` / `plrs` |",
+            "| 2 | 0.25 (n = 1) | – |",
             "![nrs-fig5-travel-open-space](nrs-fig5-travel-open-space.svg)",
             "NRS travels less than mono-NRS and plRS",
             "### Success rates",
