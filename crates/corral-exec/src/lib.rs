@@ -611,16 +611,11 @@ pub fn run_summary_json(
     });
     if let (Some(a), Some(obj)) = (&r.arm, out.as_object_mut()) {
         obj.insert("joint_path_rad".into(), a.joint_path_rad.into());
-        obj.insert(
-            "monitor_events".into(),
-            serde_json::json!({
-                "joint_limit": a.monitor_events.joint_limit,
-                "singularity": a.monitor_events.singularity,
-                "self_collision": a.monitor_events.self_collision,
-                "unreachable": a.monitor_events.unreachable,
-                "total": a.monitor_events.total(),
-            }),
-        );
+        let mut events = serde_json::to_value(a.monitor_events).unwrap_or_default();
+        if let Some(e) = events.as_object_mut() {
+            e.insert("total".into(), a.monitor_events.total().into());
+        }
+        obj.insert("monitor_events".into(), events);
         obj.insert("arm_stopped".into(), a.stopped.into());
         obj.insert("arm_control_time_s".into(), a.control_time_s.into());
         obj.insert(
@@ -843,8 +838,10 @@ impl<'a> Executor<'a> {
             return record(self, false, None, false, Vec::new(), obs);
         };
         let strict = self.task.goal.tightened(self.params.goal_margin);
+        let mut ends_at_goal = false;
         for g in strict.pose_targets().filter(|g| g.object == f) {
             if g.pose.position().dist(end.position()) < 1e-6 {
+                ends_at_goal = true;
                 follow.final_position_tolerance =
                     follow.final_position_tolerance.min(g.position_tolerance);
                 follow.final_angle_tolerance =
@@ -862,12 +859,7 @@ impl<'a> Executor<'a> {
         }
         // a correction (the front object starts near its goal pose) it was decided to make
         // goes well inside the goal, not just to its edge
-        let correction = p.position().dist(end.position()) < CORRECTION_RANGE;
-        if correction
-            && strict
-                .pose_targets()
-                .any(|g| g.object == f && g.pose.position().dist(end.position()) < 1e-6)
-        {
+        if ends_at_goal && p.position().dist(end.position()) < CORRECTION_RANGE {
             let share = self.params.policy_final_share.clamp(0.05, 1.0);
             follow.final_position_tolerance *= share;
             follow.final_angle_tolerance *= share;
