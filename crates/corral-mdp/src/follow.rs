@@ -1,6 +1,6 @@
 //! Following a path of small horizons with the policy (Alg. 6 lines 9–16).
 
-use crate::actions::execute_action;
+use crate::actions::{execute_action, EeAction};
 use crate::policy::Policy;
 use corral_core::math::{symmetric_angle_diff, Pose2};
 use corral_sim::{ExecutionWorld, Span, WorldParams};
@@ -21,10 +21,17 @@ pub struct FollowParams {
     pub final_angle_tolerance: f64,
     /// Further actions at the last waypoint until the final tolerances hold.
     pub max_final_steps: u32,
+    /// Before heading for a waypoint, a rear object whose centre has slid farther than this
+    /// from the fence's centre line is recentred: the fence backs off 1 cm, slides under it
+    /// and closes again (m; 0 turns this off). The policy aims each horizon at its own
+    /// waypoint and does not keep the chain centred for the next ones: on a long path the
+    /// rear object creeps along the fence until it slips off the grid.
+    pub recentre_offset: f64,
 }
 
 impl Default for FollowParams {
-    /// 8 actions per waypoint, ε = 3 cm, final 1 cm and 10°, up to 30 final actions.
+    /// 8 actions per waypoint, ε = 3 cm, final 1 cm and 10°, up to 30 final actions,
+    /// recentring beyond 1.5 cm.
     fn default() -> Self {
         Self {
             steps_per_horizon: 8,
@@ -32,6 +39,7 @@ impl Default for FollowParams {
             final_position_tolerance: 0.01,
             final_angle_tolerance: 10f64.to_radians(),
             max_final_steps: 30,
+            recentre_offset: 0.015,
         }
     }
 }
@@ -88,8 +96,38 @@ pub struct FollowOutcome {
 const CHECK_FRAMES: usize = 3;
 /// Within this multiple of the final position tolerance, decisions use filtered observations.
 const NEAR_FACTOR: f64 = 2.0;
+/// How far the fence backs off to recentre under the rear object (cm).
+const RECENTRE_BACK_CM: f64 = 1.0;
 /// A waypoint's action budget grows by one action per this distance (m).
 const STEP_ALLOWANCE_M: f64 = 0.01;
+
+/// At the last waypoint, a front object farther than this past the final pose along the
+/// pushing direction has overshot it (m).
+const OVERSHOOT_M: f64 = 0.005;
+
+/// The policy's action `a`, its translation shortened at the last waypoint so that it does
+/// not carry the front object past the final pose: the policy's grid sees the target only
+/// to 5 mm, and a 2 cm step toward a pose 1 cm ahead overshoots it (a chain slides on, and a
+/// push cannot pull back). Turns are kept.
+fn final_approach(a: EeAction, last: bool, ahead: f64) -> EeAction {
+    if !last || a.forward <= 0.0 {
+        return a;
+    }
+    let reach = ahead.max(0.0) + FINAL_SLACK_M;
+    if a.forward <= reach {
+        return a;
+    }
+    let s = reach / a.forward;
+    EeAction {
+        forward: a.forward * s,
+        lateral: a.lateral * s,
+        rotation: a.rotation,
+    }
+}
+
+/// How far a shortened final step may reach beyond the final pose (m): the fence must
+/// still close the chain's small gaps.
+const FINAL_SLACK_M: f64 = 0.003;
 
 fn errors(front: &Pose2, w: &Pose2, symmetry: u32) -> (f64, f64) {
     (
@@ -193,6 +231,40 @@ pub fn follow_path_guarded(
         if last {
             budget += params.max_final_steps;
         }
+        let ee = world.pusher_pose();
+        let chain_now = poses_of(&obs);
+        let rear = *chain_now.first().expect("non-empty chain");
+        let off = ee.relative(&rear).y;
+        // only a chain the policy still sees on its grid (one off it is lost)
+        let seen = || {
+            let target = carrot(policy, &ee, &front0, w);
+            policy.cell(&ee, &chain_now, &target).is_ok()
+        };
+        if params.recentre_offset > 0.0 && off.abs() > params.recentre_offset && seen() {
+            let moves = [
+                EeAction::cm_deg(-RECENTRE_BACK_CM, 0.0, 0.0),
+                EeAction {
+                    forward: 0.0,
+                    lateral: off,
+                    rotation: 0.0,
+                },
+                EeAction::cm_deg(RECENTRE_BACK_CM, 0.0, 0.0),
+            ];
+            for a in &moves {
+                let e = world.pusher_pose();
+                if !(1..=GUARD_SAMPLES)
+                    .all(|k| allowed(&a.pose_along(&e, f64::from(k) / f64::from(GUARD_SAMPLES))))
+                {
+                    break;
+                }
+                if trace {
+                    eprintln!("  wp {i}: recentre {:.1} mm: {a:?}", off * 1e3);
+                }
+                out.push_travel_m += execute_action(world, a);
+                out.actions += 1;
+                out.ee_path.push(world.pusher_pose());
+            }
+        }
         let mut steps = 0;
         loop {
             let mut obs = world.observe();
@@ -219,10 +291,20 @@ pub fn follow_path_guarded(
             if steps >= budget {
                 break;
             }
+            // how far ahead the final pose still lies along the pushing direction
+            let ahead = (w.position() - front.position()).rotated(-ee.theta).x;
+            if last && ahead < -OVERSHOOT_M {
+                // the front object is past its final pose: a push cannot pull it back, and
+                // more actions only disturb the chain for the re-docking that follows
+                break;
+            }
             let target = carrot(policy, &ee, &front, w);
             let a = match policy.action_index(&ee, &poses, &target) {
-                Ok(a) => policy.header().actions[a],
-                Err(_) => {
+                Ok(a) => final_approach(policy.header().actions[a], last, ahead),
+                Err(e) => {
+                    if trace {
+                        eprintln!("  wp {i}: off the policy's grid: {e:?}");
+                    }
                     out.final_position_error_m = pe;
                     out.final_angle_error_rad = ae;
                     out.end = FollowEnd::Lost { waypoint: i };

@@ -196,3 +196,58 @@ fn a_guard_stops_the_policy_before_a_forbidden_pose() {
     );
     assert_eq!(out.end, FollowEnd::Reached);
 }
+
+/// A path of 2.5 cm horizons from `p` along `heading`, `len` long, bending at `curvature`
+/// (1/m) with the object's heading turning with it.
+fn bending(p: &Pose2, heading: f64, len: f64, curvature: f64) -> Vec<Pose2> {
+    let n = (len / 0.025).ceil() as usize;
+    let (mut pos, mut h) = (p.position(), heading);
+    (0..n)
+        .map(|_| {
+            h += curvature * 0.025;
+            pos += Vec2::from_angle(h) * 0.025;
+            Pose2::from_parts(pos, p.theta + (h - heading))
+        })
+        .collect()
+}
+
+/// Chains of two lined up along `heading`, their objects turned by `rot` from it, pushed in
+/// the noise-free model along `bending` paths; how many end `Reached`.
+fn chains_reached(rot: f64, len: f64, curvature: f64, seeds: u64) -> u64 {
+    let policy = bundled().unwrap();
+    let model = model_world_params(&policy, &WorldParams::default());
+    (0..seeds)
+        .filter(|&seed| {
+            let heading = -2.5 + 0.43 * seed as f64;
+            let rear = Pose2::new(-0.05, 0.02, heading + rot + 0.03 * (seed % 3) as f64);
+            let front = ahead_of(&rear, heading);
+            let path = bending(&front, heading, len, curvature);
+            let t = push_chain(&policy, &[rear, front], heading, &path, model.clone(), seed);
+            t.outcome.end == FollowEnd::Reached
+        })
+        .count() as u64
+}
+
+#[test]
+fn a_chain_pushed_straight_to_a_pose_ahead_does_not_overshoot_it() {
+    // regression: a 2 cm step toward a final pose 1 cm ahead carried the chain's front past
+    // it; the policy then turned back and forth and wrecked the chain (7 cm off in the end).
+    // Seeds 2, 5, 8 and 11 failed that way on this 30 cm push.
+    let n = chains_reached(0.0, 0.3, 0.0, 12);
+    assert_eq!(n, 12, "{n}/12 chains reached the final pose");
+}
+
+#[test]
+fn a_long_chain_push_keeps_the_rear_object_on_the_fence() {
+    // regression: on a 60 cm push the policy, aiming each horizon at its own waypoint, let
+    // the rear object creep along the fence until it slipped off the grid (`Lost` near the
+    // end, 2 of 12 with the long faces against the fence); the fence now recentres under it
+    let n = chains_reached(std::f64::consts::FRAC_PI_2, 0.6, 0.0, 12);
+    assert!(n >= 11, "{n}/12 chains reached the final pose");
+    // and along a gentle curve (0.5 /m) the chain turns with
+    let n = chains_reached(0.0, 0.4, 0.5, 12);
+    assert!(
+        n >= 11,
+        "{n}/12 chains reached the final pose along the curve"
+    );
+}

@@ -56,7 +56,7 @@
 
 use crate::params::NrsParams;
 use crate::paths::{
-    chain_axis, extent_behind, home_pose, nearest_equivalent, object_path, path_length,
+    chain_axis, chain_path, extent_behind, home_pose, nearest_equivalent, object_path, path_length,
     pusher_clear_of_obstacles, resample, transit_path, Blockers, RrtStarParams, TransitParams,
 };
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
@@ -75,7 +75,7 @@ use std::time::Instant;
 
 /// Gap left between a joining object and the chain's rear (m), so that docking it does not
 /// shove the chain; [`close_chain`] closes it before the chain is pushed.
-const JOIN_GAP: f64 = 0.005;
+const JOIN_GAP: f64 = 0.012;
 
 /// Footprint distance between objects `a` and `b` in `s` (m; 0 when touching).
 fn gap_between(task: &Task, s: &State, a: usize, b: usize) -> f64 {
@@ -270,7 +270,7 @@ impl Pusher<'_> {
     /// object's goal it must land well inside the goal tolerances (`goal_margin` of them), so
     /// that the placement survives the next pushes nearby and Γ's differences; to any other
     /// pose (docking, rendezvous) the policy's default tolerances do.
-    fn follow_params(&self, front: usize, target: &Pose2) -> FollowParams {
+    fn follow_params(&self, front: usize, target: &Pose2, join: bool) -> FollowParams {
         let mut f = FollowParams {
             steps_per_horizon: self.params.steps_per_horizon,
             epsilon: self.params.epsilon,
@@ -280,6 +280,9 @@ impl Pusher<'_> {
         if g.pose.position().dist(target.position()) < 1e-9 {
             f.final_position_tolerance = self.params.goal_margin * g.position_tolerance;
             f.final_angle_tolerance = self.params.goal_margin * g.rotation_tolerance;
+        } else if join {
+            f.final_position_tolerance *= self.params.join_tolerance;
+            f.final_angle_tolerance *= self.params.join_tolerance;
         }
         f
     }
@@ -377,7 +380,19 @@ impl Pusher<'_> {
         target: &Pose2,
         placed: &[usize],
     ) -> Option<(Segment, Config)> {
-        self.push_avoiding(cfg, chain, target, placed, &[])
+        self.push_with(cfg, chain, target, placed, &[], false)
+    }
+
+    /// [`Self::push`] of object `new` to where it joins the back of a chain: it must end
+    /// within `join_tolerance` of the policy's final tolerances.
+    fn push_join(
+        &mut self,
+        cfg: &Config,
+        new: usize,
+        target: &Pose2,
+        placed: &[usize],
+    ) -> Option<(Segment, Config)> {
+        self.push_with(cfg, &[new], target, placed, &[], true)
     }
 
     /// [`Self::push`] whose object path also avoids the objects in `avoid` (plRS's
@@ -390,10 +405,22 @@ impl Pusher<'_> {
         placed: &[usize],
         avoid: &[usize],
     ) -> Option<(Segment, Config)> {
+        self.push_with(cfg, chain, target, placed, avoid, false)
+    }
+
+    fn push_with(
+        &mut self,
+        cfg: &Config,
+        chain: &[usize],
+        target: &Pose2,
+        placed: &[usize],
+        avoid: &[usize],
+        join: bool,
+    ) -> Option<(Segment, Config)> {
         let mut seg = Segment::default();
         let mut cur = cfg.clone();
         for _ in 0..=self.params.max_redocks {
-            match self.push_attempt(&cur, chain, target, placed, avoid) {
+            match self.push_attempt(&cur, chain, target, placed, avoid, join) {
                 Some(PushTry::Done(s, c)) => return Some((seg.then(s), c)),
                 Some(PushTry::Partial(s, c)) => {
                     seg = seg.then(s);
@@ -414,6 +441,7 @@ impl Pusher<'_> {
         target: &Pose2,
         placed: &[usize],
         avoid: &[usize],
+        join: bool,
     ) -> Option<PushTry> {
         let &front = chain.last()?;
         if self.budget.exhausted(&self.counters) {
@@ -451,7 +479,24 @@ impl Pusher<'_> {
                 object_path(&all, front, target, &direct, &mut self.rng, self.budget)
             })
             .flatten();
-        let path = match clear {
+        // a chain first along a curve it turns with (its objects keep their faces across the
+        // push), clear of the loose objects if it can be
+        let curve = (chain.len() > 1 && rrt.direct_first)
+            .then(|| {
+                let (r, f) = (cfg.state.poses[chain[0]], cfg.state.poses[front]);
+                let axis = chain_axis(&f, (f.position() - r.position()).normalized());
+                let loose: Vec<usize> = (0..self.task.len())
+                    .filter(|k| !chain.contains(k))
+                    .collect();
+                let all = Blockers {
+                    objects: &loose,
+                    ..blockers
+                };
+                chain_path(&all, front, axis, target)
+                    .or_else(|| chain_path(&blockers, front, axis, target))
+            })
+            .flatten();
+        let path = match curve.or(clear) {
             Some(p) => p,
             None => object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)?,
         };
@@ -468,7 +513,7 @@ impl Pusher<'_> {
             }
         } else {
             close_chain(&mut w, self.task, chain);
-            let follow = self.follow_params(front, target);
+            let follow = self.follow_params(front, target, join);
             let task = self.task;
             let out = follow_path_guarded(&mut w, self.policy, chain, &waypoints, &follow, &|p| {
                 pusher_clear_of_obstacles(task, p)
@@ -794,7 +839,7 @@ impl Pusher<'_> {
             // the rendezvous
             let a = {
                 let dock1 = self.join_pose(&cur.state, chain[0], new, v);
-                self.push(&cur, &[new], &dock1, placed)
+                self.push_join(&cur, new, &dock1, placed)
                     .and_then(|(s1, c1)| match &rdv {
                         Some(r) => self
                             .push(&c1, &joined, r, placed)
@@ -809,7 +854,7 @@ impl Pusher<'_> {
                     let (s_r, _) = Self::project(&main_path, c3.state.poses[front].position());
                     let (_, vr) = Self::at_arc(&main_path, s_r);
                     let dock2 = self.join_pose(&c3.state, chain[0], new, vr);
-                    self.push(&c3, &[new], &dock2, placed)
+                    self.push_join(&c3, new, &dock2, placed)
                         .map(|(s4, c4)| (s3.then(s4), c4))
                 })
             });
@@ -884,6 +929,10 @@ impl Pusher<'_> {
     }
 }
 
+/// A nested pair's rear object whose goal lies within this distance of where the chain
+/// leaves it needs no push back from against the front one (m).
+const REAR_LEFT_AT_GOAL: f64 = 0.05;
+
 /// Expected saving in end-effector travel of pushing `b` behind `a` over pushing each alone
 /// (straight-line estimate, see the module docs).
 ///
@@ -904,8 +953,31 @@ pub(crate) fn expected_saving(
     if ahead > 0.0 && ahead < pa.dist(ga) && lateral < task.objects[a].shape.size() {
         return f64::NEG_INFINITY;
     }
+    // the chain leaves `b` right behind `a` at `a`'s goal: a goal of `b`'s farther back
+    // than that means pushing `b` back or sideways from against `a`, dragging the placed
+    // `a` along or needing the fence between them
+    let ga_pose = goals[a].pose;
+    let b_end = ga
+        - along
+            * (extent_behind(task, a, &ga_pose, along)
+                + extent_behind(task, b, &Pose2::from_parts(pb, ga_pose.theta), -along));
+    if b_end.dist(gb) > REAR_LEFT_AT_GOAL && (gb - b_end).dot(along) < 0.0 {
+        return f64::NEG_INFINITY;
+    }
     let e = corral_core::geometry::point_segment_distance(pb, pa, ga);
     pb.dist(gb) + ga.dist(pb) - 2.0 * e - ga.dist(gb)
+}
+
+/// How far a chain led by object `a` must turn on its way to `a`'s goal (rad): the larger of
+/// the angles between the straight line to the goal and the body axis nearest it, at the
+/// start and at the goal. A chain is pushed along its objects' body axis and can turn only
+/// gently with it (see [`chain_path`]); a pair whose front object would have to turn far
+/// is not worth trying as a nested push.
+pub(crate) fn chain_turn(s: &State, goals: &[PoseGoal], a: usize) -> f64 {
+    let (pa, ga) = (s.poses[a], goals[a].pose);
+    let dir = (ga.position() - pa.position()).normalized();
+    let off = |p: &Pose2| chain_axis(p, dir).dot(dir).clamp(-1.0, 1.0).acos();
+    off(&pa).max(off(&ga))
 }
 
 /// The NRS planner (also `mono-nrs` and `krrt`).
@@ -1010,7 +1082,10 @@ impl Search<'_> {
                 for &b in rem {
                     if a != b {
                         let s = expected_saving(task, &cfg.state, &p.goals, b, a);
-                        if s > p.params.min_saving {
+                        let turn = chain_turn(&cfg.state, &p.goals, a);
+                        if s > p.params.min_saving
+                            && turn <= p.params.max_chain_turn_deg.to_radians()
+                        {
                             pairs.push((s, b, a));
                         }
                     }
@@ -1215,6 +1290,48 @@ impl Planner for NrsPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn goals_at(poses: &[Pose2]) -> Vec<PoseGoal> {
+        poses
+            .iter()
+            .map(|p| PoseGoal {
+                pose: *p,
+                position_tolerance: 0.01,
+                rotation_tolerance: 10f64.to_radians(),
+                symmetry: 2,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_pair_whose_rear_object_must_go_back_from_behind_the_front_one_saves_nothing() {
+        let task = Task::load("test/nrs-2", Some(0)).unwrap();
+        let mut s = task.initial.clone();
+        // front 0 pushed along +x from (−0.3, 0) to (0.3, 0); rear 1 beside its path
+        s.poses[0] = Pose2::new(-0.3, 0.0, 0.0);
+        s.poses[1] = Pose2::new(-0.1, 0.12, 0.0);
+        // the rear's goal right behind the front's: the chain leaves it there
+        let behind = goals_at(&[Pose2::new(0.3, 0.0, 0.0), Pose2::new(0.2, 0.0, 0.0)]);
+        assert!(expected_saving(&task, &s, &behind, 1, 0) > 0.05);
+        // the rear's goal 40 cm back and to the side: it would be pushed back from against
+        // the placed front object
+        let back = goals_at(&[Pose2::new(0.3, 0.0, 0.0), Pose2::new(-0.1, -0.15, 0.0)]);
+        assert_eq!(expected_saving(&task, &s, &back, 1, 0), f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn a_chain_turns_as_far_as_the_front_objects_axes_are_from_its_way() {
+        let task = Task::load("test/nrs-2", Some(0)).unwrap();
+        let mut s = task.initial.clone();
+        s.poses[0] = Pose2::new(-0.3, 0.0, 0.0);
+        let aligned = goals_at(&[Pose2::new(0.3, 0.0, FRAC_PI_2), Pose2::default()]);
+        assert!(chain_turn(&s, &aligned, 0) < 1e-9);
+        let turned = goals_at(&[Pose2::new(0.3, 0.0, 0.6), Pose2::default()]);
+        assert!((chain_turn(&s, &turned, 0) - 0.6).abs() < 1e-9);
+        s.poses[0].theta = -0.3;
+        assert!((chain_turn(&s, &aligned, 0) - 0.3).abs() < 1e-9);
+    }
 
     #[test]
     fn packed_goal_layouts_are_told_from_spread_out_ones() {

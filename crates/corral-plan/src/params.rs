@@ -345,10 +345,14 @@ define_params! {
         max_branching: usize = 6, [1, 100000], "subsets", "subsets P tried per level of Alg. 1's recursion before it backtracks one level", "chosen 6: bounds the powerset search; pairs ordered by expected saving come first";
         /// Smallest expected saving of a nested pair.
         min_saving: f64 = 0.05, [0.0, 100.0], "m", "an ordered pair is tried as a nested push only when its expected saving in end-effector travel over two single pushes exceeds this", "chosen 5 cm, about half an object";
+        /// Largest turn of a nested pair's chain.
+        max_chain_turn_deg: f64 = 25.0, [0.0, 45.0], "°", "an ordered pair is tried as a nested push only when its front object's body axis nearest the straight line to its goal lies within this angle of that line, at the start and at the goal: a chain is pushed along its objects' axis and turns only gently with it", "chosen 25°: the m = 2 policy follows straight chains and gentle curves (curvature ≤ 1 /m) but loses chains that must turn across the push";
         /// NEAREST-POSE by RRT* instead of projection.
         nearest_rrt: bool = false, [false, true], "-", "NEAREST-POSE variant: false projects the new object onto π_main; true takes, among the path points nearest it, the one with the shortest RRT* path", "paper 000 Sec. IV-B offers both; projection is the faster";
         /// Prefer object paths clear of the other loose objects.
         clear_paths_first: bool = true, [false, true], "-", "PUSH first tries the straight and staged paths of the front object clear of every object outside the chain (no RRT*), and only then the paths that run into loose objects (Alg. 6: collisions with movable objects allowed and simulated)", "chosen true: a push that knocks a loose object is where the model and Γ differ most; false is Alg. 6 as written";
+        /// Tolerance of a joining push.
+        join_tolerance: f64 = 0.75, [0.1, 1.0], "× policy tolerance", "a push that brings an object to the back of a chain (DOCKING-POSE, NEAREST-POSE) must end within this share of the policy's final tolerances (1 cm and 10°)", "chosen 0.75 (7.5 mm, 7.5°): the m = 2 policy sees the front object only 1.5 cm across the rear one's face, and a chain formed 1 cm off starts near that edge";
         /// RRT* samples per object path.
         rrt_iterations: usize = 600, [1, 1000000], "samples", "RRT* samples per object path (Alg. 6 line 8); the straight path is tried first", "chosen 600";
         /// RRT* steering step.

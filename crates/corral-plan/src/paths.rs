@@ -508,6 +508,87 @@ pub fn object_path(
     Some(interp(&short))
 }
 
+/// Largest curvature of a [`chain_path`] (1/m): a chain of two pushed along tighter turns
+/// slides apart.
+pub const CHAIN_MAX_CURVATURE: f64 = 4.0;
+/// Points a [`chain_path`] is sampled at, per metre (at least 8).
+const CHAIN_SAMPLES_PER_M: f64 = 40.0;
+
+/// A path for a chain whose front object `i` is pushed along `axis` (a unit vector in the
+/// world, the chain's line from rear to front): a cubic Bézier curve from the front's pose
+/// to `goal`, leaving along `axis` and arriving along the goal's body axis that matches it,
+/// with the object's heading turning with the curve's tangent. A chain follows a path only
+/// when its objects keep their faces across the push: along a straight path whose heading
+/// turns, the front object slides off the rear one; along a curve that the chain turns with,
+/// it does not.
+///
+/// `None` when the curve bends more than [`CHAIN_MAX_CURVATURE`], the goal's orientation has
+/// no body axis that the chain can arrive along (more than 90° from the start's), or the
+/// object, or the fence behind it, collides on the way (as [`object_path`] checks).
+pub fn chain_path(
+    blockers: &Blockers<'_>,
+    i: usize,
+    axis: Vec2,
+    goal: &Pose2,
+) -> Option<Vec<Pose2>> {
+    let task = blockers.task;
+    let start = blockers.state.poses[i];
+    let sym = task.objects[i].shape.symmetry;
+    let (p0, p3) = (start.position(), goal.position());
+    let d = p0.dist(p3);
+    if d < 1e-6 {
+        return None;
+    }
+    // the axis in the front object's frame, and where it points at the goal (a symmetric
+    // shape arrives in whichever equivalent heading sends it forward)
+    let local = axis.rotated(-start.theta);
+    let theta_g = nearest_equivalent(goal.theta, start.theta, sym);
+    let period = std::f64::consts::TAU / f64::from(sym.max(1));
+    let arrive = (0..sym.max(1))
+        .map(|k| theta_g + period * f64::from(k))
+        .map(|t| (t, local.rotated(t)))
+        .max_by(|a, b| a.1.dot(p3 - p0).total_cmp(&b.1.dot(p3 - p0)))?;
+    let (theta_end, u3) = arrive;
+    let turn = symmetric_angle_diff(start.theta, theta_end, 1);
+    if turn.abs() > FRAC_PI_2 || u3.dot(p3 - p0) <= 0.0 || axis.dot(p3 - p0) <= 0.0 {
+        return None;
+    }
+    let l = d / 3.0;
+    let (p1, p2) = (p0 + axis * l, p3 - u3 * l);
+    let n = ((d * CHAIN_SAMPLES_PER_M).ceil() as usize).max(8);
+    let at = |t: f64| {
+        let m = 1.0 - t;
+        let pos =
+            p0 * (m * m * m) + p1 * (3.0 * m * m * t) + p2 * (3.0 * m * t * t) + p3 * (t * t * t);
+        let d1 = (p1 - p0) * (3.0 * m * m) + (p2 - p1) * (6.0 * m * t) + (p3 - p2) * (3.0 * t * t);
+        let d2 = (p2 - p1 * 2.0 + p0) * (6.0 * m) + (p3 - p2 * 2.0 + p1) * (6.0 * t);
+        (pos, d1, d2)
+    };
+    let mut path = vec![start];
+    let mut theta = start.theta;
+    let mut prev_dir = axis;
+    for k in 1..=n {
+        let t = k as f64 / n as f64;
+        let (pos, d1, d2) = at(t);
+        let speed = d1.norm();
+        if speed < 1e-9 || d1.cross(d2).abs() / (speed * speed * speed) > CHAIN_MAX_CURVATURE {
+            return None;
+        }
+        let dir = d1 / speed;
+        theta += prev_dir.cross(dir).atan2(prev_dir.dot(dir));
+        prev_dir = dir;
+        path.push(Pose2::from_parts(pos, theta));
+    }
+    // the accumulated heading ends at an equivalent of `theta_end`
+    if let Some(last) = path.last_mut() {
+        *last = Pose2::from_parts(p3, theta);
+    }
+    let params = RrtStarParams::default();
+    path.windows(2)
+        .all(|w| segment_free(blockers, i, &w[0], &w[1], &params, true, p3))
+        .then_some(path)
+}
+
 /// Resamples a path into waypoints about `spacing` apart by arc length (the small horizons
 /// of Alg. 6): the start is dropped, the last waypoint is the path's end.
 pub fn resample(path: &[Pose2], spacing: f64) -> Vec<Pose2> {
@@ -1076,6 +1157,96 @@ mod tests {
 
     fn nrs2() -> Task {
         Task::load("test/nrs-2", Some(0)).unwrap()
+    }
+
+    /// Object 0 of test/nrs-2 alone at `start` (object 1 moved out of the way).
+    fn lone(start: Pose2) -> (Task, State) {
+        let task = nrs2();
+        let mut s = task.initial.clone();
+        s.poses[0] = start;
+        s.poses[1] = Pose2::new(0.35, 0.35, 0.0);
+        (task, s)
+    }
+
+    fn max_turn_per_m(path: &[Pose2]) -> f64 {
+        path.windows(2)
+            .map(|w| {
+                wrap_angle(w[1].theta - w[0].theta).abs() / w[0].position().dist(w[1].position())
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_chain_path_straight_ahead_keeps_the_heading() {
+        let (task, s) = lone(Pose2::new(-0.2, -0.1, 0.0));
+        let b = Blockers {
+            task: &task,
+            state: &s,
+            objects: &[],
+        };
+        let goal = Pose2::new(0.2, -0.1, 0.0);
+        let path = chain_path(&b, 0, Vec2::new(1.0, 0.0), &goal).expect("a straight path");
+        assert!(
+            path.iter()
+                .all(|p| p.y.abs() - 0.1 < 1e-9 && p.theta.abs() < 1e-9),
+            "{path:?}"
+        );
+        assert!(path.last().unwrap().position().dist(goal.position()) < 1e-9);
+    }
+
+    #[test]
+    fn a_chain_path_turns_the_object_with_its_tangent_to_the_goal_heading() {
+        // pushed along +x, to a goal 40 cm ahead and 10 cm up, turned 20°: the curve leaves
+        // along +x and arrives along the goal's x axis, the heading following the tangent
+        let (task, s) = lone(Pose2::new(-0.25, -0.15, 0.0));
+        let b = Blockers {
+            task: &task,
+            state: &s,
+            objects: &[],
+        };
+        let goal = Pose2::new(0.15, -0.05, 20f64.to_radians());
+        let path = chain_path(&b, 0, Vec2::new(1.0, 0.0), &goal).expect("a gentle curve");
+        let end = path.last().unwrap();
+        assert!(end.position().dist(goal.position()) < 1e-9);
+        assert!(
+            symmetric_angle_diff(end.theta, goal.theta, 2).abs() < 1e-6,
+            "{}",
+            end.theta
+        );
+        for w in path.windows(2) {
+            let tangent = (w[1].position() - w[0].position()).angle();
+            // the object's x axis (the push axis) stays along the curve
+            assert!(
+                wrap_angle(tangent - w[1].theta).abs() < 0.05,
+                "{tangent} vs {}",
+                w[1].theta
+            );
+        }
+        assert!(max_turn_per_m(&path) <= CHAIN_MAX_CURVATURE * 1.2);
+    }
+
+    #[test]
+    fn a_chain_path_is_refused_where_the_chain_would_have_to_turn_across_the_push() {
+        // the goal's body axes are at 45° to the way there: arriving along either bends the
+        // curve beyond the limit (or turns the chain back)
+        let (task, s) = lone(Pose2::new(-0.2, -0.1, 0.0));
+        let b = Blockers {
+            task: &task,
+            state: &s,
+            objects: &[],
+        };
+        let goal = Pose2::new(-0.1, -0.1, 45f64.to_radians());
+        assert!(chain_path(&b, 0, Vec2::new(1.0, 0.0), &goal).is_none());
+        // and a placed object on the way blocks it
+        let mut s2 = s.clone();
+        s2.poses[1] = Pose2::new(0.0, -0.1, 0.0);
+        let b2 = Blockers {
+            task: &task,
+            state: &s2,
+            objects: &[1],
+        };
+        let goal = Pose2::new(0.2, -0.1, 0.0);
+        assert!(chain_path(&b2, 0, Vec2::new(1.0, 0.0), &goal).is_none());
     }
 
     #[test]
