@@ -27,11 +27,15 @@ pub struct FollowParams {
     /// waypoint and does not keep the chain centred for the next ones: on a long path the
     /// rear object creeps along the fence until it slips off the grid.
     pub recentre_offset: f64,
+    /// At the last waypoint, shorten a step that would carry the front object more than
+    /// 3 mm past the final pose, and stop once it is more than 5 mm past it (a push cannot
+    /// pull back); `false` acts as the policy says to the end.
+    pub shorten_final_step: bool,
 }
 
 impl Default for FollowParams {
     /// 8 actions per waypoint, ε = 3 cm, final 1 cm and 10°, up to 30 final actions,
-    /// recentring beyond 1.5 cm.
+    /// recentring beyond 1.5 cm, the final step shortened.
     fn default() -> Self {
         Self {
             steps_per_horizon: 8,
@@ -40,6 +44,7 @@ impl Default for FollowParams {
             final_angle_tolerance: 10f64.to_radians(),
             max_final_steps: 30,
             recentre_offset: 0.015,
+            shorten_final_step: true,
         }
     }
 }
@@ -293,14 +298,15 @@ pub fn follow_path_guarded(
             }
             // how far ahead the final pose still lies along the pushing direction
             let ahead = (w.position() - front.position()).rotated(-ee.theta).x;
-            if last && ahead < -OVERSHOOT_M {
+            let shorten = last && params.shorten_final_step;
+            if shorten && ahead < -OVERSHOOT_M {
                 // the front object is past its final pose: a push cannot pull it back, and
                 // more actions only disturb the chain for the re-docking that follows
                 break;
             }
             let target = carrot(policy, &ee, &front, w);
             let a = match policy.action_index(&ee, &poses, &target) {
-                Ok(a) => final_approach(policy.header().actions[a], last, ahead),
+                Ok(a) => final_approach(policy.header().actions[a], shorten, ahead),
                 Err(e) => {
                     if trace {
                         eprintln!("  wp {i}: off the policy's grid: {e:?}");

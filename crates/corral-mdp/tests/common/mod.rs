@@ -72,12 +72,33 @@ pub fn push_chain(
     params: WorldParams,
     seed: u64,
 ) -> Trial {
+    push_chain_with(
+        policy,
+        chain_poses,
+        heading,
+        path,
+        params,
+        seed,
+        &FollowParams::default(),
+    )
+}
+
+/// [`push_chain`] with the given follow parameters.
+pub fn push_chain_with(
+    policy: &Policy,
+    chain_poses: &[Pose2],
+    heading: f64,
+    path: &[Pose2],
+    params: WorldParams,
+    seed: u64,
+    follow: &FollowParams,
+) -> Trial {
     let task = cuboid_task(chain_poses);
     let mut w = ExecutionWorld::new(&task, &task.initial, params, seed);
     w.transit_to(policy.dock_pose(&chain_poses[0], heading));
     w.lower().expect("the docking pose is free");
     let chain: Vec<usize> = (0..chain_poses.len()).collect();
-    let outcome = follow_path(&mut w, policy, &chain, path, &FollowParams::default());
+    let outcome = follow_path(&mut w, policy, &chain, path, follow);
     let front = w.true_state().poses[chain_poses.len() - 1];
     let goal = path.last().unwrap();
     Trial {
