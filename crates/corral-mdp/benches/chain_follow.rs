@@ -10,24 +10,10 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use common::ahead_of;
-use corral_core::math::{Pose2, Vec2};
+use common::{ahead_of, bending};
+use corral_core::math::Pose2;
 use corral_mdp::{bundled, model_world_params, FollowEnd, FollowParams};
 use corral_sim::WorldParams;
-
-/// A path of 2.5 cm horizons from `p` along `heading`, `len` long, bending at `curvature`
-/// (1/m) with the object's heading turning with it.
-fn bending(p: &Pose2, heading: f64, len: f64, curvature: f64) -> Vec<Pose2> {
-    let n = (len / 0.025).ceil() as usize;
-    let (mut pos, mut h) = (p.position(), heading);
-    (0..n)
-        .map(|_| {
-            h += curvature * 0.025;
-            pos += Vec2::from_angle(h) * 0.025;
-            Pose2::from_parts(pos, p.theta + (h - heading))
-        })
-        .collect()
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

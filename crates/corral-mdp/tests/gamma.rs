@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{ahead_of, push_chain};
+use common::{ahead_of, bending, push_chain};
 use corral_core::math::{Pose2, Vec2};
 use corral_mdp::{bundled, model_world_params, FollowEnd};
 use corral_sim::WorldParams;
@@ -195,20 +195,6 @@ fn a_guard_stops_the_policy_before_a_forbidden_pose() {
         &Default::default(),
     );
     assert_eq!(out.end, FollowEnd::Reached);
-}
-
-/// A path of 2.5 cm horizons from `p` along `heading`, `len` long, bending at `curvature`
-/// (1/m) with the object's heading turning with it.
-fn bending(p: &Pose2, heading: f64, len: f64, curvature: f64) -> Vec<Pose2> {
-    let n = (len / 0.025).ceil() as usize;
-    let (mut pos, mut h) = (p.position(), heading);
-    (0..n)
-        .map(|_| {
-            h += curvature * 0.025;
-            pos += Vec2::from_angle(h) * 0.025;
-            Pose2::from_parts(pos, p.theta + (h - heading))
-        })
-        .collect()
 }
 
 /// Chains of two lined up along `heading`, their objects turned by `rot` from it, pushed in

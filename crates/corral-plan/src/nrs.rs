@@ -408,6 +408,8 @@ impl Pusher<'_> {
         self.push_with(cfg, chain, target, placed, avoid, false)
     }
 
+    /// PUSH with re-docking: up to `max_redocks` further attempts from where a partial one
+    /// left the objects; `join` tightens the final tolerances of a joining push.
     fn push_with(
         &mut self,
         cfg: &Config,
@@ -461,44 +463,48 @@ impl Pusher<'_> {
         let rrt = self.rrt();
         // a path clear of the loose objects first (straight or staged only), else one that
         // runs into them and lets the physics push them aside
-        let clear_first = self.params.clear_paths_first && rrt.direct_first && avoid.is_empty();
-        let clear = clear_first
-            .then(|| {
-                let loose: Vec<usize> = (0..self.task.len())
-                    .filter(|k| !chain.contains(k))
-                    .collect();
-                let all = Blockers {
-                    task: self.task,
-                    state: &cfg.state,
-                    objects: &loose,
-                };
-                let direct = RrtStarParams {
-                    iterations: 0,
-                    ..rrt
-                };
-                object_path(&all, front, target, &direct, &mut self.rng, self.budget)
-            })
-            .flatten();
+        let loose: Vec<usize> = (0..self.task.len())
+            .filter(|k| !chain.contains(k))
+            .collect();
+        let clear_of_loose = Blockers {
+            objects: &loose,
+            ..blockers
+        };
         // a chain first along a curve it turns with (its objects keep their faces across the
         // push), clear of the loose objects if it can be
         let curve = (chain.len() > 1 && rrt.direct_first)
             .then(|| {
                 let (r, f) = (cfg.state.poses[chain[0]], cfg.state.poses[front]);
                 let axis = chain_axis(&f, (f.position() - r.position()).normalized());
-                let loose: Vec<usize> = (0..self.task.len())
-                    .filter(|k| !chain.contains(k))
-                    .collect();
-                let all = Blockers {
-                    objects: &loose,
-                    ..blockers
-                };
-                chain_path(&all, front, axis, target)
+                chain_path(&clear_of_loose, front, axis, target)
                     .or_else(|| chain_path(&blockers, front, axis, target))
             })
             .flatten();
-        let path = match curve.or(clear) {
+        // then a path clear of the loose objects (straight or staged only; no random draws),
+        // else one that runs into them and lets the physics push them aside
+        let clear_first = self.params.clear_paths_first && rrt.direct_first && avoid.is_empty();
+        let direct = RrtStarParams {
+            iterations: 0,
+            ..rrt
+        };
+        let path = match curve {
             Some(p) => p,
-            None => object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)?,
+            None => match clear_first
+                .then(|| {
+                    object_path(
+                        &clear_of_loose,
+                        front,
+                        target,
+                        &direct,
+                        &mut self.rng,
+                        self.budget,
+                    )
+                })
+                .flatten()
+            {
+                Some(p) => p,
+                None => object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)?,
+            },
         };
         let waypoints = resample(&path, self.params.horizon_length);
         if waypoints.is_empty() {

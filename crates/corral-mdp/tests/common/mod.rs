@@ -107,3 +107,17 @@ pub fn push_chain_with(
         angle_error_rad: symmetric_angle_diff(front.theta, goal.theta, 2).abs(),
     }
 }
+
+/// A path of 2.5 cm horizons from `p` along `heading`, `len` long, bending at `curvature`
+/// (1/m) with the object's heading turning with it.
+pub fn bending(p: &Pose2, heading: f64, len: f64, curvature: f64) -> Vec<Pose2> {
+    let n = (len / 0.025).ceil() as usize;
+    let (mut pos, mut h) = (p.position(), heading);
+    (0..n)
+        .map(|_| {
+            h += curvature * 0.025;
+            pos += Vec2::from_angle(h) * 0.025;
+            Pose2::from_parts(pos, p.theta + (h - heading))
+        })
+        .collect()
+}
