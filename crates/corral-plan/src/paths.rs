@@ -636,29 +636,12 @@ impl Default for TransitParams {
     }
 }
 
-/// Smallest spacing of the free poses [`home_pose`] checks a candidate's transits
-/// against (m); on a large table they are spread to about [`HOME_PROBES`] positions.
-const HOME_PROBE_STEP: f64 = 0.06;
-/// About this many probe positions.
-const HOME_PROBES: f64 = 20.0;
-/// A home pose nearest the corner is kept when its transits reach this share of them.
-const HOME_CONNECTED: f64 = 0.8;
-/// Otherwise at most this many candidates are compared…
-const HOME_CANDIDATES: usize = 12;
-/// … at least this far apart (m).
-const HOME_SPREAD: f64 = 0.05;
-
 /// The robot's home pose: where the end-effector starts and ends (paper 000's q_I and
 /// q_F): the pose nearest the lower-left corner of the region it may be in (on a 1 cm grid,
 /// the fence across or along the table or diagonal) whose footprint keeps 3 cm — in a tight
 /// bin 2, then 1 cm — from every obstacle (a bin's walls), from the objects where the task
 /// starts them and from their goal poses, so the final transit can end there. The lower-left
 /// corner itself when nothing is that clear.
-///
-/// In a crowded bin the free pose nearest the corner can be a pocket between objects that
-/// the fence fits in but cannot leave: a candidate must reach, by planar transit, 80 % of
-/// free poses spread over the region; else up to 12 others (5 cm apart) are tried, then the
-/// smaller clearances, and the best connected of all is taken.
 pub fn home_pose(task: &Task) -> Pose2 {
     let (lo, hi) = task
         .reachable
@@ -676,35 +659,6 @@ pub fn home_pose(task: &Task) -> Pose2 {
         .collect();
     let step = 0.01;
     let headings = [0.0, FRAC_PI_2, FRAC_PI_4, 3.0 * FRAC_PI_4];
-    // the fence must also get out of there: among free poses spread over the region, count
-    // those a transit from a candidate reaches (a crowded bin can leave pockets the fence
-    // fits in but cannot leave)
-    let probe_step = HOME_PROBE_STEP.max(((hi.x - lo.x) * (hi.y - lo.y) / HOME_PROBES).sqrt());
-    let probes: Vec<Pose2> = {
-        let mut v = Vec::new();
-        let mut y = lo.y;
-        while y <= hi.y {
-            let mut x = lo.x;
-            while x <= hi.x {
-                for h in [0.0, FRAC_PI_2] {
-                    let q = Pose2::new(x, y, h);
-                    if b.pusher_free(&q, 0.004) {
-                        v.push(q);
-                    }
-                }
-                x += probe_step;
-            }
-            y += probe_step;
-        }
-        v
-    };
-    let reach_of = |q: &Pose2| {
-        probes
-            .iter()
-            .filter(|t| transit_path(&b, q, t, &TransitParams::default()).is_some())
-            .count()
-    };
-    let mut best: Option<(usize, Pose2)> = None;
     for clearance in [0.03, 0.02, 0.01] {
         // the whole footprint on the table, `clearance` inside the region's edges
         let r = task.pusher.reach() + clearance;
@@ -713,11 +667,15 @@ pub fn home_pose(task: &Task) -> Pose2 {
             ((hi.x - lo.x - 2.0 * r) / step).floor().max(0.0) as usize,
             ((hi.y - lo.y - 2.0 * r) / step).floor().max(0.0) as usize,
         );
-        let mut free: Vec<(f64, Pose2)> = Vec::new();
+        let mut best: Option<(f64, Pose2)> = None;
         for i in 0..=nx {
             for j in 0..=ny {
                 let p = corner + Vec2::new(i as f64 * step, j as f64 * step);
-                let found = headings.iter().map(|&h| Pose2::from_parts(p, h)).find(|q| {
+                let d = p.dist(corner);
+                if best.is_some_and(|(bd, _)| bd <= d) {
+                    continue;
+                }
+                let free = headings.iter().map(|&h| Pose2::from_parts(p, h)).find(|q| {
                     b.pusher_free(q, clearance)
                         && task
                             .pusher
@@ -725,50 +683,14 @@ pub fn home_pose(task: &Task) -> Pose2 {
                             .iter()
                             .all(|part| goals.iter().all(|g| g.distance(part) >= clearance))
                 });
-                if let Some(q) = found {
-                    free.push((p.dist(corner), q));
+                if let Some(q) = free {
+                    best = Some((d, q));
                 }
             }
         }
-        free.sort_by(|a, b| a.0.total_cmp(&b.0));
-        // the free pose nearest the corner, unless it is a pocket: then the best connected
-        // of a few others spread out from it
-        let Some(&(_, first)) = free.first() else {
-            continue;
-        };
-        let connected =
-            |r: usize| probes.is_empty() || r as f64 >= HOME_CONNECTED * probes.len() as f64;
-        let first_reach = reach_of(&first);
-        if connected(first_reach) {
-            return first;
+        if let Some((_, q)) = best {
+            return q;
         }
-        let mut tried: Vec<Pose2> = vec![first];
-        if best.is_none_or(|(r, _)| first_reach > r) {
-            best = Some((first_reach, first));
-        }
-        for &(_, q) in &free {
-            if tried.len() >= HOME_CANDIDATES {
-                break;
-            }
-            if tried
-                .iter()
-                .any(|t| t.position().dist(q.position()) < HOME_SPREAD)
-            {
-                continue;
-            }
-            tried.push(q);
-            let r = reach_of(&q);
-            if connected(r) {
-                return q;
-            }
-            if best.is_none_or(|(b, _)| r > b) {
-                best = Some((r, q));
-            }
-        }
-        // too few connected poses this clear: try a smaller clearance before settling
-    }
-    if let Some((_, q)) = best {
-        return q;
     }
     let r = task.pusher.reach();
     Pose2::from_parts(Vec2::new(lo.x + r, lo.y + r), 0.0)

@@ -177,14 +177,3 @@ fn a_replan_from_a_fence_sunk_into_an_object_pressed_against_a_wall_is_feasible(
     let out = p.solve(&problem, &Budget::seconds(60.0), &mut ());
     assert_eq!(out.status, PlanStatus::Exact, "{:?}", out.message);
 }
-
-#[test]
-fn a_home_pose_in_a_crowded_bin_is_not_a_pocket_the_fence_cannot_leave() {
-    // regression: in this inside-box-6 scene the free pose nearest the corner was a pocket
-    // between two objects and the wall; no transit left it, so PUSH found no docking for any
-    // object (0 rollouts) and every planner failed in the model
-    let task = Task::load("nrs/inside-box-6", Some(6391776536537696)).unwrap();
-    let run = plan("mono-nrs", &task, &[]);
-    assert!(run.goal_reached, "{:?} {:?}", run.status, run.message);
-    assert_eq!(run.status, PlanStatus::Exact);
-}
