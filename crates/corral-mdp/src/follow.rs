@@ -110,12 +110,12 @@ const STEP_ALLOWANCE_M: f64 = 0.01;
 /// pushing direction has overshot it (m).
 const OVERSHOOT_M: f64 = 0.005;
 
-/// The policy's action `a`, its translation shortened at the last waypoint so that it does
-/// not carry the front object past the final pose: the policy's grid sees the target only
-/// to 5 mm, and a 2 cm step toward a pose 1 cm ahead overshoots it (a chain slides on, and a
-/// push cannot pull back). Turns are kept.
-fn final_approach(a: EeAction, last: bool, ahead: f64) -> EeAction {
-    if !last || a.forward <= 0.0 {
+/// The policy's action `a`, with `shorten` (at the last waypoint) its translation shortened
+/// so that it does not carry the front object past the final pose: the policy's grid sees
+/// the target only to 5 mm, and a 2 cm step toward a pose 1 cm ahead overshoots it (a chain
+/// slides on, and a push cannot pull back). Turns are kept.
+fn final_approach(a: EeAction, shorten: bool, ahead: f64) -> EeAction {
+    if !shorten || a.forward <= 0.0 {
         return a;
     }
     let reach = ahead.max(0.0) + FINAL_SLACK_M;
@@ -187,6 +187,18 @@ pub fn follow_path(
 /// points between).
 const GUARD_SAMPLES: u32 = 4;
 
+/// Whether `allowed` holds at the guard's samples along action `a` from `ee`.
+fn guard_allows(allowed: &dyn Fn(&Pose2) -> bool, a: &EeAction, ee: &Pose2) -> bool {
+    (1..=GUARD_SAMPLES).all(|k| allowed(&a.pose_along(ee, f64::from(k) / f64::from(GUARD_SAMPLES))))
+}
+
+/// Executes `a` and records it in `out` (travel, action count, end-effector path).
+fn act(world: &mut ExecutionWorld, out: &mut FollowOutcome, a: &EeAction) {
+    out.push_travel_m += execute_action(world, a);
+    out.actions += 1;
+    out.ee_path.push(world.pusher_pose());
+}
+
 /// [`follow_path`] with a guard on the end-effector: before each action the poses along it
 /// are checked, and following stops with [`FollowEnd::Blocked`] where `allowed` refuses one
 /// (in the physics the end-effector passes through static obstacles; an arm does not).
@@ -256,20 +268,16 @@ pub fn follow_path_guarded(
                 EeAction::cm_deg(RECENTRE_BACK_CM, 0.0, 0.0),
             ];
             for a in &moves {
-                let e = world.pusher_pose();
-                if !(1..=GUARD_SAMPLES)
-                    .all(|k| allowed(&a.pose_along(&e, f64::from(k) / f64::from(GUARD_SAMPLES))))
-                {
+                if !guard_allows(allowed, a, &world.pusher_pose()) {
                     break;
                 }
                 if trace {
                     eprintln!("  wp {i}: recentre {:.1} mm: {a:?}", off * 1e3);
                 }
-                out.push_travel_m += execute_action(world, a);
-                out.actions += 1;
-                out.ee_path.push(world.pusher_pose());
+                act(world, &mut out, a);
             }
         }
+        let shorten = last && params.shorten_final_step;
         let mut steps = 0;
         loop {
             let mut obs = world.observe();
@@ -298,7 +306,6 @@ pub fn follow_path_guarded(
             }
             // how far ahead the final pose still lies along the pushing direction
             let ahead = (w.position() - front.position()).rotated(-ee.theta).x;
-            let shorten = last && params.shorten_final_step;
             if shorten && ahead < -OVERSHOOT_M {
                 // the front object is past its final pose: a push cannot pull it back, and
                 // more actions only disturb the chain for the re-docking that follows
@@ -317,9 +324,7 @@ pub fn follow_path_guarded(
                     return out;
                 }
             };
-            if !(1..=GUARD_SAMPLES)
-                .all(|k| allowed(&a.pose_along(&ee, f64::from(k) / f64::from(GUARD_SAMPLES))))
-            {
+            if !guard_allows(allowed, &a, &ee) {
                 out.final_position_error_m = pe;
                 out.final_angle_error_rad = ae;
                 out.end = FollowEnd::Blocked { waypoint: i };
@@ -334,9 +339,7 @@ pub fn follow_path_guarded(
                     policy.cell(&ee, &poses, &target),
                 );
             }
-            out.push_travel_m += execute_action(world, &a);
-            out.actions += 1;
-            out.ee_path.push(world.pusher_pose());
+            act(world, &mut out, &a);
             steps += 1;
         }
         let f = *poses_of(&world.observe_filtered(CHECK_FRAMES))

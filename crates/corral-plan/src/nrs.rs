@@ -461,8 +461,6 @@ impl Pusher<'_> {
             objects: &obstacles,
         };
         let rrt = self.rrt();
-        // a path clear of the loose objects first (straight or staged only), else one that
-        // runs into them and lets the physics push them aside
         let loose: Vec<usize> = (0..self.task.len())
             .filter(|k| !chain.contains(k))
             .collect();
@@ -1084,14 +1082,16 @@ impl Search<'_> {
             && p.policy.max_chain() >= 2;
         if nest {
             let mut pairs = Vec::new();
-            for &a in rem {
+            let max_turn = p.params.max_chain_turn_deg.to_radians();
+            // a front object whose chain would have to turn too far leads no pair
+            for &a in rem
+                .iter()
+                .filter(|&&a| chain_turn(&cfg.state, &p.goals, a) <= max_turn)
+            {
                 for &b in rem {
                     if a != b {
                         let s = expected_saving(task, &cfg.state, &p.goals, b, a);
-                        let turn = chain_turn(&cfg.state, &p.goals, a);
-                        if s > p.params.min_saving
-                            && turn <= p.params.max_chain_turn_deg.to_radians()
-                        {
+                        if s > p.params.min_saving {
                             pairs.push((s, b, a));
                         }
                     }
