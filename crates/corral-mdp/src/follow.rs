@@ -35,7 +35,7 @@ pub struct FollowParams {
 
 impl Default for FollowParams {
     /// 8 actions per waypoint, ε = 3 cm, final 1 cm and 10°, up to 30 final actions,
-    /// recentring beyond 1.5 cm, the final step shortened.
+    /// recentring beyond 2 cm, the final step shortened.
     fn default() -> Self {
         Self {
             steps_per_horizon: 8,
@@ -43,7 +43,7 @@ impl Default for FollowParams {
             final_position_tolerance: 0.01,
             final_angle_tolerance: 10f64.to_radians(),
             max_final_steps: 30,
-            recentre_offset: 0.015,
+            recentre_offset: 0.02,
             shorten_final_step: true,
         }
     }

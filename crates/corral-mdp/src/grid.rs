@@ -79,7 +79,7 @@ impl Default for GridParams {
                     lateral_step: 0.005,
                     angle_bin_deg: 10.0,
                     gap_edges: vec![0.015],
-                    link_lateral_cells: 3,
+                    link_lateral_cells: 5,
                     link_lateral_step: 0.01,
                     link_angle_bin_deg: 10.0,
                     link_angle_bins: 3,
@@ -693,7 +693,7 @@ mod tests {
             }
         }
         assert_eq!(s.chains[0].configs(), 13 * 18 * 2);
-        assert_eq!(s.chains[1].configs(), 9 * 18 * 3 * 3);
+        assert_eq!(s.chains[1].configs(), 9 * 18 * 5 * 3);
         assert_eq!(s.targets(), 13 * 13 * 18);
     }
 

@@ -225,10 +225,11 @@ fn a_chain_pushed_straight_to_a_pose_ahead_does_not_overshoot_it() {
 
 #[test]
 fn a_long_chain_push_keeps_the_rear_object_on_the_fence() {
-    // regression: on a 60 cm push the policy, aiming each horizon at its own waypoint, let
+    // regression: on a 1 m push the policy, aiming each horizon at its own waypoint, let
     // the rear object creep along the fence until it slipped off the grid (`Lost` near the
-    // end, 2 of 12 with the long faces against the fence); the fence now recentres under it
-    let n = chains_reached(std::f64::consts::FRAC_PI_2, 0.6, 0.0, 12);
+    // end, 4 of 12 with the long faces against the fence on a gentle curve); the fence now
+    // recentres under it
+    let n = chains_reached(std::f64::consts::FRAC_PI_2, 1.0, 0.2, 12);
     assert!(n >= 11, "{n}/12 chains reached the final pose");
     // and along a gentle curve (0.5 /m) the chain turns with
     let n = chains_reached(0.0, 0.4, 0.5, 12);

@@ -172,7 +172,11 @@ fn discretisation_maps_poses_to_their_cells() {
     let c = p.cell(&ee, &[rear, front], &front).unwrap();
     assert_eq!(c.m, 2);
     assert_eq!(c.config.lateral, g.chains[1].lateral_cells / 2);
-    assert_eq!(c.config.links, vec![[2, 1]]);
+    // one 1 cm cell off the centre cell, the angle bin centred
+    assert_eq!(
+        c.config.links,
+        vec![[g.chains[1].link_lateral_cells / 2 + 1, 1]]
+    );
 }
 
 #[test]

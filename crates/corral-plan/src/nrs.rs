@@ -21,6 +21,12 @@
 //!     |b − g_b| + |g_a − b| − 2·d(b, a→g_a) − |g_a − g_b|.
 //!     So pairs whose rear object lies near the front object's pushing path and whose goals
 //!     are close come first; ordering singletons first would make NRS mono-NRS.
+//!   - A pair is not tried when its rear object lies ahead on the front one's way, when
+//!     the rear's goal lies behind where the chain leaves it (more than 5 cm off, and more
+//!     than about 10° past sideways from the chain's arrival axis: nothing can push it back
+//!     from against the placed front object), or when the chain would have to turn more
+//!     than `max_chain_turn_deg` (the chain is lined up along the front object's body axis
+//!     nearest its way, and that same axis must lead at the goal).
 //!   - Singletons come by the distance of their goal to the nearest static obstacle (a bin
 //!     is packed from its walls inward, Sec. IV-A), then by their distance from the
 //!     end-effector.
@@ -31,7 +37,17 @@
 //!      - (a) push it to DOCKING-POSE behind the chain, then the chain to the rendezvous;
 //!      - (b) push the chain to RDV-POSE, then the object to NEAREST-POSE on π_main.
 //!   3. The chain is pushed until the front object is at its goal (line 23).
-//!   4. Each other object is pushed alone to its own goal, with the ones ahead of it placed.
+//!   4. Each other object is pushed alone to its own goal, with the ones ahead of it placed
+//!      (lines 25–30). One that the chain left pressed against the object ahead may nudge
+//!      it on its way; that object is then pushed back to its goal.
+//!   5. The nested push is kept only when it costs less travel than pushing the same
+//!      objects one by one in the same order (corral's; Alg. 3 keeps any feasible one).
+//! * **`compare_singles`** (corral's): once the search has a complete plan, it searches
+//!   again with single pushes only, as mono-NRS does, and returns the plan of less travel.
+//!   A nested push that saves travel where it is made can leave the objects and the
+//!   end-effector where the rest costs more; with it, and the budget to finish both
+//!   searches, NRS's plan in the model costs no more than mono-NRS's. Off, NRS is Alg. 1
+//!   as written.
 //! * **PUSH** (Alg. 6):
 //!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
 //!   2. A docking pose behind the rear object, path-oriented first, then up to
@@ -76,6 +92,15 @@ use std::time::Instant;
 /// Gap left between a joining object and the chain's rear (m), so that docking it does not
 /// shove the chain; [`close_chain`] closes it before the chain is pushed.
 const JOIN_GAP: f64 = 0.012;
+
+/// With `CORRAL_NRS_TRACE` set, every nested push prints where it failed, or what it cost
+/// against pushing its objects one by one, to stderr (objects by index, rear first).
+fn trace(msg: std::fmt::Arguments<'_>) {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    if *ON.get_or_init(|| std::env::var_os("CORRAL_NRS_TRACE").is_some()) {
+        eprintln!("nrs: {msg}");
+    }
+}
 
 /// Footprint distance between objects `a` and `b` in `s` (m; 0 when touching).
 fn gap_between(task: &Task, s: &State, a: usize, b: usize) -> f64 {
@@ -802,7 +827,14 @@ impl Pusher<'_> {
         let front = *l.last()?;
         let goal = |k: usize, me: &Self| me.goals[k].pose;
         // line 5: the front object alone along π_main
-        let (main, main_end) = self.push(cfg, &[front], &goal(front, self), placed)?;
+        let Some((main, main_end)) = self.push(cfg, &[front], &goal(front, self), placed) else {
+            if n > 1 {
+                trace(format_args!(
+                    "{l:?}: line 5 failed (the front object alone to its goal)"
+                ));
+            }
+            return None;
+        };
         if n == 1 {
             return Some((main, main_end));
         }
@@ -872,14 +904,24 @@ impl Pusher<'_> {
                 }
                 (Some(a), None) => a,
                 (None, Some(b)) => b,
-                (None, None) => return None,
+                (None, None) => {
+                    trace(format_args!(
+                        "{l:?}: object {new} joins the chain by neither option"
+                    ));
+                    return None;
+                }
             };
             seg = seg.then(s);
             cur = c;
             chain = joined;
         }
         // line 23: the whole chain until the front object is at its goal
-        let (s_all, c_all) = self.push(&cur, &chain, &goal(front, self), placed)?;
+        let Some((s_all, c_all)) = self.push(&cur, &chain, &goal(front, self), placed) else {
+            trace(format_args!(
+                "{l:?}: line 23 failed (the chain to the front object's goal)"
+            ));
+            return None;
+        };
         seg = seg.then(s_all);
         cur = c_all;
         // lines 25–30: every other object alone, the ones ahead of it placed
@@ -890,11 +932,74 @@ impl Pusher<'_> {
             if self.well_placed(l[i], &cur.state) {
                 continue;
             }
-            let (s_i, c_i) = self.push(&cur, &[l[i]], &goal(l[i], self), &placed2)?;
+            let direct = self.push(&cur, &[l[i]], &goal(l[i], self), &placed2);
+            let Some((s_i, c_i)) =
+                direct.or_else(|| self.push_leaving(&cur, l[i], l[i + 1], &placed2))
+            else {
+                trace(format_args!(
+                    "{l:?}: line 27 failed (object {} alone to its goal)",
+                    l[i]
+                ));
+                return None;
+            };
             seg = seg.then(s_i);
             cur = c_i;
         }
-        Some((seg, cur))
+        // kept only when cheaper than pushing the same objects one by one in the same
+        // order, the front one first along π_main as line 5 did: a chain that needs long
+        // detours to form, or a rear object freed sideways, can cost more than it saves
+        let mut singles = main.cost;
+        let mut alone = main_end;
+        let mut placed3 = placed.to_vec();
+        placed3.push(front);
+        for &k in l[..n - 1].iter().rev() {
+            match self.push(&alone, &[k], &goal(k, self), &placed3) {
+                Some((s_k, c_k)) => {
+                    singles += s_k.cost;
+                    alone = c_k;
+                    placed3.push(k);
+                }
+                None => {
+                    singles = f64::INFINITY;
+                    break;
+                }
+            }
+        }
+        trace(format_args!(
+            "{l:?}: placed, {:.2} m of travel against {:.2} m pushed one by one",
+            seg.cost, singles
+        ));
+        (seg.cost <= singles).then_some((seg, cur))
+    }
+
+    /// Line 27 for an object `rear` that the chain left pressed against the back of the
+    /// placed object `front`: nothing can push it straight back from there (the end-effector
+    /// would have to be between the two), and a push that leaves sideways or around
+    /// `front` tends to nudge it. So `rear` is pushed to its goal with its path still clear
+    /// of `front` but `front` allowed to move, and `front` is then pushed back to its goal
+    /// if it left it. `None` unless both end at their goals, the other placed objects
+    /// undisturbed.
+    fn push_leaving(
+        &mut self,
+        cur: &Config,
+        rear: usize,
+        front: usize,
+        placed: &[usize],
+    ) -> Option<(Segment, Config)> {
+        if gap_between(self.task, &cur.state, rear, front) > LEAVING_GAP {
+            return None;
+        }
+        let others: Vec<usize> = placed.iter().copied().filter(|&k| k != front).collect();
+        let goal_r = self.goals[rear].pose;
+        let (s_r, c_r) = self.push_avoiding(cur, &[rear], &goal_r, &others, &[front])?;
+        if self.at_goal(front, &c_r.state) {
+            return Some((s_r, c_r));
+        }
+        let mut back = others;
+        back.push(rear);
+        let goal_f = self.goals[front].pose;
+        let (s_f, c_f) = self.push(&c_r, &[front], &goal_f, &back)?;
+        Some((s_r.then(s_f), c_f))
     }
 
     /// NEAREST-POSE by RRT*: among points of π_main within 20 cm (arc) of the projection,
@@ -933,9 +1038,17 @@ impl Pusher<'_> {
     }
 }
 
+/// A rear object this close to the placed object ahead of it may nudge that object on its
+/// way to its goal, which is then pushed back (m; see [`Pusher::push_leaving`]).
+const LEAVING_GAP: f64 = 0.01;
+
 /// A nested pair's rear object whose goal lies within this distance of where the chain
 /// leaves it needs no push back from against the front one (m).
 const REAR_LEFT_AT_GOAL: f64 = 0.05;
+
+/// A rear object's goal counts as behind the chain when the way to it from where the chain
+/// leaves it points back by more than this sine (about 10° past sideways).
+const REAR_BACK_SINE: f64 = 0.17;
 
 /// Expected saving in end-effector travel of pushing `b` behind `a` over pushing each alone
 /// (straight-line estimate, see the module docs).
@@ -957,15 +1070,16 @@ pub(crate) fn expected_saving(
     if ahead > 0.0 && ahead < pa.dist(ga) && lateral < task.objects[a].shape.size() {
         return f64::NEG_INFINITY;
     }
-    // the chain leaves `b` right behind `a` at `a`'s goal: a goal of `b`'s farther back
-    // than that means pushing `b` back or sideways from against `a`, dragging the placed
-    // `a` along or needing the fence between them
+    // the chain arrives along the goal's body axis nearest its way (see [`chain_path`]) and
+    // leaves `b` right behind `a` there: a goal of `b`'s farther back than sideways means
+    // pushing `b` back from against `a`, with the fence between them or dragging the placed
+    // `a` along
     let ga_pose = goals[a].pose;
+    let u = chain_axis(&ga_pose, along);
     let b_end = ga
-        - along
-            * (extent_behind(task, a, &ga_pose, along)
-                + extent_behind(task, b, &Pose2::from_parts(pb, ga_pose.theta), -along));
-    if b_end.dist(gb) > REAR_LEFT_AT_GOAL && (gb - b_end).dot(along) < 0.0 {
+        - u * (extent_behind(task, a, &ga_pose, u)
+            + extent_behind(task, b, &Pose2::from_parts(pb, ga_pose.theta), -u));
+    if b_end.dist(gb) > REAR_LEFT_AT_GOAL && (gb - b_end).normalized().dot(u) < -REAR_BACK_SINE {
         return f64::NEG_INFINITY;
     }
     let e = corral_core::geometry::point_segment_distance(pb, pa, ga);
@@ -977,11 +1091,24 @@ pub(crate) fn expected_saving(
 /// start and at the goal. A chain is pushed along its objects' body axis and can turn only
 /// gently with it (see [`chain_path`]); a pair whose front object would have to turn far
 /// is not worth trying as a nested push.
-pub(crate) fn chain_turn(s: &State, goals: &[PoseGoal], a: usize) -> f64 {
+pub(crate) fn chain_turn(task: &Task, s: &State, goals: &[PoseGoal], a: usize) -> f64 {
     let (pa, ga) = (s.poses[a], goals[a].pose);
     let dir = (ga.position() - pa.position()).normalized();
-    let off = |p: &Pose2| chain_axis(p, dir).dot(dir).clamp(-1.0, 1.0).acos();
-    off(&pa).max(off(&ga))
+    let angle = |u: Vec2| u.dot(dir).clamp(-1.0, 1.0).acos();
+    // the chain lines up along the start's body axis nearest its way, and that same body
+    // axis (or a symmetric equivalent of it) leads at the goal
+    let axis = chain_axis(&pa, dir);
+    let local = axis.rotated(-pa.theta);
+    let sym = task.objects[a].shape.symmetry;
+    if sym == 0 {
+        // a disk has no faces to keep: its chain turns with the path alone
+        return 0.0;
+    }
+    let period = std::f64::consts::TAU / f64::from(sym);
+    let at_goal = (0..sym)
+        .map(|k| angle(local.rotated(ga.theta + period * f64::from(k))))
+        .fold(f64::INFINITY, f64::min);
+    angle(axis).max(at_goal)
 }
 
 /// The NRS planner (also `mono-nrs` and `krrt`).
@@ -1024,6 +1151,8 @@ pub(crate) struct Search<'a> {
     /// Whether the goal poses are packed (some two goal footprints within
     /// [`PACKED_GAP`]): orders the singletons of [`Search::candidates`].
     pub(crate) packed: bool,
+    /// Only single pushes, whatever the variant (the second search of `compare_singles`).
+    pub(crate) singles_only: bool,
 }
 
 /// Goal footprints closer than this make a packed layout (m).
@@ -1077,7 +1206,8 @@ impl Search<'_> {
             .collect();
         singles.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut out = Vec::new();
-        let nest = matches!(p.variant, NrsVariant::Nrs | NrsVariant::Krrt)
+        let nest = !self.singles_only
+            && matches!(p.variant, NrsVariant::Nrs | NrsVariant::Krrt)
             && p.params.max_chain >= 2
             && p.policy.max_chain() >= 2;
         if nest {
@@ -1086,7 +1216,7 @@ impl Search<'_> {
             // a front object whose chain would have to turn too far leads no pair
             for &a in rem
                 .iter()
-                .filter(|&&a| chain_turn(&cfg.state, &p.goals, a) <= max_turn)
+                .filter(|&&a| chain_turn(task, &cfg.state, &p.goals, a) <= max_turn)
             {
                 for &b in rem {
                     if a != b {
@@ -1258,6 +1388,7 @@ impl Planner for NrsPlanner {
             best: None,
             home,
             packed,
+            singles_only: false,
         };
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search(&cfg, &all, &[]);
@@ -1268,6 +1399,39 @@ impl Planner for NrsPlanner {
             search.pusher.restart += 1;
             search.prefix = Segment::default();
             full = search.search(&cfg, &all, &[]);
+        }
+        // `compare_singles`: the plan with nested pushes against one of single pushes only,
+        // searched as mono-NRS searches (the same random streams), with the budget left
+        let nests = matches!(self.variant, NrsVariant::Nrs | NrsVariant::Krrt)
+            && self.params.max_chain >= 2
+            && self.policy.max_chain() >= 2;
+        if self.params.compare_singles && nests && !budget.exhausted(&search.pusher.counters) {
+            if let Some(first) = &full {
+                // reported the moment it is found, as every planner does
+                let plan = Plan {
+                    steps: first.steps.clone(),
+                };
+                let end = plan.final_prediction().unwrap_or(problem.start);
+                observer.solution_found(&plan, task.goal.heuristic(task, end));
+            }
+            search.singles_only = true;
+            search.pusher.rng = stream_with(problem.seed, Stream::Planner, problem.cycle);
+            search.pusher.restart = 0;
+            search.prefix = Segment::default();
+            let mut alone = search.search(&cfg, &all, &[]);
+            while alone.is_none()
+                && search.pusher.restart < self.params.max_restarts
+                && !budget.exhausted(&search.pusher.counters)
+            {
+                search.pusher.restart += 1;
+                search.prefix = Segment::default();
+                alone = search.search(&cfg, &all, &[]);
+            }
+            if let Some(alone) = alone {
+                if full.as_ref().is_none_or(|f| alone.cost < f.cost) {
+                    full = Some(alone);
+                }
+            }
         }
         let timed_out = budget.exhausted(&search.pusher.counters);
         let (status, seg) = match full {
@@ -1296,7 +1460,7 @@ impl Planner for NrsPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::f64::consts::FRAC_PI_2;
+    use std::f64::consts::{FRAC_PI_2, PI};
 
     fn goals_at(poses: &[Pose2]) -> Vec<PoseGoal> {
         poses
@@ -1324,6 +1488,14 @@ mod tests {
         // the placed front object
         let back = goals_at(&[Pose2::new(0.3, 0.0, 0.0), Pose2::new(-0.1, -0.15, 0.0)]);
         assert_eq!(expected_saving(&task, &s, &back, 1, 0), f64::NEG_INFINITY);
+        // regression: the chain arrives along the goal's body axis (here 40° up from its
+        // straight way), and a rear goal 30 cm below the front's lies behind that, though
+        // not behind the straight line the rule used to measure along
+        let turned = goals_at(&[Pose2::new(0.3, 0.0, 0.7), Pose2::new(0.3, -0.3, 0.7)]);
+        assert_eq!(expected_saving(&task, &s, &turned, 1, 0), f64::NEG_INFINITY);
+        // the same goal straight beside the chain's arrival is fine
+        let beside = goals_at(&[Pose2::new(0.3, 0.0, 0.7), Pose2::new(0.41, -0.18, 0.7)]);
+        assert!(expected_saving(&task, &s, &beside, 1, 0) > 0.05);
     }
 
     #[test]
@@ -1331,12 +1503,19 @@ mod tests {
         let task = Task::load("test/nrs-2", Some(0)).unwrap();
         let mut s = task.initial.clone();
         s.poses[0] = Pose2::new(-0.3, 0.0, 0.0);
-        let aligned = goals_at(&[Pose2::new(0.3, 0.0, FRAC_PI_2), Pose2::default()]);
-        assert!(chain_turn(&s, &aligned, 0) < 1e-9);
+        // a cuboid's half-turn is the same pose: arriving turned by π is no turn
+        let aligned = goals_at(&[Pose2::new(0.3, 0.0, PI), Pose2::default()]);
+        assert!(chain_turn(&task, &s, &aligned, 0) < 1e-9);
         let turned = goals_at(&[Pose2::new(0.3, 0.0, 0.6), Pose2::default()]);
-        assert!((chain_turn(&s, &turned, 0) - 0.6).abs() < 1e-9);
+        assert!((chain_turn(&task, &s, &turned, 0) - 0.6).abs() < 1e-9);
         s.poses[0].theta = -0.3;
-        assert!((chain_turn(&s, &aligned, 0) - 0.3).abs() < 1e-9);
+        assert!((chain_turn(&task, &s, &aligned, 0) - 0.3).abs() < 1e-9);
+        // regression: the chain is lined up along the objects' x axes, so a goal turned a
+        // right angle must be reached turning a right angle, though the goal's y axis points
+        // along the way (the nearest axis at each end was measured alone: 0)
+        s.poses[0].theta = 0.0;
+        let across = goals_at(&[Pose2::new(0.3, 0.0, FRAC_PI_2), Pose2::default()]);
+        assert!((chain_turn(&task, &s, &across, 0) - FRAC_PI_2).abs() < 1e-9);
     }
 
     #[test]
@@ -1382,6 +1561,7 @@ mod tests {
             best: None,
             home,
             packed: true,
+            singles_only: false,
         };
         let cfg = Config {
             ee: home,

@@ -71,12 +71,21 @@ fn travel(plan: &corral_core::plan::Plan) -> f64 {
 }
 
 fn plan(planner: &str, task: &Task, overrides: &[String]) -> corral_plan::ModelRun {
+    plan_seeded(planner, task, overrides, 0)
+}
+
+fn plan_seeded(
+    planner: &str,
+    task: &Task,
+    overrides: &[String],
+    seed: u64,
+) -> corral_plan::ModelRun {
     let mut p = registry::create(planner, task, overrides).unwrap();
     corral_plan::plan_in_model(
         p.as_mut(),
         task,
         &task.initial,
-        0,
+        seed,
         &Budget::seconds(60.0),
         &mut (),
     )
@@ -108,8 +117,41 @@ fn nrs_pushes_a_pair_beside_the_path_together_and_mono_nrs_does_not() {
         .steps
         .iter()
         .all(|s| !matches!(&s.step, PlanStep::PolicyPush(p) if p.chain.len() > 1)));
-    // both travel: the comparison over many scenes is the nrs-paper benchmark's (Fig. 5)
-    assert!(travel(&nested.plan) > 0.0 && travel(&mono.plan) > 0.0);
+    // the pair pushed together travels less (the comparison over many scenes is the
+    // nrs-paper benchmark's, Fig. 5)
+    let (t_nested, t_mono) = (travel(&nested.plan), travel(&mono.plan));
+    assert!(
+        t_nested < t_mono,
+        "NRS {t_nested:.3} m, mono-NRS {t_mono:.3} m"
+    );
+}
+
+fn nested_pushes(plan: &corral_core::plan::Plan) -> usize {
+    plan.steps
+        .iter()
+        .filter(|s| matches!(&s.step, PlanStep::PolicyPush(p) if p.chain.len() > 1))
+        .count()
+}
+
+#[test]
+fn nrs_keeps_the_cheaper_of_its_nested_plan_and_the_singles_plan() {
+    // `corral plan --task nrs/tabletop-4 --seed 2`: Alg. 1's first plan (`compare_singles`
+    // off) nests two pairs; with it on, NRS returns whichever of that plan and mono-NRS's
+    // costs less travel
+    let task = Task::load("nrs/tabletop-4", Some(2)).unwrap();
+    let first = plan_seeded("nrs", &task, &["compare_singles=false".to_string()], 2);
+    let best = plan_seeded("nrs", &task, &[], 2);
+    let mono = plan_seeded("mono-nrs", &task, &[], 2);
+    for run in [&first, &best, &mono] {
+        assert_eq!(run.status, PlanStatus::Exact, "{:?}", run.message);
+    }
+    assert!(nested_pushes(&first.plan) > 0, "Alg. 1's plan did not nest");
+    assert_eq!(nested_pushes(&mono.plan), 0);
+    let (t_first, t_best, t_mono) = (travel(&first.plan), travel(&best.plan), travel(&mono.plan));
+    assert!(
+        t_best <= t_first.min(t_mono) + 1e-9,
+        "NRS {t_best:.3} m, its nested plan {t_first:.3} m, mono-NRS {t_mono:.3} m"
+    );
 }
 
 #[test]
