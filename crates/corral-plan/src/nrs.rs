@@ -287,6 +287,14 @@ impl Pusher<'_> {
                 <= share * g.rotation_tolerance
     }
 
+    /// Whether this variant pushes chains: NRS and krrt, with chains of two allowed and a
+    /// policy table for them.
+    fn nests(&self) -> bool {
+        matches!(self.variant, NrsVariant::Nrs | NrsVariant::Krrt)
+            && self.params.max_chain >= 2
+            && self.policy.max_chain() >= 2
+    }
+
     fn planar(&self) -> bool {
         self.task.transit == TransitMode::Planar
     }
@@ -1206,10 +1214,7 @@ impl Search<'_> {
             .collect();
         singles.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut out = Vec::new();
-        let nest = !self.singles_only
-            && matches!(p.variant, NrsVariant::Nrs | NrsVariant::Krrt)
-            && p.params.max_chain >= 2
-            && p.policy.max_chain() >= 2;
+        let nest = !self.singles_only && p.nests();
         if nest {
             let mut pairs = Vec::new();
             let max_turn = p.params.max_chain_turn_deg.to_radians();
@@ -1268,6 +1273,21 @@ impl Search<'_> {
             // every object is placed; the end-effector stays where it is
             None => Segment::default(),
         }
+    }
+
+    /// [`Self::search`] of every object from `cfg`, started over with fresh random draws
+    /// after a failure, up to `max_restarts` times within the budget.
+    fn search_restarting(&mut self, cfg: &Config, all: &[usize]) -> Option<Segment> {
+        let mut full = self.search(cfg, all, &[]);
+        while full.is_none()
+            && self.pusher.restart < self.pusher.params.max_restarts
+            && !self.pusher.budget.exhausted(&self.pusher.counters)
+        {
+            self.pusher.restart += 1;
+            self.prefix = Segment::default();
+            full = self.search(cfg, all, &[]);
+        }
+        full
     }
 
     /// NRS(O_r, x): a complete path from `cfg` placing `remaining`, or `None` (plRS's
@@ -1391,21 +1411,13 @@ impl Planner for NrsPlanner {
             singles_only: false,
         };
         let all: Vec<usize> = (0..task.len()).collect();
-        let mut full = search.search(&cfg, &all, &[]);
-        while full.is_none()
-            && search.pusher.restart < self.params.max_restarts
-            && !budget.exhausted(&search.pusher.counters)
-        {
-            search.pusher.restart += 1;
-            search.prefix = Segment::default();
-            full = search.search(&cfg, &all, &[]);
-        }
+        let mut full = search.search_restarting(&cfg, &all);
         // `compare_singles`: the plan with nested pushes against one of single pushes only,
         // searched as mono-NRS searches (the same random streams), with the budget left
-        let nests = matches!(self.variant, NrsVariant::Nrs | NrsVariant::Krrt)
-            && self.params.max_chain >= 2
-            && self.policy.max_chain() >= 2;
-        if self.params.compare_singles && nests && !budget.exhausted(&search.pusher.counters) {
+        if self.params.compare_singles
+            && search.pusher.nests()
+            && !budget.exhausted(&search.pusher.counters)
+        {
             if let Some(first) = &full {
                 // reported the moment it is found, as every planner does
                 let plan = Plan {
@@ -1418,15 +1430,7 @@ impl Planner for NrsPlanner {
             search.pusher.rng = stream_with(problem.seed, Stream::Planner, problem.cycle);
             search.pusher.restart = 0;
             search.prefix = Segment::default();
-            let mut alone = search.search(&cfg, &all, &[]);
-            while alone.is_none()
-                && search.pusher.restart < self.params.max_restarts
-                && !budget.exhausted(&search.pusher.counters)
-            {
-                search.pusher.restart += 1;
-                search.prefix = Segment::default();
-                alone = search.search(&cfg, &all, &[]);
-            }
+            let alone = search.search_restarting(&cfg, &all);
             if let Some(alone) = alone {
                 if full.as_ref().is_none_or(|f| alone.cost < f.cost) {
                     full = Some(alone);
