@@ -955,7 +955,8 @@ impl Pusher<'_> {
         }
         // kept only when cheaper than pushing the same objects one by one in the same
         // order, the front one first along π_main as line 5 did: a chain that needs long
-        // detours to form, or a rear object freed sideways, can cost more than it saves
+        // detours to form, or a rear object that nudged the front one off its goal, can
+        // cost more than it saves
         let mut singles = main.cost;
         let mut alone = main_end;
         let mut placed3 = placed.to_vec();
@@ -1095,10 +1096,11 @@ pub(crate) fn expected_saving(
 }
 
 /// How far a chain led by object `a` must turn on its way to `a`'s goal (rad): the larger of
-/// the angles between the straight line to the goal and the body axis nearest it, at the
-/// start and at the goal. A chain is pushed along its objects' body axis and can turn only
-/// gently with it (see [`chain_path`]); a pair whose front object would have to turn far
-/// is not worth trying as a nested push.
+/// the angles between the straight line to the goal and the chain's body axis — the one
+/// nearest that line at the start, and the same axis (or a symmetric equivalent) at the
+/// goal. A chain is pushed along that axis and can turn only gently with it (see
+/// [`chain_path`]); a pair whose front object would have to turn far is not worth trying as
+/// a nested push.
 pub(crate) fn chain_turn(task: &Task, s: &State, goals: &[PoseGoal], a: usize) -> f64 {
     let (pa, ga) = (s.poses[a], goals[a].pose);
     let dir = (ga.position() - pa.position()).normalized();
