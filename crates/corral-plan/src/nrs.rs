@@ -1414,6 +1414,8 @@ impl Planner for NrsPlanner {
         };
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search_restarting(&cfg, &all);
+        // whether `full` has gone to the observer already
+        let mut reported = false;
         // `compare_singles`: the plan with nested pushes against one of single pushes only,
         // searched as mono-NRS searches (the same random streams), with the budget left
         if self.params.compare_singles
@@ -1427,6 +1429,7 @@ impl Planner for NrsPlanner {
                 };
                 let end = plan.final_prediction().unwrap_or(problem.start);
                 observer.solution_found(&plan, task.goal.heuristic(task, end));
+                reported = true;
             }
             search.singles_only = true;
             search.pusher.rng = stream_with(problem.seed, Stream::Planner, problem.cycle);
@@ -1436,6 +1439,7 @@ impl Planner for NrsPlanner {
             if let Some(alone) = alone {
                 if full.as_ref().is_none_or(|f| alone.cost < f.cost) {
                     full = Some(alone);
+                    reported = false;
                 }
             }
         }
@@ -1453,7 +1457,7 @@ impl Planner for NrsPlanner {
         let plan = Plan { steps: seg.steps };
         let end = plan.final_prediction().unwrap_or(problem.start);
         let h = task.goal.heuristic(task, end);
-        if !plan.is_empty() {
+        if !plan.is_empty() && !reported {
             observer.solution_found(&plan, h);
         }
         let message = (status == PlanStatus::Infeasible).then(|| {

@@ -112,11 +112,7 @@ fn nrs_pushes_a_pair_beside_the_path_together_and_mono_nrs_does_not() {
     assert!(chains.contains(&2), "no nested push: {chains:?}");
     let mono = plan("mono-nrs", &task, &[]);
     assert!(mono.goal_reached, "{:?} {:?}", mono.status, mono.message);
-    assert!(mono
-        .plan
-        .steps
-        .iter()
-        .all(|s| !matches!(&s.step, PlanStep::PolicyPush(p) if p.chain.len() > 1)));
+    assert_eq!(nested_pushes(&mono.plan), 0);
     // the pair pushed together travels less (the comparison over many scenes is the
     // nrs-paper benchmark's, Fig. 5)
     let (t_nested, t_mono) = (travel(&nested.plan), travel(&mono.plan));
