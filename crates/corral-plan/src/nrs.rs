@@ -42,12 +42,14 @@
 //!      it on its way; that object is then pushed back to its goal.
 //!   5. The nested push is kept only when it costs less travel than pushing the same
 //!      objects one by one in the same order (corral's; Alg. 3 keeps any feasible one).
-//! * **`compare_singles`** (corral's): once the search has a complete plan, it searches
-//!   again with single pushes only, as mono-NRS does, and returns the plan of less travel.
-//!   A nested push that saves travel where it is made can leave the objects and the
-//!   end-effector where the rest costs more; with it, and the budget to finish both
-//!   searches, NRS's plan in the model costs no more than mono-NRS's. Off, NRS is Alg. 1
-//!   as written.
+//! * **`compare_singles`** (corral's): when the search's plan has a nested push, or it found
+//!   none, it searches again with single pushes only, as mono-NRS does, and returns the
+//!   plan of less travel; a plan without nested pushes is returned as it is. A nested push
+//!   that saves travel where it is made can leave the objects and the end-effector where
+//!   the rest costs more; with it, and the budget to finish both searches, NRS's plan in
+//!   the model costs no more than mono-NRS's. The nested search may use `nested_share` of
+//!   the time left, so that the singles search keeps the rest. Off, NRS is Alg. 1 as
+//!   written.
 //! * **PUSH** (Alg. 6):
 //!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
 //!   2. A docking pose behind the rear object, path-oriented first, then up to
@@ -191,14 +193,25 @@ pub struct Config {
 pub(crate) struct Segment {
     pub(crate) steps: Vec<PlannedStep>,
     pub(crate) cost: f64,
+    /// How many of its pushes push a chain of two objects or more.
+    pub(crate) nested: usize,
 }
 
 impl Segment {
     pub(crate) fn then(mut self, other: Segment) -> Segment {
         self.steps.extend(other.steps);
         self.cost += other.cost;
+        self.nested += other.nested;
         self
     }
+}
+
+/// Whether `variant` pushes chains: NRS and krrt, with chains of two allowed and a policy
+/// table for them.
+fn pushes_chains(variant: NrsVariant, params: &NrsParams, policy: &Policy) -> bool {
+    matches!(variant, NrsVariant::Nrs | NrsVariant::Krrt)
+        && params.max_chain >= 2
+        && policy.max_chain() >= 2
 }
 
 /// An object's goal pose and tolerances.
@@ -287,12 +300,9 @@ impl Pusher<'_> {
                 <= share * g.rotation_tolerance
     }
 
-    /// Whether this variant pushes chains: NRS and krrt, with chains of two allowed and a
-    /// policy table for them.
+    /// Whether this variant pushes chains ([`pushes_chains`]).
     fn nests(&self) -> bool {
-        matches!(self.variant, NrsVariant::Nrs | NrsVariant::Krrt)
-            && self.params.max_chain >= 2
-            && self.policy.max_chain() >= 2
+        pushes_chains(self.variant, self.params, self.policy)
     }
 
     fn planar(&self) -> bool {
@@ -603,7 +613,11 @@ impl Pusher<'_> {
                 predicted: Some(s.clone()),
             }]
         };
-        let seg = Segment { steps: step, cost };
+        let seg = Segment {
+            steps: step,
+            cost,
+            nested: usize::from(chain.len() > 1),
+        };
         let end = Config {
             ee: w.pusher_pose(),
             state: s,
@@ -1127,6 +1141,44 @@ pub struct NrsPlanner {
     policy: Arc<Policy>,
     variant: NrsVariant,
     world: WorldParams,
+    /// The last task's home pose, under the task's fingerprint ([`home_key`]): closed-loop
+    /// replanning asks for the same task every cycle, and [`home_pose`]'s flood fills cost
+    /// up to 0.2 s on a large table.
+    home: Option<(Vec<u64>, Pose2)>,
+}
+
+/// What [`home_pose`] depends on: the table, the reachable region, the obstacles, the
+/// pusher, the objects' shapes, where the task starts them and their goal poses.
+fn home_key(task: &Task) -> Vec<u64> {
+    use std::hash::{Hash, Hasher};
+    let mut k: Vec<f64> = vec![
+        task.workspace.min.x,
+        task.workspace.min.y,
+        task.workspace.max.x,
+        task.workspace.max.y,
+    ];
+    if let Some((a, b)) = task.reachable {
+        k.extend([a.x, a.y, b.x, b.y]);
+    }
+    for ob in &task.obstacles {
+        k.push(f64::NAN);
+        k.extend(ob.polygon.iter().flat_map(|v| [v.x, v.y]));
+    }
+    for p in &task.initial.poses {
+        k.extend([p.x, p.y, p.theta]);
+    }
+    for g in task.goal.pose_targets() {
+        k.extend([g.object as f64, g.pose.x, g.pose.y, g.pose.theta]);
+    }
+    // the pusher's and the objects' shapes, by their full description
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    format!("{:?}", task.pusher).hash(&mut h);
+    for o in &task.objects {
+        format!("{:?}", o.shape).hash(&mut h);
+    }
+    let mut key: Vec<u64> = k.into_iter().map(f64::to_bits).collect();
+    key.push(h.finish());
+    key
 }
 
 impl NrsPlanner {
@@ -1138,6 +1190,7 @@ impl NrsPlanner {
             policy,
             variant,
             world,
+            home: None,
         }
     }
 
@@ -1263,6 +1316,7 @@ impl Search<'_> {
         };
         match path {
             Some(path) => Segment {
+                nested: 0,
                 cost: path_length(&path),
                 steps: vec![PlannedStep {
                     step: PlanStep::Transit(Transit {
@@ -1386,8 +1440,24 @@ impl Planner for NrsPlanner {
                 )
             }
         };
-        let home = home_pose(task);
+        let key = home_key(task);
+        let home = match &self.home {
+            Some((k, h)) if *k == key => *h,
+            _ => {
+                let h = home_pose(task);
+                self.home = Some((key, h));
+                h
+            }
+        };
         let packed = packed_goals(task, &goals);
+        // `compare_singles`: the nested search may use `nested_share` of the time left, so
+        // that the singles search keeps the rest
+        let compare =
+            self.params.compare_singles && pushes_chains(self.variant, &self.params, &self.policy);
+        let nested_budget = budget
+            .remaining()
+            .filter(|_| compare)
+            .map(|left| budget.capped(left * self.params.nested_share));
         let cfg = Config {
             ee: problem.pusher.unwrap_or(home),
             state: problem.start.clone(),
@@ -1400,7 +1470,7 @@ impl Planner for NrsPlanner {
                 world: &self.world,
                 goals,
                 variant: self.variant,
-                budget,
+                budget: nested_budget.as_ref().unwrap_or(budget),
                 rng: stream_with(problem.seed, Stream::Planner, problem.cycle),
                 counters,
                 seed: problem.seed,
@@ -1416,10 +1486,12 @@ impl Planner for NrsPlanner {
         let mut full = search.search_restarting(&cfg, &all);
         // whether `full` has gone to the observer already
         let mut reported = false;
-        // `compare_singles`: the plan with nested pushes against one of single pushes only,
-        // searched as mono-NRS searches (the same random streams), with the budget left
-        if self.params.compare_singles
-            && search.pusher.nests()
+        // `compare_singles`: a plan with nested pushes against one of single pushes only,
+        // searched as mono-NRS searches (the same random streams), with the budget left;
+        // a first plan without nested pushes is already one of single pushes
+        search.pusher.budget = budget;
+        if compare
+            && full.as_ref().is_none_or(|f| f.nested > 0)
             && !budget.exhausted(&search.pusher.counters)
         {
             if let Some(first) = &full {

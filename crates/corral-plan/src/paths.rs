@@ -642,6 +642,13 @@ impl Default for TransitParams {
 /// bin 2, then 1 cm — from every obstacle (a bin's walls), from the objects where the task
 /// starts them and from their goal poses, so the final transit can end there. The lower-left
 /// corner itself when nothing is that clear.
+///
+/// The pose must also open onto the end-effector's free space: it must join, by a straight
+/// move, the largest connected part of the transit lattice ([`FreeLattice`]) with the
+/// objects where the task starts them, and the largest with the objects at their goals. A
+/// pose nearest the corner may be a pocket between two objects and a bin's wall, which the
+/// fence fits into and no transit leaves. Where no pose joins both, one that joins the first
+/// will do (the end-effector must first leave home).
 pub fn home_pose(task: &Task) -> Pose2 {
     let (lo, hi) = task
         .reachable
@@ -657,9 +664,28 @@ pub fn home_pose(task: &Task) -> Pose2 {
         .pose_targets()
         .flat_map(|g| task.objects[g.object].shape.world_parts(&g.pose))
         .collect();
+    // the free space where the task starts and where it ends
+    let mut at_goals = task.initial.clone();
+    for g in task.goal.pose_targets() {
+        at_goals.poses[g.object] = g.pose;
+    }
+    let end = Blockers {
+        task,
+        state: &at_goals,
+        objects: &all,
+    };
+    let params = TransitParams::default();
+    let lattices = [
+        FreeLattice::new(&b, params.cell, params.clearance),
+        FreeLattice::new(&end, params.cell, params.clearance),
+    ];
     let step = 0.01;
     let headings = [0.0, FRAC_PI_2, FRAC_PI_4, 3.0 * FRAC_PI_4];
-    for clearance in [0.03, 0.02, 0.01] {
+    let tries: [&[FreeLattice]; 3] = [&lattices, &lattices[..1], &[]];
+    for (open, clearance) in tries
+        .iter()
+        .flat_map(|o| [0.03, 0.02, 0.01].map(|c| (*o, c)))
+    {
         // the whole footprint on the table, `clearance` inside the region's edges
         let r = task.pusher.reach() + clearance;
         let corner = Vec2::new(lo.x + r, lo.y + r);
@@ -682,6 +708,7 @@ pub fn home_pose(task: &Task) -> Pose2 {
                             .parts(q)
                             .iter()
                             .all(|part| goals.iter().all(|g| g.distance(part) >= clearance))
+                        && open.iter().all(|l| l.joins_main(q))
                 });
                 if let Some(q) = free {
                     best = Some((d, q));
@@ -696,6 +723,170 @@ pub fn home_pose(task: &Task) -> Pose2 {
     Pose2::from_parts(Vec2::new(lo.x + r, lo.y + r), 0.0)
 }
 
+/// The end-effector's free space as a lattice, for [`home_pose`]: the poses of
+/// [`lattice_transit`]'s lattice (`cell` positions over the transit region × 16 headings)
+/// whose footprint is clear of `blockers` by `clearance`, joined to their free neighbours
+/// (the 8 cells around at the same heading, a turn by one bin in place) where the move
+/// between them is free as [`lattice_transit`] checks it, and labelled by connected part.
+/// One flood fill; where the footprint's bounding disk stays clear, poses and moves are free
+/// without testing the footprint.
+pub struct FreeLattice<'a> {
+    blockers: Blockers<'a>,
+    lo: Vec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// The connected part of each lattice pose (`usize::MAX`: not free).
+    part: Vec<usize>,
+    /// The main part (see [`Self::joins_main`]; `usize::MAX` when no pose is free).
+    main: usize,
+}
+
+impl<'a> FreeLattice<'a> {
+    /// Flood-fills the free lattice of `blockers`.
+    pub fn new(blockers: &Blockers<'a>, cell: f64, clearance: f64) -> Self {
+        let task = blockers.task;
+        let (lo, hi) = transit_region(task);
+        let nx = (((hi.x - lo.x) / cell).floor() as usize).max(1) + 1;
+        let ny = (((hi.y - lo.y) / cell).floor() as usize).max(1) + 1;
+        let nh = LATTICE_HEADINGS;
+        let dth = std::f64::consts::TAU / nh as f64;
+        let r = task.pusher.reach() + clearance;
+        let position =
+            |c: usize| Vec2::new(lo.x + (c % nx) as f64 * cell, lo.y + (c / nx) as f64 * cell);
+        let pose_of = |k: usize| Pose2::from_parts(position(k / nh), (k % nh) as f64 * dth);
+        // each position's bounding-disk clearance beyond `r` (negative: the disk is not
+        // clear); clearance changes by at most the distance moved
+        let mut spare = vec![f64::NEG_INFINITY; nx * ny];
+        let mut free = vec![false; nx * ny * nh];
+        for c in 0..nx * ny {
+            let p = position(c);
+            if !task.pusher_may_be_at(p) {
+                continue;
+            }
+            spare[c] = blockers.point_clearance(p) - r;
+            for h in 0..nh {
+                free[c * nh + h] = spare[c] >= 0.0
+                    || blockers.pusher_free(&Pose2::from_parts(p, h as f64 * dth), clearance);
+            }
+        }
+        // the moves as lattice_transit checks them, unless the disk stays clear on the way
+        let edge_free = |a: usize, b: usize| {
+            let (ca, cb) = (a / nh, b / nh);
+            let len = position(ca).dist(position(cb));
+            spare[ca] >= len
+                || spare[cb] >= len
+                || move_free(blockers, &pose_of(a), &pose_of(b), clearance)
+        };
+        let mut part = vec![usize::MAX; free.len()];
+        let mut sizes = Vec::new();
+        let mut stack = Vec::new();
+        for k0 in 0..free.len() {
+            if !free[k0] || part[k0] != usize::MAX {
+                continue;
+            }
+            let id = sizes.len();
+            let mut size = 0usize;
+            part[k0] = id;
+            stack.push(k0);
+            while let Some(k) = stack.pop() {
+                size += 1;
+                let (c, h) = (k / nh, k % nh);
+                let turns = [c * nh + (h + 1) % nh, c * nh + (h + nh - 1) % nh];
+                let moves = grid_neighbours(c, nx, ny, cell).map(|(nb, _)| nb * nh + h);
+                for nb in turns.into_iter().chain(moves) {
+                    if free[nb] && part[nb] == usize::MAX && edge_free(k, nb) {
+                        part[nb] = id;
+                        stack.push(nb);
+                    }
+                }
+            }
+            sizes.push(size);
+        }
+        let mut lattice = Self {
+            blockers: *blockers,
+            lo,
+            cell,
+            nx,
+            ny,
+            part,
+            main: usize::MAX,
+        };
+        // the part from which the end-effector docks at the most objects (pushing each
+        // along a body axis), then the largest: a part with every pose free may be a band
+        // outside a bin's walls, which docks at nothing
+        let mut docks = vec![0usize; sizes.len()];
+        for &i in blockers.objects {
+            let pose = blockers.state.poses[i];
+            let mut joined: Vec<usize> = Vec::new();
+            for k in 0..4 {
+                let dir = Vec2::from_angle(pose.theta + k as f64 * FRAC_PI_2);
+                let dock = Pose2::from_parts(
+                    pose.position() - dir * dock_offset(task, i, &pose, dir),
+                    dir.angle(),
+                );
+                if blockers.pusher_free(&dock, 0.0) {
+                    joined.extend(lattice.part_joined(&dock));
+                }
+            }
+            joined.sort_unstable();
+            joined.dedup();
+            for p in joined {
+                docks[p] += 1;
+            }
+        }
+        lattice.main = (0..sizes.len())
+            .max_by_key(|&i| (docks[i], sizes[i], std::cmp::Reverse(i)))
+            .unwrap_or(usize::MAX);
+        lattice
+    }
+
+    /// The part of the lattice that the footprint at `pose` joins by a straight move (clear
+    /// by the transit's default clearance) to a lattice pose of the cells around it, at the
+    /// nearest heading bins; `None` when it joins none.
+    fn part_joined(&self, pose: &Pose2) -> Option<usize> {
+        let nh = LATTICE_HEADINGS;
+        let dth = std::f64::consts::TAU / nh as f64;
+        let (fx, fy) = (
+            (pose.x - self.lo.x) / self.cell,
+            (pose.y - self.lo.y) / self.cell,
+        );
+        let h0 = (wrap_angle(pose.theta).rem_euclid(std::f64::consts::TAU) / dth).floor() as usize;
+        let clearance = TransitParams::default().clearance;
+        for (x, y) in [
+            (fx.floor(), fy.floor()),
+            (fx.ceil(), fy.floor()),
+            (fx.floor(), fy.ceil()),
+            (fx.ceil(), fy.ceil()),
+        ] {
+            if x < 0.0 || y < 0.0 || x as usize >= self.nx || y as usize >= self.ny {
+                continue;
+            }
+            let c = y as usize * self.nx + x as usize;
+            for h in [h0 % nh, (h0 + 1) % nh] {
+                let k = c * nh + h;
+                if self.part[k] == usize::MAX {
+                    continue;
+                }
+                let node = Pose2::new(
+                    self.lo.x + x * self.cell,
+                    self.lo.y + y * self.cell,
+                    h as f64 * dth,
+                );
+                if move_free(&self.blockers, pose, &node, clearance) {
+                    return Some(self.part[k]);
+                }
+            }
+        }
+        None
+    }
+
+    /// Whether the footprint at `pose` joins the main part: the one from which the
+    /// end-effector docks at the most objects, the largest of those.
+    pub fn joins_main(&self, pose: &Pose2) -> bool {
+        self.main != usize::MAX && self.part_joined(pose) == Some(self.main)
+    }
+}
 #[derive(Clone, Copy, PartialEq)]
 struct Open {
     f: f64,
@@ -1247,6 +1438,46 @@ mod tests {
         };
         let goal = Pose2::new(0.2, -0.1, 0.0);
         assert!(chain_path(&b2, 0, Vec2::new(1.0, 0.0), &goal).is_none());
+    }
+
+    #[test]
+    fn the_home_pose_is_not_a_pocket_that_no_transit_leaves() {
+        // `corral plan --task nrs/inside-box-6 --planner mono-nrs --seed 6391776536537696`
+        // found no motion at all: the free pose nearest the corner lay between two objects
+        // and the bin's wall, and no transit left it for any docking pose
+        let task = Task::load("nrs/inside-box-6", Some(6391776536537696)).unwrap();
+        let home = home_pose(&task);
+        let all: Vec<usize> = (0..task.len()).collect();
+        let b = Blockers {
+            task: &task,
+            state: &task.initial,
+            objects: &all,
+        };
+        let mut reached = 0;
+        for i in 0..task.len() {
+            let pose = task.initial.poses[i];
+            let docks = (0..4).any(|k| {
+                let dir = Vec2::from_angle(pose.theta + k as f64 * FRAC_PI_2);
+                let dock = Pose2::from_parts(
+                    pose.position() - dir * dock_offset(&task, i, &pose, dir),
+                    dir.angle(),
+                );
+                b.pusher_free(&dock, 0.0)
+                    && transit_path(&b, &home, &dock, &TransitParams::default()).is_some()
+            });
+            reached += usize::from(docks);
+        }
+        assert!(reached >= 5, "{home:?} docks at {reached} of 6 objects");
+    }
+
+    #[test]
+    fn the_home_pose_in_open_space_is_the_corner() {
+        // nothing is boxed in: the flood fills keep the pose nearest the corner
+        let task = Task::load("nrs/open-space-6", Some(1)).unwrap();
+        let home = home_pose(&task);
+        let r = task.pusher.reach() + 0.03;
+        let corner = task.workspace.min + Vec2::new(r, r);
+        assert!(home.position().dist(corner) < 0.03, "{home:?}");
     }
 
     #[test]

@@ -151,6 +151,27 @@ fn nrs_keeps_the_cheaper_of_its_nested_plan_and_the_singles_plan() {
 }
 
 #[test]
+fn nrs_returns_a_first_plan_without_nested_pushes_without_searching_again() {
+    // `corral plan --task nrs/open-space-6 --seed 1`: Alg. 1's first plan nests no pair, so
+    // it is already a plan of single pushes; `compare_singles` used to search again anyway,
+    // doubling NRS's planning time
+    let task = Task::load("nrs/open-space-6", Some(1)).unwrap();
+    let first = plan_seeded("nrs", &task, &["compare_singles=false".to_string()], 1);
+    let best = plan_seeded("nrs", &task, &[], 1);
+    for run in [&first, &best] {
+        assert_eq!(run.status, PlanStatus::Exact, "{:?}", run.message);
+    }
+    assert_eq!(
+        nested_pushes(&first.plan),
+        0,
+        "the scene's first plan nests"
+    );
+    assert_eq!(best.counters.rollouts, first.counters.rollouts);
+    assert_eq!(best.counters.expansions, first.counters.expansions);
+    assert_eq!(travel(&best.plan), travel(&first.plan));
+}
+
+#[test]
 fn every_nrs_variant_places_two_cuboids_in_its_model() {
     let task = Task::load("test/nrs-2", Some(0)).unwrap();
     for planner in ["nrs", "mono-nrs", "plrs", "krrt"] {
