@@ -1445,7 +1445,29 @@ mod tests {
         // `corral plan --task nrs/inside-box-6 --planner mono-nrs --seed 6391776536537696`
         // found no motion at all: the free pose nearest the corner lay between two objects
         // and the bin's wall, and no transit left it for any docking pose
-        let task = Task::load("nrs/inside-box-6", Some(6391776536537696)).unwrap();
+        with_home("nrs/inside-box-6", 6391776536537696, |task, home, b| {
+            let mut reached = 0;
+            for i in 0..task.len() {
+                let pose = task.initial.poses[i];
+                let docks = (0..4).any(|k| {
+                    let dir = Vec2::from_angle(pose.theta + k as f64 * FRAC_PI_2);
+                    let dock = Pose2::from_parts(
+                        pose.position() - dir * dock_offset(task, i, &pose, dir),
+                        dir.angle(),
+                    );
+                    b.pusher_free(&dock, 0.0)
+                        && transit_path(b, &home, &dock, &TransitParams::default()).is_some()
+                });
+                reached += usize::from(docks);
+            }
+            assert!(reached >= 5, "{home:?} docks at {reached} of 6 objects");
+        });
+    }
+
+    /// Runs `f` on the task `name` (seed `seed`), its home pose, and the blockers of every
+    /// object where the task starts them.
+    fn with_home(name: &str, seed: u64, f: impl FnOnce(&Task, Pose2, &Blockers<'_>)) {
+        let task = Task::load(name, Some(seed)).unwrap();
         let home = home_pose(&task);
         let all: Vec<usize> = (0..task.len()).collect();
         let b = Blockers {
@@ -1453,21 +1475,7 @@ mod tests {
             state: &task.initial,
             objects: &all,
         };
-        let mut reached = 0;
-        for i in 0..task.len() {
-            let pose = task.initial.poses[i];
-            let docks = (0..4).any(|k| {
-                let dir = Vec2::from_angle(pose.theta + k as f64 * FRAC_PI_2);
-                let dock = Pose2::from_parts(
-                    pose.position() - dir * dock_offset(&task, i, &pose, dir),
-                    dir.angle(),
-                );
-                b.pusher_free(&dock, 0.0)
-                    && transit_path(&b, &home, &dock, &TransitParams::default()).is_some()
-            });
-            reached += usize::from(docks);
-        }
-        assert!(reached >= 5, "{home:?} docks at {reached} of 6 objects");
+        f(&task, home, &b);
     }
 
     #[test]
@@ -1496,25 +1504,19 @@ mod tests {
     fn the_home_pose_is_clear_of_the_goal_slots() {
         // with five objects in the bin no spot is 9 cm clear of everything; the home pose
         // used to fall back to the lower-left corner, inside a goal slot and the wall
-        let task = Task::load("nrs/inside-box-5", Some(1)).unwrap();
-        let home = home_pose(&task);
-        let all: Vec<usize> = (0..task.len()).collect();
-        let b = Blockers {
-            task: &task,
-            state: &task.initial,
-            objects: &all,
-        };
-        assert!(b.pusher_free(&home, 0.01), "{home:?}");
-        let GoalTerm::Poses { targets } = &task.goal.terms[0] else {
-            panic!("inside-box has goal poses");
-        };
-        for g in targets {
-            for q in task.objects[g.object].shape.world_parts(&g.pose) {
-                for f in task.pusher.parts(&home) {
-                    assert!(q.distance(&f) >= 0.01, "{home:?} by slot {:?}", g.pose);
+        with_home("nrs/inside-box-5", 1, |task, home, b| {
+            assert!(b.pusher_free(&home, 0.01), "{home:?}");
+            let GoalTerm::Poses { targets } = &task.goal.terms[0] else {
+                panic!("inside-box has goal poses");
+            };
+            for g in targets {
+                for q in task.objects[g.object].shape.world_parts(&g.pose) {
+                    for f in task.pusher.parts(&home) {
+                        assert!(q.distance(&f) >= 0.01, "{home:?} by slot {:?}", g.pose);
+                    }
                 }
             }
-        }
+        });
     }
 
     #[test]
