@@ -49,7 +49,8 @@
 //!   the rest costs more; with it, and the budget to finish both searches, NRS's plan in
 //!   the model costs no more than mono-NRS's. The nested search may use `nested_share` of
 //!   the time left, so that the singles search keeps the rest. Off, NRS is Alg. 1 as
-//!   written.
+//!   written; krrt, the paper's baseline, always is (its kinodynamic PUSH is too slow to
+//!   search twice).
 //! * **PUSH** (Alg. 6):
 //!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
 //!   2. A docking pose behind the rear object, path-oriented first, then up to
@@ -212,6 +213,14 @@ fn pushes_chains(variant: NrsVariant, params: &NrsParams, policy: &Policy) -> bo
     matches!(variant, NrsVariant::Nrs | NrsVariant::Krrt)
         && params.max_chain >= 2
         && policy.max_chain() >= 2
+}
+
+/// Whether `variant` runs `compare_singles`' second search: nrs only. krrt is the paper's
+/// baseline, Alg. 1 as written with the kinodynamic PUSH, and that PUSH is too slow to
+/// search twice within a budget (with it, krrt placed 0 of 5 open-space-4 scenes in Γ,
+/// against 3 of 10 without).
+fn compares_singles(variant: NrsVariant, params: &NrsParams, policy: &Policy) -> bool {
+    params.compare_singles && variant == NrsVariant::Nrs && pushes_chains(variant, params, policy)
 }
 
 /// An object's goal pose and tolerances.
@@ -1452,8 +1461,7 @@ impl Planner for NrsPlanner {
         let packed = packed_goals(task, &goals);
         // `compare_singles`: the nested search may use `nested_share` of the time left, so
         // that the singles search keeps the rest
-        let compare =
-            self.params.compare_singles && pushes_chains(self.variant, &self.params, &self.policy);
+        let compare = compares_singles(self.variant, &self.params, &self.policy);
         let nested_budget = budget
             .remaining()
             .filter(|_| compare)
@@ -1554,6 +1562,21 @@ mod tests {
                 symmetry: 2,
             })
             .collect()
+    }
+
+    #[test]
+    fn only_nrs_searches_singles_again_krrt_runs_alg_1_as_written() {
+        let policy = crate::registry::nrs_setup(&[]).unwrap().1;
+        let params = NrsParams::default();
+        assert!(compares_singles(NrsVariant::Nrs, &params, &policy));
+        for v in [NrsVariant::Krrt, NrsVariant::MonoNrs, NrsVariant::Plrs] {
+            assert!(!compares_singles(v, &params, &policy), "{v:?}");
+        }
+        let off = NrsParams {
+            compare_singles: false,
+            ..NrsParams::default()
+        };
+        assert!(!compares_singles(NrsVariant::Nrs, &off, &policy));
     }
 
     #[test]
