@@ -644,8 +644,9 @@ impl Default for TransitParams {
 /// corner itself when nothing is that clear.
 ///
 /// The pose must also open onto the end-effector's free space: it must join, by a straight
-/// move, the largest connected part of the transit lattice ([`FreeLattice`]) with the
-/// objects where the task starts them, and the largest with the objects at their goals. A
+/// move, the main connected part of the transit lattice ([`FreeLattice::joins_main`]: the
+/// part that docks at the most objects) with the objects where the task starts them, and
+/// the main part with the objects at their goals. A
 /// pose nearest the corner may be a pocket between two objects and a bin's wall, which the
 /// fence fits into and no transit leaves. Where no pose joins both, one that joins the first
 /// will do (the end-effector must first leave home).
