@@ -724,6 +724,65 @@ pub fn home_pose(task: &Task) -> Pose2 {
     Pose2::from_parts(Vec2::new(lo.x + r, lo.y + r), 0.0)
 }
 
+/// The lattice of [`lattice_transit`] and [`FreeLattice`] (and, its positions only, of the
+/// planar transit's grid): `cell` positions over the
+/// transit region (`nx` × `ny`, row-major) × [`LATTICE_HEADINGS`] headings; pose `k` is
+/// position `k / nh` at heading bin `k % nh`.
+#[derive(Debug, Clone, Copy)]
+struct LatticeGrid {
+    lo: Vec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+}
+
+impl LatticeGrid {
+    const NH: usize = LATTICE_HEADINGS;
+    const DTH: f64 = std::f64::consts::TAU / LATTICE_HEADINGS as f64;
+
+    fn new(task: &Task, cell: f64) -> Self {
+        let (lo, hi) = transit_region(task);
+        Self {
+            lo,
+            cell,
+            nx: (((hi.x - lo.x) / cell).floor() as usize).max(1) + 1,
+            ny: (((hi.y - lo.y) / cell).floor() as usize).max(1) + 1,
+        }
+    }
+
+    /// Number of lattice poses.
+    fn len(&self) -> usize {
+        self.nx * self.ny * Self::NH
+    }
+
+    /// The centre of position cell `c`.
+    fn position(&self, c: usize) -> Vec2 {
+        Vec2::new(
+            self.lo.x + (c % self.nx) as f64 * self.cell,
+            self.lo.y + (c / self.nx) as f64 * self.cell,
+        )
+    }
+
+    /// Lattice pose `k`.
+    fn pose(&self, k: usize) -> Pose2 {
+        Pose2::from_parts(
+            self.position(k / Self::NH),
+            (k % Self::NH) as f64 * Self::DTH,
+        )
+    }
+
+    /// `p` in cell units from the lattice's origin, and the heading bin at or below its
+    /// heading.
+    fn locate(&self, p: &Pose2) -> (f64, f64, usize) {
+        let h0 = (wrap_angle(p.theta).rem_euclid(std::f64::consts::TAU) / Self::DTH).floor();
+        (
+            (p.x - self.lo.x) / self.cell,
+            (p.y - self.lo.y) / self.cell,
+            h0 as usize,
+        )
+    }
+}
+
 /// The end-effector's free space as a lattice, for [`home_pose`]: the poses of
 /// [`lattice_transit`]'s lattice (`cell` positions over the transit region × 16 headings)
 /// whose footprint is clear of `blockers` by `clearance`, joined to their free neighbours
@@ -733,10 +792,7 @@ pub fn home_pose(task: &Task) -> Pose2 {
 /// without testing the footprint.
 pub struct FreeLattice<'a> {
     blockers: Blockers<'a>,
-    lo: Vec2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
+    grid: LatticeGrid,
     /// The connected part of each lattice pose (`usize::MAX`: not free).
     part: Vec<usize>,
     /// The main part (see [`Self::joins_main`]; `usize::MAX` when no pose is free).
@@ -747,15 +803,11 @@ impl<'a> FreeLattice<'a> {
     /// Flood-fills the free lattice of `blockers`.
     pub fn new(blockers: &Blockers<'a>, cell: f64, clearance: f64) -> Self {
         let task = blockers.task;
-        let (lo, hi) = transit_region(task);
-        let nx = (((hi.x - lo.x) / cell).floor() as usize).max(1) + 1;
-        let ny = (((hi.y - lo.y) / cell).floor() as usize).max(1) + 1;
-        let nh = LATTICE_HEADINGS;
-        let dth = std::f64::consts::TAU / nh as f64;
+        let grid = LatticeGrid::new(task, cell);
+        let (nx, ny, nh, dth) = (grid.nx, grid.ny, LatticeGrid::NH, LatticeGrid::DTH);
+        let position = |c: usize| grid.position(c);
+        let pose_of = |k: usize| grid.pose(k);
         let r = task.pusher.reach() + clearance;
-        let position =
-            |c: usize| Vec2::new(lo.x + (c % nx) as f64 * cell, lo.y + (c / nx) as f64 * cell);
-        let pose_of = |k: usize| Pose2::from_parts(position(k / nh), (k % nh) as f64 * dth);
         // each position's bounding-disk clearance beyond `r` (negative: the disk is not
         // clear); clearance changes by at most the distance moved
         let mut spare = vec![f64::NEG_INFINITY; nx * ny];
@@ -806,10 +858,7 @@ impl<'a> FreeLattice<'a> {
         }
         let mut lattice = Self {
             blockers: *blockers,
-            lo,
-            cell,
-            nx,
-            ny,
+            grid,
             part,
             main: usize::MAX,
         };
@@ -846,13 +895,8 @@ impl<'a> FreeLattice<'a> {
     /// by the transit's default clearance) to a lattice pose of the cells around it, at the
     /// nearest heading bins; `None` when it joins none.
     fn part_joined(&self, pose: &Pose2) -> Option<usize> {
-        let nh = LATTICE_HEADINGS;
-        let dth = std::f64::consts::TAU / nh as f64;
-        let (fx, fy) = (
-            (pose.x - self.lo.x) / self.cell,
-            (pose.y - self.lo.y) / self.cell,
-        );
-        let h0 = (wrap_angle(pose.theta).rem_euclid(std::f64::consts::TAU) / dth).floor() as usize;
+        let (g, nh) = (&self.grid, LatticeGrid::NH);
+        let (fx, fy, h0) = g.locate(pose);
         let clearance = TransitParams::default().clearance;
         for (x, y) in [
             (fx.floor(), fy.floor()),
@@ -860,21 +904,16 @@ impl<'a> FreeLattice<'a> {
             (fx.floor(), fy.ceil()),
             (fx.ceil(), fy.ceil()),
         ] {
-            if x < 0.0 || y < 0.0 || x as usize >= self.nx || y as usize >= self.ny {
+            if x < 0.0 || y < 0.0 || x as usize >= g.nx || y as usize >= g.ny {
                 continue;
             }
-            let c = y as usize * self.nx + x as usize;
+            let c = y as usize * g.nx + x as usize;
             for h in [h0 % nh, (h0 + 1) % nh] {
                 let k = c * nh + h;
                 if self.part[k] == usize::MAX {
                     continue;
                 }
-                let node = Pose2::new(
-                    self.lo.x + x * self.cell,
-                    self.lo.y + y * self.cell,
-                    h as f64 * dth,
-                );
-                if move_free(&self.blockers, pose, &node, clearance) {
+                if move_free(&self.blockers, pose, &g.pose(k), clearance) {
                     return Some(self.part[k]);
                 }
             }
@@ -1035,21 +1074,10 @@ pub fn lattice_transit(
 ) -> Option<Vec<Pose2>> {
     let task = blockers.task;
     let move_free = |a: &Pose2, b: &Pose2, c: f64| move_free(blockers, a, b, c);
-    let (lo, hi) = transit_region(task);
-    let cell = params.cell;
-    let nx = (((hi.x - lo.x) / cell).floor() as usize).max(1) + 1;
-    let ny = (((hi.y - lo.y) / cell).floor() as usize).max(1) + 1;
-    let nh = LATTICE_HEADINGS;
-    let dth = std::f64::consts::TAU / nh as f64;
-    let pose_of = |k: usize| {
-        let (c, h) = (k / nh, k % nh);
-        Pose2::new(
-            lo.x + (c % nx) as f64 * cell,
-            lo.y + (c / nx) as f64 * cell,
-            h as f64 * dth,
-        )
-    };
-    let n = nx * ny * nh;
+    let grid = LatticeGrid::new(task, params.cell);
+    let (cell, nx, ny, nh) = (grid.cell, grid.nx, grid.ny, LatticeGrid::NH);
+    let pose_of = |k: usize| grid.pose(k);
+    let n = grid.len();
     let mut free = vec![0i8; n]; // 0 unknown, 1 free, -1 blocked
     let mut is_free = |k: usize| {
         if free[k] == 0 {
@@ -1063,8 +1091,7 @@ pub fn lattice_transit(
     };
     // lattice poses around `p`: the 3 × 3 cells nearest it, the two headings either side
     let around = |p: &Pose2| -> Vec<usize> {
-        let (fx, fy) = ((p.x - lo.x) / cell, (p.y - lo.y) / cell);
-        let h0 = (wrap_angle(p.theta).rem_euclid(std::f64::consts::TAU) / dth).floor() as usize;
+        let (fx, fy, h0) = grid.locate(p);
         let mut out = Vec::new();
         for dy in -1i64..=1 {
             for dx in -1i64..=1 {
@@ -1250,15 +1277,9 @@ fn grid_transit(
     let middle: Vec<Vec2> = if seg_free(exit.position(), entry.position()) {
         vec![]
     } else {
-        let (lo, hi) = transit_region(task);
-        let nx = (((hi.x - lo.x) / params.cell).floor() as usize).max(1) + 1;
-        let ny = (((hi.y - lo.y) / params.cell).floor() as usize).max(1) + 1;
-        let center = |c: usize| {
-            Vec2::new(
-                lo.x + (c % nx) as f64 * params.cell,
-                lo.y + (c / nx) as f64 * params.cell,
-            )
-        };
+        let grid = LatticeGrid::new(task, params.cell);
+        let (lo, nx, ny) = (grid.lo, grid.nx, grid.ny);
+        let center = |c: usize| grid.position(c);
         let cell_of = |p: Vec2| {
             let x = (((p.x - lo.x) / params.cell).round().max(0.0) as usize).min(nx - 1);
             let y = (((p.y - lo.y) / params.cell).round().max(0.0) as usize).min(ny - 1);
