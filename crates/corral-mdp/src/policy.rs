@@ -433,6 +433,38 @@ impl Policy {
         Pose2::from_parts(rear.position() - dir * d, heading)
     }
 
+    /// The end-effector poses that dock behind `rear` toward `heading` with the fence slid
+    /// along its face, centred first ([`Self::dock_pose`]), then `±1, ±2, …` lateral cells of
+    /// the chain grid of length `m` either way, up to the grid's edge: the poses from which
+    /// the policy still pushes the chain (its rear's lateral offset stays on the grid). A fence
+    /// wider than the object's face covers it either way; sliding it lets the fence dock
+    /// beside a wall or a neighbour that the centred pose would overlap.
+    ///
+    /// ```
+    /// # use corral_core::math::Pose2;
+    /// # fn demo(policy: &corral_mdp::Policy) {
+    /// let rear = Pose2::new(0.0, 0.0, 0.0);
+    /// let docks = policy.slid_dock_poses(&rear, 0.0, 1);
+    /// assert_eq!(docks[0], policy.dock_pose(&rear, 0.0));
+    /// # }
+    /// ```
+    pub fn slid_dock_poses(&self, rear: &Pose2, heading: f64, m: usize) -> Vec<Pose2> {
+        let centred = self.dock_pose(rear, heading);
+        let chains = &self.header.grid.chains;
+        let Some(g) = chains.get(m.clamp(1, chains.len().max(1)) - 1) else {
+            return vec![centred];
+        };
+        let side = Vec2::from_angle(heading).perp();
+        let mut out = vec![centred];
+        for k in 1..=(g.lateral_cells / 2) {
+            for sign in [1.0, -1.0] {
+                let p = centred.position() + side * (sign * k as f64 * g.lateral_step);
+                out.push(Pose2::from_parts(p, heading));
+            }
+        }
+        out
+    }
+
     /// The state cell of end-effector pose `ee`, chain poses (rear first, front last) and the
     /// front object's target, all in the world frame.
     pub fn cell(&self, ee: &Pose2, chain: &[Pose2], target: &Pose2) -> Result<Cell, OffGrid> {

@@ -54,11 +54,21 @@
 //! * **PUSH** (Alg. 6):
 //!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
 //!   2. A docking pose behind the rear object, path-oriented first, then up to
-//!      `max_attempts` − 1 random directions within ±45° of the path.
+//!      `max_attempts` − 1 random directions within ±45° of the path, the fence centred on
+//!      the rear's face. When none of those is free and reachable, the same headings with
+//!      the fence slid along the face (corral's): the 12 cm fence covers a 6.5 cm face
+//!      slid by up to 3 cm, the lateral reach of the policy's grid, so an object flush
+//!      against a wall or a neighbour can still be pushed along it.
 //!   3. The collision-free planar TRANSIT to it (a straight lifted move where the task
 //!      lets the pusher lift).
 //!   4. The policy along the path's small horizons; PUSH fails when the front object ends
 //!      a horizon farther than ε from its waypoint.
+//! * **Releasing a placement** (corral's, for the closed loop): when the search, with its
+//!   restarts, places nothing beyond what is already at its goal, it searches again with one
+//!   placed object released — the first push may move it by up to 3 cm (its path still
+//!   avoids it), and the plan places it again — trying the objects that rejected pushes
+//!   disturbed most often, at most `max_releases` of them. In Γ an object can come to rest
+//!   against a placed neighbour so that every push of it drags the neighbour along.
 //! * **mono-nrs** tries singletons only (the powerset of line 4 replaced by the singletons).
 //! * **krrt** replaces PUSH's policy with a kinodynamic RRT over random end-effector
 //!   controls simulated through physics (King et al., \[25\] in paper 000), from the same
@@ -97,7 +107,8 @@ use std::time::Instant;
 const JOIN_GAP: f64 = 0.012;
 
 /// With `CORRAL_NRS_TRACE` set, every nested push prints where it failed, or what it cost
-/// against pushing its objects one by one, to stderr (objects by index, rear first).
+/// against pushing its objects one by one, every policy run of PUSH how it ended, and every
+/// released placement its object, to stderr (objects by index, rear first).
 fn trace(msg: std::fmt::Arguments<'_>) {
     static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     if *ON.get_or_init(|| std::env::var_os("CORRAL_NRS_TRACE").is_some()) {
@@ -287,7 +298,17 @@ pub(crate) struct Pusher<'a> {
     /// How often the search started over (0 on the first pass): later passes draw docking
     /// directions at random and, every other pass, sample RRT* paths from the start.
     pub(crate) restart: usize,
+    /// Per object, how many pushes were rejected because they disturbed it while it was
+    /// placed: the placements that a failed search may release ([`Search::release`]).
+    pub(crate) disturbed: Vec<u32>,
+    /// Placed objects that the current push may move, by at most [`RELEASE_NUDGE`]
+    /// ([`Search::release`]).
+    pub(crate) released: Vec<usize>,
 }
+
+/// How far the first push of a search may move a released placement (m): far enough to
+/// drag a neighbour it rests against, not so far that the plan carries it away.
+const RELEASE_NUDGE: f64 = 0.03;
 
 impl Pusher<'_> {
     pub(crate) fn at_goal(&self, i: usize, s: &State) -> bool {
@@ -380,7 +401,10 @@ impl Pusher<'_> {
 
     /// The docking pose for pushing a chain whose rear object is `rear` along `path` (Alg. 6
     /// lines 1–5 with Alg. 4) and the transit to it from `cfg.ee`: path-oriented first,
-    /// then random directions within ±45° of the path; the first reachable one is used.
+    /// then random directions within ±45° of the path; the first reachable one is used, the
+    /// fence centred on the rear object. When none is, the same headings again with the fence
+    /// slid along the rear's face as far as the policy's grid reaches
+    /// ([`Policy::slid_dock_poses`]), nearest the centre first.
     fn dock(
         &mut self,
         cfg: &Config,
@@ -397,6 +421,17 @@ impl Pusher<'_> {
             state: &cfg.state,
             objects: &all,
         };
+        let planar = self.planar();
+        let reach = |dock: &Pose2| -> Option<Vec<Pose2>> {
+            if !blockers.pusher_free(dock, 0.0) {
+                return None;
+            }
+            if !planar {
+                return Some(vec![cfg.ee, *dock]);
+            }
+            transit_path(&blockers, &cfg.ee, dock, &TransitParams::default())
+        };
+        let mut headings = Vec::with_capacity(self.params.max_attempts);
         for attempt in 0..self.params.max_attempts {
             let heading = if attempt == 0 && self.restart == 0 {
                 heading0
@@ -409,15 +444,22 @@ impl Pusher<'_> {
                         .rng
                         .random_range(-std::f64::consts::FRAC_PI_4..=std::f64::consts::FRAC_PI_4)
             };
+            headings.push(heading);
             let dock = self.policy.dock_pose(&cfg.state.poses[rear], heading);
-            if !blockers.pusher_free(&dock, 0.0) {
-                continue;
-            }
-            if !self.planar() {
-                return Some((vec![cfg.ee, dock], dock));
-            }
-            if let Some(t) = transit_path(&blockers, &cfg.ee, &dock, &TransitParams::default()) {
+            if let Some(t) = reach(&dock) {
                 return Some((t, dock));
+            }
+        }
+        // no centred pose at any of those headings: the fence slid along the rear's face,
+        // clear of the wall or neighbour that the centred fence overlaps
+        for heading in headings {
+            let slid = self
+                .policy
+                .slid_dock_poses(&cfg.state.poses[rear], heading, chain.len());
+            for dock in slid.into_iter().skip(1) {
+                if let Some(t) = reach(&dock) {
+                    return Some((t, dock));
+                }
             }
         }
         None
@@ -574,6 +616,12 @@ impl Pusher<'_> {
             let out = follow_path_guarded(&mut w, self.policy, chain, &waypoints, &follow, &|p| {
                 pusher_clear_of_obstacles(task, p)
             });
+            trace(format_args!(
+                "push {chain:?} to {target:?} from dock {dock:?}: {:?} after {} actions, {} waypoints",
+                out.end,
+                out.ee_path.len(),
+                waypoints.len()
+            ));
             (out.ee_path, out.end == FollowEnd::Reached)
         };
         self.counters.rollouts += 1;
@@ -582,10 +630,18 @@ impl Pusher<'_> {
             return None;
         }
         let s = w.true_state();
-        let disturbed = placed.iter().any(|&j| {
-            s.poses[j].position().dist(cfg.state.poses[j].position()) > 0.005
-                || !self.at_goal(j, &s)
-        });
+        let mut disturbed = false;
+        for &j in placed {
+            let moved = s.poses[j].position().dist(cfg.state.poses[j].position());
+            if self.released.contains(&j) {
+                disturbed |= moved > RELEASE_NUDGE;
+            } else if moved > 0.005 || !self.at_goal(j, &s) {
+                disturbed = true;
+                if let Some(n) = self.disturbed.get_mut(j) {
+                    *n += 1;
+                }
+            }
+        }
         if disturbed || !self.task.valid(&s) {
             return None;
         }
@@ -1225,6 +1281,10 @@ pub(crate) struct Search<'a> {
     pub(crate) packed: bool,
     /// Only single pushes, whatever the variant (the second search of `compare_singles`).
     pub(crate) singles_only: bool,
+    /// Objects at their goals that the first push of the next top-level [`Search::search`]
+    /// may move (by at most [`RELEASE_NUDGE`]; its path still avoids them); the rest of the
+    /// plan places them again if they left their goals.
+    pub(crate) release: Vec<usize>,
 }
 
 /// Goal footprints closer than this make a packed layout (m).
@@ -1343,6 +1403,7 @@ impl Search<'_> {
     /// [`Self::search`] of every object from `cfg`, started over with fresh random draws
     /// after a failure, up to `max_restarts` times within the budget.
     fn search_restarting(&mut self, cfg: &Config, all: &[usize]) -> Option<Segment> {
+        let release = self.release.clone();
         let mut full = self.search(cfg, all, &[]);
         while full.is_none()
             && self.pusher.restart < self.pusher.params.max_restarts
@@ -1350,9 +1411,40 @@ impl Search<'_> {
         {
             self.pusher.restart += 1;
             self.prefix = Segment::default();
+            self.release.clone_from(&release);
             full = self.search(cfg, all, &[]);
         }
+        self.release.clear();
         full
+    }
+
+    /// When the search places nothing, the placements in the way: the placed objects that
+    /// rejected pushes disturbed, most often first, at most `max_releases` of them. Each is
+    /// released in turn ([`Self::release`]) and the search run again; the first plan found
+    /// is kept. Returns it, or `None`.
+    fn search_releasing(&mut self, cfg: &Config, all: &[usize]) -> Option<Segment> {
+        let mut order: Vec<(u32, usize)> = self
+            .pusher
+            .disturbed
+            .iter()
+            .enumerate()
+            .filter(|&(k, &n)| n > 0 && self.pusher.at_goal(k, &cfg.state))
+            .map(|(k, &n)| (n, k))
+            .collect();
+        order.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        for (_, k) in order.into_iter().take(self.pusher.params.max_releases) {
+            if self.pusher.budget.exhausted(&self.pusher.counters) {
+                break;
+            }
+            trace(format_args!("releasing placed object {k}"));
+            self.pusher.restart = 0;
+            self.prefix = Segment::default();
+            self.release = vec![k];
+            if let Some(full) = self.search_restarting(cfg, all) {
+                return Some(full);
+            }
+        }
+        None
     }
 
     /// NRS(O_r, x): a complete path from `cfg` placing `remaining`, or `None` (plRS's
@@ -1365,6 +1457,8 @@ impl Search<'_> {
     ) -> Option<Segment> {
         let mut rem = Vec::new();
         let mut pl = placed.to_vec();
+        // only the top-level call releases
+        let release = std::mem::take(&mut self.release);
         for &k in remaining {
             if self.pusher.at_goal(k, &cfg.state) {
                 pl.push(k);
@@ -1379,11 +1473,13 @@ impl Search<'_> {
             if self.pusher.budget.exhausted(&self.pusher.counters) {
                 return None;
             }
+            self.pusher.released.clone_from(&release);
             let found = if self.pusher.variant == NrsVariant::Plrs {
                 self.plrs_place(cfg, l[0], &rem, &pl)
             } else {
                 self.pusher.nested_push(cfg, &l, &pl)
             };
+            self.pusher.released.clear();
             let Some((seg, next)) = found else {
                 continue;
             };
@@ -1399,9 +1495,16 @@ impl Search<'_> {
             }) {
                 self.best = Some((placed_now, self.prefix.cost, self.prefix.clone()));
             }
-            let rest: Vec<usize> = rem.iter().copied().filter(|k| !l.contains(k)).collect();
+            let mut rest: Vec<usize> = rem.iter().copied().filter(|k| !l.contains(k)).collect();
             let mut pl2 = pl.clone();
             pl2.extend(&l);
+            // a released placement the push moved off its goal is placed again later
+            for &k in &release {
+                if !self.pusher.at_goal(k, &next.state) {
+                    pl2.retain(|&j| j != k);
+                    rest.push(k);
+                }
+            }
             if let Some(tail) = self.search(&next, &rest, &pl2) {
                 return Some(seg.then(tail));
             }
@@ -1483,12 +1586,15 @@ impl Planner for NrsPlanner {
                 counters,
                 seed: problem.seed,
                 restart: 0,
+                disturbed: vec![0; task.len()],
+                released: Vec::new(),
             },
             prefix: Segment::default(),
             best: None,
             home,
             packed,
             singles_only: false,
+            release: Vec::new(),
         };
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search_restarting(&cfg, &all);
@@ -1522,6 +1628,18 @@ impl Planner for NrsPlanner {
                     reported = false;
                 }
             }
+        }
+        // a search that places nothing beyond what is at its goal already: release the
+        // placements its pushes kept disturbing, one at a time
+        let at_start = (0..task.len())
+            .filter(|&k| search.pusher.at_goal(k, &cfg.state))
+            .count();
+        if full.is_none()
+            && search.best.as_ref().is_none_or(|b| b.0 <= at_start)
+            && !budget.exhausted(&search.pusher.counters)
+        {
+            search.singles_only = false;
+            full = search.search_releasing(&cfg, &all);
         }
         let timed_out = budget.exhausted(&search.pusher.counters);
         let (status, seg) = match full {
@@ -1661,12 +1779,15 @@ mod tests {
                 counters: Counters::default(),
                 seed: 0,
                 restart: 0,
+                disturbed: vec![0; task.len()],
+                released: Vec::new(),
             },
             prefix: Segment::default(),
             best: None,
             home,
             packed: true,
             singles_only: false,
+            release: Vec::new(),
         };
         let cfg = Config {
             ee: home,

@@ -341,6 +341,8 @@ define_params! {
         max_redocks: usize = 2, [0, 100], "dockings", "when the policy loses the chain or strays beyond ε, PUSH docks again from where the objects are and follows a new path, at most this often, before it fails (Alg. 6 fails at once)", "chosen 2: the policy is trained for short horizons; re-docking is what a robot does when a push slips";
         /// Fresh starts of the search after it fails.
         max_restarts: usize = 8, [0, 10000], "restarts", "when Alg. 1's search fails at its top level, it starts over with fresh random draws — docking in random directions, RRT* paths in place of the straight and staged ones every other time — at most this often within the budget; the best partial plan is kept", "chosen 8: PUSH is randomised, and a failure in one draw is rarely one in the next";
+        /// Placements a failed search may release.
+        max_releases: usize = 2, [0, 100], "objects", "when the search (with its restarts) places nothing beyond the objects already at their goals, it searches again with one of them released — not counted as placed, so that the first push may move it and the plan places it again — trying the objects that rejected pushes disturbed most often, at most this many of them, one at a time", "corral's (the paper does not say how its closed loop recovers): in Γ an object can come to rest against a placed neighbour so that every push of it drags the neighbour along; chosen 2";
         /// Subsets tried per level of the search.
         max_branching: usize = 6, [1, 100000], "subsets", "subsets P tried per level of Alg. 1's recursion before it backtracks one level", "chosen 6: bounds the powerset search; pairs ordered by expected saving come first";
         /// Smallest expected saving of a nested pair.

@@ -236,3 +236,71 @@ fn a_replan_from_a_fence_sunk_into_an_object_pressed_against_a_wall_is_feasible(
     let out = p.solve(&problem, &Budget::seconds(60.0), &mut ());
     assert_eq!(out.status, PlanStatus::Exact, "{:?}", out.message);
 }
+
+#[test]
+fn an_object_flush_against_a_bins_wall_is_docked_with_the_fence_slid_along_its_face() {
+    // `corral run --task nrs/inside-box-3 --planner mono-nrs --seed 4307465070749988` ended
+    // "stuck" at 2/3: in Γ object 2 came to rest flush against the bin's bottom wall, 1.2 cm
+    // left of its slot. The only push that fixes it docks on its left face, and the fence
+    // (12 cm) centred on that face (6.5 cm) overlaps the wall; every cycle's search failed
+    // in 8 ms. Slid 3 cm up along the face, the fence clears the wall and still covers it.
+    let task = Task::load("nrs/inside-box-3", Some(4307465070749988)).unwrap();
+    let mut stuck = task.initial.clone();
+    stuck.poses[0] = corral_core::math::Pose2::new(0.05207, -0.12697, 0.12190);
+    stuck.poses[1] = corral_core::math::Pose2::new(-0.05394, -0.12829, 0.10137);
+    stuck.poses[2] = corral_core::math::Pose2::new(-0.16214, -0.13250, 0.0);
+    let report = task.goal.report(&task, &stuck);
+    assert_eq!(report.objects_at_goal(), 2, "the scene is the stuck one");
+    let mut p = registry::create("mono-nrs", &task, &[]).unwrap();
+    let run = corral_plan::plan_in_model(
+        p.as_mut(),
+        &task,
+        &stuck,
+        0,
+        &Budget::seconds(60.0),
+        &mut (),
+    );
+    assert_eq!(run.status, PlanStatus::Exact, "{:?}", run.message);
+    assert!(run.goal_reached);
+}
+
+#[test]
+fn a_search_that_places_nothing_releases_the_placed_neighbour_its_pushes_drag() {
+    // `corral run --task nrs/open-space-8 --planner mono-nrs --seed 576942929673878` ended
+    // "stuck" at 7/8: in Γ object 4 came to rest against placed object 1, 1.3 m from its
+    // goal. Every push of 4 dragged 1 along (1.5 to 13 cm in the model), so every search
+    // failed. Released, 1 may be nudged up to 3 cm by the first push and is placed again.
+    use corral_core::math::Pose2;
+    let task = Task::load("nrs/open-space-8", Some(576942929673878)).unwrap();
+    let mut stuck = task.initial.clone();
+    stuck.poses = vec![
+        Pose2::new(0.01274, 0.64135, -1.63106),
+        Pose2::new(0.79308, -0.33217, 3.13265),
+        Pose2::new(-0.63725, 0.61184, -1.11781),
+        Pose2::new(-0.06691, -0.05246, -2.70024),
+        Pose2::new(0.77469, -0.39708, 3.12973),
+        Pose2::new(-0.55280, -0.11621, -0.63680),
+        Pose2::new(0.28054, 0.52486, -1.57624),
+        Pose2::new(0.07098, 0.32710, -1.55608),
+    ];
+    assert_eq!(task.goal.report(&task, &stuck).objects_at_goal(), 7);
+    let plan = |overrides: &[String]| {
+        let mut p = registry::create("mono-nrs", &task, overrides).unwrap();
+        corral_plan::plan_in_model(
+            p.as_mut(),
+            &task,
+            &stuck,
+            1,
+            &Budget::seconds(60.0),
+            &mut (),
+        )
+    };
+    let released = plan(&[]);
+    assert!(
+        released.goal_reached,
+        "{:?} {:?}",
+        released.status, released.message
+    );
+    let held = plan(&["max_releases=0".to_string()]);
+    assert!(!held.goal_reached, "{:?}", held.status);
+}
