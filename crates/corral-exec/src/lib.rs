@@ -65,8 +65,10 @@ pub struct ExecParams {
     pub max_motions: u64,
     /// Safety margin of the goal the loop plans for and checks (m): regions shrunk, tolerances
     /// tightened by it ([`corral_core::goal::Goal::tightened`]), so that an arrangement the
-    /// noisy observation shows at the goal is at the real goal too. Success is always judged
-    /// on the true arrangement against the task's own goal.
+    /// noisy observation shows at the goal is at the real goal too. The run ends at the goal
+    /// when the tightened goal holds, or when the task's own goal holds and the loop cannot
+    /// get closer (a cycle changed nothing, or a limit ends the run). Success is always
+    /// judged on the true arrangement against the task's own goal.
     pub goal_margin: f64,
     /// Observations averaged before each planning cycle and goal check (a perception
     /// filter; single observations are used between pushes).
@@ -490,7 +492,8 @@ pub struct CycleRecord {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopReason {
-    /// The goal criterion held on the observed arrangement.
+    /// The goal criterion held on the observed arrangement: the loop's tightened goal, or
+    /// the task's own goal once the loop could get no closer ([`ExecParams::goal_margin`]).
     Goal,
     /// The planning budget was used up.
     PlanningBudget,
@@ -1293,25 +1296,33 @@ pub fn run_closed_loop_recorded(
                 break;
             }
         }
-        if planning >= planning_budget_s {
-            stop = StopReason::PlanningBudget;
-            break;
-        }
-        if ex.world.totals().time_s >= ex.params.max_execution_s {
-            stop = StopReason::ExecutionLimit;
-            break;
-        }
-        if records.motions.len() as u64 >= ex.params.max_motions {
-            stop = StopReason::MotionLimit;
-            break;
-        }
-        if idle >= ex.params.max_idle_cycles {
-            stop = StopReason::Stuck;
-            break;
-        }
         let deadline = observer.deadline();
-        if deadline.is_some_and(|d| Instant::now() >= d) {
-            stop = StopReason::Deadline;
+        let limit = if planning >= planning_budget_s {
+            Some(StopReason::PlanningBudget)
+        } else if ex.world.totals().time_s >= ex.params.max_execution_s {
+            Some(StopReason::ExecutionLimit)
+        } else if records.motions.len() as u64 >= ex.params.max_motions {
+            Some(StopReason::MotionLimit)
+        } else if idle >= ex.params.max_idle_cycles {
+            Some(StopReason::Stuck)
+        } else if deadline.is_some_and(|d| Instant::now() >= d) {
+            Some(StopReason::Deadline)
+        } else {
+            None
+        };
+        // the loop aims for the tightened goal; once it cannot get closer (a cycle changed
+        // nothing, or a limit ends the run) the task's own goal is what decides, confirmed
+        // with the same longer look
+        if (idle > 0 || limit.is_some()) && task.goal.satisfied(task, &obs) {
+            let look = ex.world.observe_filtered(4 * frames_per_look);
+            if task.goal.satisfied(task, &look) {
+                obs = look;
+                stop = StopReason::Goal;
+                break;
+            }
+        }
+        if let Some(limit) = limit {
+            stop = limit;
             break;
         }
         // the boundary guard first, then plan from what is observed

@@ -249,3 +249,51 @@ fn a_policy_push_whose_front_object_is_already_at_its_end_is_not_executed_again(
     let rec = ex.execute_policy_push(0, &far, None, &mut obs);
     assert!(rec.executed);
 }
+
+/// Plans nothing, every cycle: a planner that cannot get any closer to the goal.
+struct Idle;
+
+impl Planner for Idle {
+    fn name(&self) -> &'static str {
+        "idle"
+    }
+    fn solve(&mut self, p: &Problem<'_>, _b: &Budget, _o: &mut dyn PlanObserver) -> PlanOutcome {
+        PlanOutcome {
+            status: PlanStatus::Approximate,
+            plan: Plan::default(),
+            heuristic: p.task.goal.heuristic(p.task, p.start),
+            counters: Counters::default(),
+            planning_time_s: 0.0,
+            message: None,
+        }
+    }
+}
+
+/// Regression (nrs-paper sweep at `cfdb38d`, inside-box-7 seed 3857064063457332 and four
+/// more runs): every object ended within the task's 1 cm and 10°, but outside the loop's
+/// tightened goal, and no push could get it closer; the loop idled until `max_idle_cycles`
+/// and the run was reported "stuck", a failure.
+#[test]
+fn a_run_within_the_tasks_tolerances_that_cannot_get_closer_ends_at_its_goal_not_stuck() {
+    let mut task = Task::load("test/nrs-2", Some(0)).unwrap();
+    // 8 mm beside each goal: inside the task's 1 cm, outside the loop's 1 cm − 5 mm
+    let goals: Vec<Pose2> = task.goal.pose_targets().map(|g| g.pose).collect();
+    for (k, g) in goals.iter().enumerate() {
+        task.initial.poses[k] = Pose2::new(g.x, g.y + 0.008, g.theta);
+    }
+    let mut params = RunParams::default();
+    params.exec.goal_margin = 0.005;
+    params.exec.max_idle_cycles = 3;
+    let run = run_closed_loop(&mut Idle, &task, 1, 5.0, &params, &mut ());
+    assert!(run.report.success, "{:?}", run.report);
+    assert_eq!(run.report.stop, StopReason::Goal, "{:?}", run.report);
+    // it ended after the first cycle that changed nothing, not after three
+    assert_eq!(run.report.cycles, 1);
+    // the tightened goal is still what the loop aims for while it can: 2 cm off is not done
+    for (k, g) in goals.iter().enumerate() {
+        task.initial.poses[k] = Pose2::new(g.x, g.y + 0.02, g.theta);
+    }
+    let run = run_closed_loop(&mut Idle, &task, 1, 5.0, &params, &mut ());
+    assert!(!run.report.success);
+    assert_eq!(run.report.stop, StopReason::Stuck);
+}
