@@ -516,7 +516,7 @@ pub enum StopReason {
 pub struct RunReport {
     /// Goal criterion on the true final arrangement.
     pub success: bool,
-    /// Goal criterion on the last observation (what the robot believed).
+    /// The task's goal criterion on the last observation (what the robot believed).
     pub observed_success: bool,
     /// Why the run stopped.
     pub stop: StopReason,
@@ -1405,7 +1405,7 @@ pub fn run_closed_loop_recorded(
     let actions = n + pushed.len() as u64;
     let report = RunReport {
         success: report_true.satisfied,
-        observed_success: planning_task.goal.satisfied(planning_task, &obs),
+        observed_success: task.goal.satisfied(task, &obs),
         stop,
         motions: n,
         guard_motions: executed.iter().filter(|m| m.guard).count() as u64,

@@ -287,6 +287,7 @@ fn a_run_within_the_tasks_tolerances_that_cannot_get_closer_ends_at_its_goal_not
     let run = run_closed_loop(&mut Idle, &task, 1, 5.0, &params, &mut ());
     assert!(run.report.success, "{:?}", run.report);
     assert_eq!(run.report.stop, StopReason::Goal, "{:?}", run.report);
+    assert!(run.report.observed_success);
     // it ended after the first cycle that changed nothing, not after three
     assert_eq!(run.report.cycles, 1);
     // the tightened goal is still what the loop aims for while it can: 2 cm off is not done
