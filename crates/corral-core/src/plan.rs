@@ -67,6 +67,12 @@ pub struct PolicyPush {
     pub transit: Vec<Pose2>,
     /// Docking pose of the end-effector, behind the rear object.
     pub dock: Pose2,
+    /// How far `dock` is slid along the rear object's face from the centred docking pose,
+    /// along the fence (m; positive to the fence's left, `dock`'s +y). 0 for a centred dock;
+    /// PUSH slides the fence where the centred one would overlap a wall or a neighbour.
+    /// Execution docks behind the rear object where it is observed, slid by as much.
+    #[serde(default)]
+    pub lateral: f64,
     /// The front object's waypoints π(t + 1/H), t = 0, 1/H, …; the last is where the push
     /// must bring it.
     pub path: Vec<Pose2>,

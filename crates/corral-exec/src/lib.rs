@@ -868,8 +868,11 @@ impl<'a> Executor<'a> {
             follow.final_angle_tolerance *= share;
         }
         // docked as planned: the planned docking heading (path-oriented, or the random one
-        // PUSH fell back to), behind the rear object where it is observed
-        let dock = handle.policy.dock_pose(&obs.poses[rear], push.dock.theta);
+        // PUSH fell back to) and the planned slide along the rear object's face, behind the
+        // rear object where it is observed
+        let dock = handle
+            .policy
+            .slid_dock_pose(&obs.poses[rear], push.dock.theta, push.lateral);
         if let Err(e) = self.move_to(obs, dock) {
             return record(self, false, Some(e), false, Vec::new(), obs);
         }

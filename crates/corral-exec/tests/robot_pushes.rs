@@ -233,6 +233,7 @@ fn a_policy_push_whose_front_object_is_already_at_its_end_is_not_executed_again(
         chain: vec![task.objects[0].id],
         transit: vec![pusher],
         dock: Pose2::new(here.x - 0.1, here.y, 0.0),
+        lateral: 0.0,
         path: vec![Pose2::new(here.x + 0.002, here.y, here.theta)],
         ee_path: Vec::new(),
     };
@@ -297,4 +298,63 @@ fn a_run_within_the_tasks_tolerances_that_cannot_get_closer_ends_at_its_goal_not
     let run = run_closed_loop(&mut Idle, &task, 1, 5.0, &params, &mut ());
     assert!(!run.report.success);
     assert_eq!(run.report.stop, StopReason::Stuck);
+}
+
+/// Regression (nrs-paper runs since `cfdb38d`, e.g. inside-box-5 seed 3935227249390956 with
+/// mono-NRS, 13 of its 25 pushes): PUSH docked with the fence slid along the rear object's
+/// face where the centred fence overlaps a wall, but Γ's executor docked centred behind the
+/// observed object, found no transit to that pose and skipped the push ("no transit
+/// path"). The replan chose the same slid dock, and the run ended "stuck".
+#[test]
+fn a_policy_push_docked_with_the_fence_slid_along_the_face_is_executed_slid() {
+    use corral_core::plan::PolicyPush;
+    // object 2 flush against the bin's bottom wall, 1.2 cm left of its slot: the only push
+    // docks on its left face, and the centred fence overlaps the wall
+    let seed = 4307465070749988;
+    let mut task = Task::load("nrs/inside-box-3", Some(seed)).unwrap();
+    task.initial.poses[0] = Pose2::new(0.05207, -0.12697, 0.12190);
+    task.initial.poses[1] = Pose2::new(-0.05394, -0.12829, 0.10137);
+    task.initial.poses[2] = Pose2::new(-0.16214, -0.13250, 0.0);
+    let setup = corral_exec::RunSetup::new("mono-nrs", &task, &[]).unwrap();
+    let mut planner = setup.planner;
+    let problem = Problem {
+        task: &task,
+        start: &task.initial,
+        seed,
+        cycle: 0,
+        pusher: None,
+    };
+    let out = planner.solve(&problem, &Budget::seconds(60.0), &mut ());
+    assert_eq!(out.status, PlanStatus::Exact, "{:?}", out.message);
+    let (push, predicted): (&PolicyPush, _) = out
+        .plan
+        .steps
+        .iter()
+        .find_map(|s| match &s.step {
+            PlanStep::PolicyPush(p) => Some((p, s.predicted.as_ref())),
+            _ => None,
+        })
+        .expect("a policy push");
+    assert!(
+        push.lateral.abs() >= 0.005,
+        "the plan docks slid: {}",
+        push.lateral
+    );
+    let mut ex = corral_exec::Executor::new(&task, &setup.params, seed);
+    let mut obs = ex.world.observe();
+    let goal = task
+        .goal
+        .pose_targets()
+        .find(|g| g.object == 2)
+        .unwrap()
+        .pose;
+    let off = |s: &corral_core::scene::State| s.poses[2].position().dist(goal.position());
+    let before = off(&ex.world.true_state());
+    let rec = ex.execute_policy_push(0, push, predicted, &mut obs);
+    assert!(rec.executed, "{:?}", rec.blocked);
+    let after = off(&ex.world.true_state());
+    assert!(
+        after < before,
+        "object 2 went toward its slot: {before} → {after}"
+    );
 }

@@ -433,6 +433,31 @@ impl Policy {
         Pose2::from_parts(rear.position() - dir * d, heading)
     }
 
+    /// The centred docking pose behind `rear` at `dock`'s heading ([`Self::dock_pose`]),
+    /// slid along the fence by `lateral` (m, positive to the fence's left): the inverse of
+    /// [`Self::dock_lateral`].
+    pub fn slid_dock_pose(&self, rear: &Pose2, heading: f64, lateral: f64) -> Pose2 {
+        let centred = self.dock_pose(rear, heading);
+        let side = Vec2::from_angle(heading).perp();
+        Pose2::from_parts(centred.position() + side * lateral, heading)
+    }
+
+    /// How far `dock` lies slid along the fence from the centred docking pose behind `rear`
+    /// at its heading (m, positive to the fence's left; 0 for [`Self::dock_pose`] itself).
+    ///
+    /// ```
+    /// # use corral_core::math::Pose2;
+    /// # fn demo(policy: &corral_mdp::Policy) {
+    /// let rear = Pose2::new(0.0, 0.0, 0.0);
+    /// let slid = policy.slid_dock_pose(&rear, 0.3, 0.015);
+    /// assert!((policy.dock_lateral(&rear, &slid) - 0.015).abs() < 1e-12);
+    /// # }
+    /// ```
+    pub fn dock_lateral(&self, rear: &Pose2, dock: &Pose2) -> f64 {
+        let centred = self.dock_pose(rear, dock.theta);
+        (dock.position() - centred.position()).dot(Vec2::from_angle(dock.theta).perp())
+    }
+
     /// The end-effector poses that dock behind `rear` toward `heading` with the fence slid
     /// along its face, centred first ([`Self::dock_pose`]), then `±1, ±2, …` lateral cells of
     /// the chain grid of length `m` either way, up to the grid's edge: the poses from which
@@ -454,12 +479,10 @@ impl Policy {
         let Some(g) = chains.get(m.clamp(1, chains.len().max(1)) - 1) else {
             return vec![centred];
         };
-        let side = Vec2::from_angle(heading).perp();
         let mut out = vec![centred];
         for k in 1..=(g.lateral_cells / 2) {
             for sign in [1.0, -1.0] {
-                let p = centred.position() + side * (sign * k as f64 * g.lateral_step);
-                out.push(Pose2::from_parts(p, heading));
+                out.push(self.slid_dock_pose(rear, heading, sign * k as f64 * g.lateral_step));
             }
         }
         out

@@ -205,7 +205,7 @@ pub fn plan_file_json(
 }
 
 /// The policy pushes of a plan (NRS and its variants) as JSON: chain (rear first), docking
-/// pose, transit, the front object's waypoints and the end-effector path in the model.
+/// pose and its slide along the rear object's face, transit, the front object's waypoints and the end-effector path in the model.
 pub fn policy_pushes_json(plan: &Plan) -> Vec<serde_json::Value> {
     plan.steps
         .iter()
@@ -213,6 +213,7 @@ pub fn policy_pushes_json(plan: &Plan) -> Vec<serde_json::Value> {
             PlanStep::PolicyPush(p) => Some(json!({
                 "chain": p.chain.iter().map(|o| o.0).collect::<Vec<_>>(),
                 "dock": arr(&p.dock),
+                "lateral": p.lateral,
                 "transit": p.transit.iter().map(arr).collect::<Vec<_>>(),
                 "path": p.path.iter().map(arr).collect::<Vec<_>>(),
                 "ee_path": p.ee_path.iter().map(arr).collect::<Vec<_>>(),

@@ -65,10 +65,15 @@
 //!      a horizon farther than ε from its waypoint.
 //! * **Releasing a placement** (corral's, for the closed loop): when the search, with its
 //!   restarts, places nothing beyond what is already at its goal, it searches again with one
-//!   placed object released — the first push may move it by up to 3 cm (its path still
-//!   avoids it), and the plan places it again — trying the objects that rejected pushes
-//!   disturbed most often, at most `max_releases` of them. In Γ an object can come to rest
-//!   against a placed neighbour so that every push of it drags the neighbour along.
+//!   placed object released — the first push may move it by up to 3 cm, and the plan places
+//!   it again — at most `max_releases` of them, in this order:
+//!   1. placed objects that reach into the goal slot of an object still to place: in Γ a
+//!      neighbour can come to rest within its own tolerance but turned or shifted into the
+//!      slot beside it, so that no object path ends there. The path into that slot may run
+//!      into the released neighbour, and the push shoves it aside;
+//!   2. the objects that rejected pushes disturbed, most often first: in Γ an object can come
+//!      to rest against a placed neighbour so that every push of it drags the neighbour
+//!      along. The path still avoids a neighbour released for this reason.
 //! * **mono-nrs** tries singletons only (the powerset of line 4 replaced by the singletons).
 //! * **krrt** replaces PUSH's policy with a kinodynamic RRT over random end-effector
 //!   controls simulated through physics (King et al., \[25\] in paper 000), from the same
@@ -108,12 +113,37 @@ const JOIN_GAP: f64 = 0.012;
 
 /// With `CORRAL_NRS_TRACE` set, every nested push prints where it failed, or what it cost
 /// against pushing its objects one by one, every policy run of PUSH how it ended, and every
-/// released placement its object, to stderr (objects by index, rear first).
+/// released placement its object, every PUSH that found no object path or no reachable
+/// docking pose why, to stderr (objects by index, rear first).
 fn trace(msg: std::fmt::Arguments<'_>) {
-    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    if *ON.get_or_init(|| std::env::var_os("CORRAL_NRS_TRACE").is_some()) {
+    if trace_on() {
         eprintln!("nrs: {msg}");
     }
+}
+
+/// Whether `CORRAL_NRS_TRACE` is set.
+fn trace_on() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var_os("CORRAL_NRS_TRACE").is_some())
+}
+
+/// The objects of `blockers` whose footprint overlaps object `i`'s at `goal` by more than
+/// the contact slack of the object paths: a placed neighbour turned or shifted within its
+/// own tolerance can reach into a packed slot beside it, so that no path ends there.
+fn goal_blockers(blockers: &Blockers<'_>, i: usize, goal: &Pose2) -> Vec<usize> {
+    blockers
+        .objects
+        .iter()
+        .copied()
+        .filter(|&j| {
+            let only = [j];
+            let b = Blockers {
+                objects: &only,
+                ..*blockers
+            };
+            !b.object_free(i, goal, crate::paths::CONTACT)
+        })
+        .collect()
 }
 
 /// Footprint distance between objects `a` and `b` in `s` (m; 0 when touching).
@@ -399,6 +429,31 @@ impl Pusher<'_> {
         Some(w)
     }
 
+    /// `obstacles` without the released placements that overlap `front` at `target` (see
+    /// [`goal_blockers`]), or `None` when there are none.
+    fn through_released(
+        &self,
+        obstacles: &[usize],
+        front: usize,
+        target: &Pose2,
+        blockers: &Blockers<'_>,
+    ) -> Option<Vec<usize>> {
+        if self.released.is_empty() {
+            return None;
+        }
+        let inside: Vec<usize> = goal_blockers(blockers, front, target)
+            .into_iter()
+            .filter(|j| self.released.contains(j))
+            .collect();
+        (!inside.is_empty()).then(|| {
+            obstacles
+                .iter()
+                .copied()
+                .filter(|j| !inside.contains(j))
+                .collect()
+        })
+    }
+
     /// The docking pose for pushing a chain whose rear object is `rear` along `path` (Alg. 6
     /// lines 1–5 with Alg. 4) and the transit to it from `cfg.ee`: path-oriented first,
     /// then random directions within ±45° of the path; the first reachable one is used, the
@@ -422,10 +477,14 @@ impl Pusher<'_> {
             objects: &all,
         };
         let planar = self.planar();
+        let tried = std::cell::Cell::new((0usize, 0usize));
         let reach = |dock: &Pose2| -> Option<Vec<Pose2>> {
+            let (n, free) = tried.get();
+            tried.set((n + 1, free));
             if !blockers.pusher_free(dock, 0.0) {
                 return None;
             }
+            tried.set((n + 1, free + 1));
             if !planar {
                 return Some(vec![cfg.ee, *dock]);
             }
@@ -462,6 +521,11 @@ impl Pusher<'_> {
                 }
             }
         }
+        let (n, free) = tried.get();
+        trace(format_args!(
+            "dock behind {rear}: {free} of {n} poses free, none reachable from {:?}",
+            cfg.ee
+        ));
         None
     }
 
@@ -595,15 +659,51 @@ impl Pusher<'_> {
                 .flatten()
             {
                 Some(p) => p,
-                None => object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)?,
+                None => {
+                    let through = self.through_released(&obstacles, front, target, &blockers);
+                    let path =
+                        object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)
+                            .or_else(|| {
+                                // a released placement in the front object's goal slot: the
+                                // path runs into it, and the push may shove it aside (by at
+                                // most RELEASE_NUDGE)
+                                through.as_ref().and_then(|objects| {
+                                    let b = Blockers {
+                                        objects,
+                                        ..blockers
+                                    };
+                                    object_path(&b, front, target, &rrt, &mut self.rng, self.budget)
+                                })
+                            });
+                    let Some(p) = path else {
+                        if trace_on() {
+                            let inside = goal_blockers(&blockers, front, target);
+                            trace(format_args!(
+                                "push {chain:?} to {target:?}: no object path around {obstacles:?} (the goal overlaps {inside:?})"
+                            ));
+                        }
+                        return None;
+                    };
+                    p
+                }
             },
         };
         let waypoints = resample(&path, self.params.horizon_length);
         if waypoints.is_empty() {
             return Some(PushTry::Done(Segment::default(), cfg.clone()));
         }
-        let (transit, dock) = self.dock(cfg, chain, &waypoints)?;
-        let mut w = self.docked_world(cfg, &transit, &dock)?;
+        let Some((transit, dock)) = self.dock(cfg, chain, &waypoints) else {
+            trace(format_args!(
+                "push {chain:?} to {target:?}: no free, reachable docking pose"
+            ));
+            return None;
+        };
+        let Some(mut w) = self.docked_world(cfg, &transit, &dock) else {
+            trace(format_args!(
+                "push {chain:?} to {target:?}: the transit to {dock:?} fails or moves an object"
+            ));
+            return None;
+        };
         let (ee_path, ok) = if self.variant == NrsVariant::Krrt {
             match self.krrt(&mut w, chain, target) {
                 Some(p) => (p, true),
@@ -672,6 +772,7 @@ impl Pusher<'_> {
                     chain: chain.iter().map(|&k| self.task.objects[k].id).collect(),
                     transit,
                     dock,
+                    lateral: self.policy.dock_lateral(&cfg.state.poses[chain[0]], &dock),
                     path: waypoints,
                     ee_path,
                 }),
@@ -1418,21 +1519,45 @@ impl Search<'_> {
         full
     }
 
-    /// When the search places nothing, the placements in the way: the placed objects that
-    /// rejected pushes disturbed, most often first, at most `max_releases` of them. Each is
-    /// released in turn ([`Self::release`]) and the search run again; the first plan found
-    /// is kept. Returns it, or `None`.
+    /// When the search places nothing, the placements in the way: first those that reach
+    /// into the goal slot of an object still to place ([`goal_blockers`]: a neighbour placed
+    /// turned within its tolerance), then the placed objects that rejected pushes disturbed,
+    /// most often first; at most `max_releases` of them. Each is released in turn
+    /// ([`Self::release`]) and the search run again; the first plan found is kept. Returns
+    /// it, or `None`.
     fn search_releasing(&mut self, cfg: &Config, all: &[usize]) -> Option<Segment> {
-        let mut order: Vec<(u32, usize)> = self
-            .pusher
+        let p = &self.pusher;
+        let placed: Vec<usize> = all
+            .iter()
+            .copied()
+            .filter(|&k| p.at_goal(k, &cfg.state))
+            .collect();
+        let blockers = Blockers {
+            task: p.task,
+            state: &cfg.state,
+            objects: &placed,
+        };
+        let mut order: Vec<usize> = Vec::new();
+        for &i in all.iter().filter(|&&i| !placed.contains(&i)) {
+            for j in goal_blockers(&blockers, i, &p.goals[i].pose) {
+                if !order.contains(&j) {
+                    trace(format_args!(
+                        "placed object {j} reaches into the goal of {i}"
+                    ));
+                    order.push(j);
+                }
+            }
+        }
+        let mut dragged: Vec<(u32, usize)> = p
             .disturbed
             .iter()
             .enumerate()
-            .filter(|&(k, &n)| n > 0 && self.pusher.at_goal(k, &cfg.state))
+            .filter(|&(k, &n)| n > 0 && placed.contains(&k) && !order.contains(&k))
             .map(|(k, &n)| (n, k))
             .collect();
-        order.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
-        for (_, k) in order.into_iter().take(self.pusher.params.max_releases) {
+        dragged.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        order.extend(dragged.into_iter().map(|(_, k)| k));
+        for k in order.into_iter().take(self.pusher.params.max_releases) {
             if self.pusher.budget.exhausted(&self.pusher.counters) {
                 break;
             }

@@ -304,3 +304,41 @@ fn a_search_that_places_nothing_releases_the_placed_neighbour_its_pushes_drag() 
     let held = plan(&["max_releases=0".to_string()]);
     assert!(!held.goal_reached, "{:?}", held.status);
 }
+
+#[test]
+fn a_placed_neighbour_turned_into_the_last_slot_is_released_so_the_slot_can_be_filled() {
+    // `corral run --task nrs/inside-box-3 --planner mono-nrs --seed 5646294154192653` ended
+    // "stuck" at 2/3: in Γ object 2 came to rest in its slot 6 mm off and turned 6°, within
+    // its tolerance, and its corner reached into the slot of object 1 beside it. No path of
+    // 1 ends in that slot while 2 counts as an obstacle, and no push disturbed 2, so no
+    // release was tried: 25 searches in a row failed. Released, 2 may be shoved aside by
+    // 1's push into the slot (up to 3 cm), and is placed again.
+    use corral_core::math::Pose2;
+    let task = Task::load("nrs/inside-box-3", Some(5646294154192653)).unwrap();
+    let mut stuck = task.initial.clone();
+    stuck.poses = vec![
+        Pose2::new(0.04923, -0.13133, -3.13739),
+        Pose2::new(-0.07376, -0.07177, -0.24246),
+        Pose2::new(-0.14407, -0.12759, 3.03415),
+    ];
+    assert_eq!(task.goal.report(&task, &stuck).objects_at_goal(), 2);
+    let plan = |overrides: &[String]| {
+        let mut p = registry::create("mono-nrs", &task, overrides).unwrap();
+        corral_plan::plan_in_model(
+            p.as_mut(),
+            &task,
+            &stuck,
+            1,
+            &Budget::seconds(60.0),
+            &mut (),
+        )
+    };
+    let released = plan(&[]);
+    assert!(
+        released.goal_reached,
+        "{:?} {:?}",
+        released.status, released.message
+    );
+    let held = plan(&["max_releases=0".to_string()]);
+    assert!(!held.goal_reached, "{:?}", held.status);
+}

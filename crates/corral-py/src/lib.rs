@@ -118,7 +118,8 @@ impl PyPlan {
         self.motions.iter().map(|m| m.clone_ref(py)).collect()
     }
     /// The policy pushes (NRS family) as dicts: `chain` (object ids, rear first), `dock`,
-    /// `transit`, `path`, `ee_path` (lists of `[x, y, theta]`) and `predicted`.
+    /// `lateral` (the dock's slide along the rear object's face, m), `transit`, `path`,
+    /// `ee_path` (lists of `[x, y, theta]`) and `predicted`.
     #[getter]
     fn policy_pushes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         json_to_py(py, &self.file["policy_pushes"])

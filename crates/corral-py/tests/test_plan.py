@@ -83,7 +83,7 @@ def test_nrs_policy_pushes():
     p = corral.plan(t, planner="nrs", seed=0, budget_s=10.0)
     assert p.status in {"exact", "approximate", "timeout", "infeasible"}
     for pp in p.policy_pushes:
-        assert {"chain", "dock", "transit", "path", "ee_path", "predicted"} == set(pp)
+        assert {"chain", "dock", "lateral", "transit", "path", "ee_path", "predicted"} == set(pp)
 
 
 def test_plan_matches_cli(task, corral_bin):

@@ -116,7 +116,7 @@ class Plan:
     def motions(self) -> List[Motion]: ...
     @property
     def policy_pushes(self) -> List[Dict[str, Any]]:
-        """NRS-family policy pushes: chain, dock, transit, path, ee_path, predicted."""
+        """NRS-family policy pushes: chain, dock, lateral, transit, path, ee_path, predicted."""
     @property
     def start_poses(self) -> FloatArray: ...
     @property
