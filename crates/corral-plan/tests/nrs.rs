@@ -284,25 +284,7 @@ fn a_search_that_places_nothing_releases_the_placed_neighbour_its_pushes_drag() 
         Pose2::new(0.07098, 0.32710, -1.55608),
     ];
     assert_eq!(task.goal.report(&task, &stuck).objects_at_goal(), 7);
-    let plan = |overrides: &[String]| {
-        let mut p = registry::create("mono-nrs", &task, overrides).unwrap();
-        corral_plan::plan_in_model(
-            p.as_mut(),
-            &task,
-            &stuck,
-            1,
-            &Budget::seconds(60.0),
-            &mut (),
-        )
-    };
-    let released = plan(&[]);
-    assert!(
-        released.goal_reached,
-        "{:?} {:?}",
-        released.status, released.message
-    );
-    let held = plan(&["max_releases=0".to_string()]);
-    assert!(!held.goal_reached, "{:?}", held.status);
+    reaches_the_goal_only_with_releases(&task, &stuck);
 }
 
 #[test]
@@ -322,16 +304,15 @@ fn a_placed_neighbour_turned_into_the_last_slot_is_released_so_the_slot_can_be_f
         Pose2::new(-0.14407, -0.12759, 3.03415),
     ];
     assert_eq!(task.goal.report(&task, &stuck).objects_at_goal(), 2);
+    reaches_the_goal_only_with_releases(&task, &stuck);
+}
+
+/// mono-NRS's model loop from `stuck` reaches the goal with its releases, and not without
+/// them (`max_releases=0`).
+fn reaches_the_goal_only_with_releases(task: &Task, stuck: &corral_core::scene::State) {
     let plan = |overrides: &[String]| {
-        let mut p = registry::create("mono-nrs", &task, overrides).unwrap();
-        corral_plan::plan_in_model(
-            p.as_mut(),
-            &task,
-            &stuck,
-            1,
-            &Budget::seconds(60.0),
-            &mut (),
-        )
+        let mut p = registry::create("mono-nrs", task, overrides).unwrap();
+        corral_plan::plan_in_model(p.as_mut(), task, stuck, 1, &Budget::seconds(60.0), &mut ())
     };
     let released = plan(&[]);
     assert!(
