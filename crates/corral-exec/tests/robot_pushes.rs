@@ -300,8 +300,8 @@ fn a_run_within_the_tasks_tolerances_that_cannot_get_closer_ends_at_its_goal_not
     assert_eq!(run.report.stop, StopReason::Stuck);
 }
 
-/// Regression (nrs-paper runs since `cfdb38d`, e.g. inside-box-5 seed 3935227249390956 with
-/// mono-NRS, 13 of its 25 pushes): PUSH docked with the fence slid along the rear object's
+/// Regression (nrs-paper runs since `cfdb38d`, e.g. inside-box-6 seed 5499040562304551 with
+/// mono-NRS, 32 pushes skipped): PUSH docked with the fence slid along the rear object's
 /// face where the centred fence overlaps a wall, but Γ's executor docked centred behind the
 /// observed object, found no transit to that pose and skipped the push ("no transit
 /// path"). The replan chose the same slid dock, and the run ended "stuck".

@@ -205,7 +205,8 @@ pub fn plan_file_json(
 }
 
 /// The policy pushes of a plan (NRS and its variants) as JSON: chain (rear first), docking
-/// pose and its slide along the rear object's face, transit, the front object's waypoints and the end-effector path in the model.
+/// pose and its slide along the rear object's face, transit, the front object's waypoints
+/// and the end-effector path in the model.
 pub fn policy_pushes_json(plan: &Plan) -> Vec<serde_json::Value> {
     plan.steps
         .iter()

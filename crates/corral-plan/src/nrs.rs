@@ -660,13 +660,14 @@ impl Pusher<'_> {
             {
                 Some(p) => p,
                 None => {
-                    let through = self.through_released(&obstacles, front, target, &blockers);
                     let path =
                         object_path(&blockers, front, target, &rrt, &mut self.rng, self.budget)
                             .or_else(|| {
                                 // a released placement in the front object's goal slot: the
                                 // path runs into it, and the push may shove it aside (by at
                                 // most RELEASE_NUDGE)
+                                let through =
+                                    self.through_released(&obstacles, front, target, &blockers);
                                 through.as_ref().and_then(|objects| {
                                     let b = Blockers {
                                         objects,
