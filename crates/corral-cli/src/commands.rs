@@ -371,6 +371,12 @@ pub fn plan(a: PlanArgs) -> Result<()> {
             run.counters.mode1,
             run.counters.mode2
         );
+        if run.counters.reused_rollouts > 0 {
+            println!(
+                "  {} more rollouts reused from the memo of identical pushes",
+                run.counters.reused_rollouts
+            );
+        }
         if let Some(m) = &run.message {
             println!("  note: {m}");
         }

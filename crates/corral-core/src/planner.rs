@@ -202,6 +202,10 @@ pub struct Counters {
     pub invalid_rollouts: u64,
     /// Planning cycles (calls of the planner in a loop).
     pub cycles: u64,
+    /// Rollouts answered from a planner's memo of rollouts already simulated, in place of
+    /// simulating them again (NRS's `memo_rollouts`); not counted in `rollouts`.
+    #[serde(default)]
+    pub reused_rollouts: u64,
 }
 
 impl Counters {
@@ -218,6 +222,7 @@ impl Counters {
         self.infeasible_pushes += o.infeasible_pushes;
         self.invalid_rollouts += o.invalid_rollouts;
         self.cycles += o.cycles;
+        self.reused_rollouts += o.reused_rollouts;
     }
 }
 

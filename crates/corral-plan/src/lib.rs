@@ -32,6 +32,7 @@ pub mod paths;
 pub mod plrs;
 pub mod registry;
 pub mod robot_actions;
+mod rollout_memo;
 pub mod soft_astar;
 
 pub use ils::IlsPlanner;

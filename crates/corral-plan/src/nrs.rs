@@ -93,6 +93,7 @@ use crate::paths::{
     chain_axis, chain_path, extent_behind, home_pose, nearest_equivalent, object_path, path_length,
     pusher_clear_of_obstacles, resample, transit_path, Blockers, RrtStarParams, TransitParams,
 };
+use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
 use corral_core::plan::{Plan, PlanStep, PlannedStep, PolicyPush, RobotPush, Transit};
 use corral_core::planner::{
@@ -334,6 +335,8 @@ pub(crate) struct Pusher<'a> {
     /// Placed objects that the current push may move, by at most [`RELEASE_NUDGE`]
     /// ([`Search::release`]).
     pub(crate) released: Vec<usize>,
+    /// Rollouts already simulated in this planning call ([`RolloutMemo`]).
+    pub(crate) memo: RolloutMemo,
 }
 
 /// How far the first push of a search may move a released placement (m): far enough to
@@ -399,33 +402,37 @@ impl Pusher<'_> {
         }
     }
 
-    /// A model world at `cfg` with the end-effector docked at `dock` through `transit`, or
-    /// `None` when it cannot get there.
-    fn docked_world(
-        &self,
-        cfg: &Config,
-        transit: &[Pose2],
-        dock: &Pose2,
-    ) -> Option<ExecutionWorld> {
-        let mut w = ExecutionWorld::new(self.task, &cfg.state, self.world.clone(), self.seed);
-        if self.planar() {
-            let placed = place_down(&mut w, cfg.ee);
-            if !placed {
-                return None;
-            }
-            w.slide_path(transit.get(1..).unwrap_or(&[]));
-            if w.pusher_pose().position().dist(dock.position()) > 1e-6 {
-                return None;
-            }
-            // a transit runs clear of every object: one it disturbed is a bad transit
-            let s = w.true_state();
-            if (0..s.len()).any(|k| s.poses[k].position().dist(cfg.state.position(k)) > 0.002) {
-                return None;
-            }
-        } else {
-            w.transit_to(*dock);
-            w.lower().ok()?;
+    /// Whether the end-effector gets from `cfg.ee` to `dock` along `transit` without
+    /// disturbing an object: slid on the table for planar transit, in a model world built at
+    /// `cfg`. Returns the transit's travel (m) and the physics steps it took, or `None`.
+    fn transit_clear(&self, cfg: &Config, transit: &[Pose2], dock: &Pose2) -> Option<(f64, u64)> {
+        if !self.planar() {
+            return Some((path_length(transit), 0));
         }
+        let mut w = ExecutionWorld::new(self.task, &cfg.state, self.world.clone(), self.seed);
+        if !place_down(&mut w, cfg.ee) {
+            return None;
+        }
+        w.slide_path(transit.get(1..).unwrap_or(&[]));
+        if w.pusher_pose().position().dist(dock.position()) > 1e-6 {
+            return None;
+        }
+        // a transit runs clear of every object: one it disturbed is a bad transit
+        let s = w.true_state();
+        if (0..s.len()).any(|k| s.poses[k].position().dist(cfg.state.position(k)) > 0.002) {
+            return None;
+        }
+        let t = w.totals();
+        Some((t.transit_travel_m, t.steps))
+    }
+
+    /// A model world at `cfg.state` with the end-effector lowered at `dock`, where a clear
+    /// transit ([`Self::transit_clear`]) leaves it: the push's rollout starts from the
+    /// docking pose alone, whichever way the end-effector came, so that
+    /// [`RolloutMemo`] can reuse it. `None` when the pusher cannot be lowered there.
+    fn docked_world(&self, cfg: &Config, dock: &Pose2) -> Option<ExecutionWorld> {
+        let mut w = ExecutionWorld::new(self.task, &cfg.state, self.world.clone(), self.seed);
+        w.place_lowered(*dock).ok()?;
         Some(w)
     }
 
@@ -699,38 +706,24 @@ impl Pusher<'_> {
             ));
             return None;
         };
-        let Some(mut w) = self.docked_world(cfg, &transit, &dock) else {
+        let Some(rolled) = self.rollout(cfg, chain, target, join, &waypoints, &transit, &dock)
+        else {
             trace(format_args!(
                 "push {chain:?} to {target:?}: the transit to {dock:?} fails or moves an object"
             ));
             return None;
         };
-        let (ee_path, ok) = if self.variant == NrsVariant::Krrt {
-            match self.krrt(&mut w, chain, target) {
-                Some(p) => (p, true),
-                None => (Vec::new(), false),
-            }
-        } else {
-            close_chain(&mut w, self.task, chain);
-            let follow = self.follow_params(front, target, join);
-            let task = self.task;
-            let out = follow_path_guarded(&mut w, self.policy, chain, &waypoints, &follow, &|p| {
-                pusher_clear_of_obstacles(task, p)
-            });
-            trace(format_args!(
-                "push {chain:?} to {target:?} from dock {dock:?}: {:?} after {} actions, {} waypoints",
-                out.end,
-                out.ee_path.len(),
-                waypoints.len()
-            ));
-            (out.ee_path, out.end == FollowEnd::Reached)
-        };
-        self.counters.rollouts += 1;
-        self.counters.sim_steps += w.totals().steps;
-        if !ok && self.variant == NrsVariant::Krrt {
+        if !rolled.reached && self.variant == NrsVariant::Krrt {
             return None;
         }
-        let s = w.true_state();
+        let Pushed {
+            reached: ok,
+            state: s,
+            ee: ee_end,
+            ee_path,
+            travel: cost,
+            ..
+        } = rolled;
         let mut disturbed = false;
         for &j in placed {
             let moved = s.poses[j].position().dist(cfg.state.poses[j].position());
@@ -746,8 +739,6 @@ impl Pusher<'_> {
         if disturbed || !self.task.valid(&s) {
             return None;
         }
-        let t = w.totals();
-        let cost = t.push_travel_m + t.transit_travel_m;
         self.counters.nodes += 1;
         let step = if self.variant == NrsVariant::Krrt {
             vec![
@@ -786,13 +777,99 @@ impl Pusher<'_> {
             nested: usize::from(chain.len() > 1),
         };
         let end = Config {
-            ee: w.pusher_pose(),
+            ee: ee_end,
             state: s,
         };
         Some(if ok {
             PushTry::Done(seg, end)
         } else {
             PushTry::Partial(seg, end)
+        })
+    }
+
+    /// The rollout of pushing `chain` to `target` along `waypoints` after the transit to
+    /// `dock`: the transit checked ([`Self::transit_clear`]), then the policy's push
+    /// (krrt's kinodynamic RRT for that variant) in a model world docked at `dock`
+    /// ([`Self::docked_world`]), or the same push from the memo ([`RolloutMemo`],
+    /// `memo_rollouts`). `None` when the transit fails or moves an object, or the pusher
+    /// cannot be lowered at the dock.
+    #[allow(clippy::too_many_arguments)]
+    fn rollout(
+        &mut self,
+        cfg: &Config,
+        chain: &[usize],
+        target: &Pose2,
+        join: bool,
+        waypoints: &[Pose2],
+        transit: &[Pose2],
+        dock: &Pose2,
+    ) -> Option<Pushed> {
+        let (transit_m, transit_steps) = self.transit_clear(cfg, transit, dock)?;
+        self.counters.sim_steps += transit_steps;
+        // krrt's rollouts draw random controls: they are never the same twice
+        let key = (self.params.memo_rollouts && self.variant != NrsVariant::Krrt)
+            .then(|| RolloutKey::new(chain, target, join, dock, waypoints));
+        if let Some(key) = &key {
+            if let Some(rolled) = self.memo.get(key, self.task, &cfg.state) {
+                self.counters.reused_rollouts += 1;
+                return match rolled {
+                    Rolled::NotDocked => None,
+                    Rolled::Pushed(mut p) => {
+                        trace(format_args!(
+                            "push {chain:?} to {target:?} from dock {dock:?}: reused, reached {} after {} actions",
+                            p.reached,
+                            p.ee_path.len(),
+                        ));
+                        p.travel += transit_m;
+                        Some(p)
+                    }
+                };
+            }
+        }
+        let remember = |memo: &mut RolloutMemo, outcome: Rolled| {
+            if let Some(key) = key.clone() {
+                memo.insert(key, self.task, &cfg.state, chain, dock, outcome);
+            }
+        };
+        let Some(mut w) = self.docked_world(cfg, dock) else {
+            remember(&mut self.memo, Rolled::NotDocked);
+            return None;
+        };
+        let (ee_path, reached) = if self.variant == NrsVariant::Krrt {
+            match self.krrt(&mut w, chain, target) {
+                Some(p) => (p, true),
+                None => (Vec::new(), false),
+            }
+        } else {
+            close_chain(&mut w, self.task, chain);
+            let &front = chain.last()?;
+            let follow = self.follow_params(front, target, join);
+            let task = self.task;
+            let out = follow_path_guarded(&mut w, self.policy, chain, waypoints, &follow, &|p| {
+                pusher_clear_of_obstacles(task, p)
+            });
+            trace(format_args!(
+                "push {chain:?} to {target:?} from dock {dock:?}: {:?} after {} actions, {} waypoints",
+                out.end,
+                out.ee_path.len(),
+                waypoints.len()
+            ));
+            (out.ee_path, out.end == FollowEnd::Reached)
+        };
+        let t = w.totals();
+        self.counters.rollouts += 1;
+        self.counters.sim_steps += t.steps;
+        let pushed = Pushed {
+            reached,
+            state: w.true_state(),
+            ee: w.pusher_pose(),
+            ee_path,
+            travel: t.push_travel_m + t.transit_travel_m,
+        };
+        remember(&mut self.memo, Rolled::Pushed(pushed.clone()));
+        Some(Pushed {
+            travel: pushed.travel + transit_m,
+            ..pushed
         })
     }
 
@@ -1714,6 +1791,7 @@ impl Planner for NrsPlanner {
                 restart: 0,
                 disturbed: vec![0; task.len()],
                 released: Vec::new(),
+                memo: RolloutMemo::default(),
             },
             prefix: Segment::default(),
             best: None,
@@ -1907,6 +1985,7 @@ mod tests {
                 restart: 0,
                 disturbed: vec![0; task.len()],
                 released: Vec::new(),
+                memo: RolloutMemo::default(),
             },
             prefix: Segment::default(),
             best: None,

@@ -363,6 +363,8 @@ define_params! {
         rrt_iterations: usize = 600, [1, 1000000], "samples", "RRT* samples per object path (Alg. 6 line 8); the straight path is tried first", "chosen 600";
         /// RRT* steering step.
         rrt_step: f64 = 0.08, [0.005, 10.0], "m", "RRT* steering step", "chosen 8 cm, under one object length";
+        /// Reuse rollouts of identical pushes.
+        memo_rollouts: bool = true, [false, true], "-", "nrs, mono-nrs and plrs: a push with the same chain, target, docking pose, transit and path as one already simulated in this planning call, from a state that differs only in objects clear of everything that rollout touched, reuses its outcome instead of simulating it again (the plan is the same either way: rapier solves untouched objects apart)", "corral's: Alg. 1's backtracking pushes the same objects the same way in many branches; false simulates every push";
         /// Nodes of krrt's kinodynamic RRT.
         krrt_nodes: usize = 400, [1, 1000000], "nodes", "krrt only: nodes of the kinodynamic RRT that replaces PUSH, per push", "chosen 400";
         /// Controls per krrt expansion.

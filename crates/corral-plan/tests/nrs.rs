@@ -323,3 +323,31 @@ fn reaches_the_goal_only_with_releases(task: &Task, stuck: &corral_core::scene::
     let held = plan(&["max_releases=0".to_string()]);
     assert!(!held.goal_reached, "{:?}", held.status);
 }
+
+#[test]
+fn nrs_plans_the_same_with_and_without_its_rollout_memo() {
+    // `corral plan --task nrs/open-space-4 --planner nrs --seed 2` backtracks: its search
+    // pushes the same objects from the same docking poses in several branches, where only
+    // objects placed far away differ. The memo answers those rollouts (33 of 60 at this
+    // commit); the plan must be the one that simulates every push, step for step.
+    let task = Task::load("nrs/open-space-4", Some(2)).unwrap();
+    for planner in ["nrs", "mono-nrs"] {
+        let with = plan_seeded(planner, &task, &[], 2);
+        let without = plan_seeded(planner, &task, &["memo_rollouts=false".into()], 2);
+        assert_eq!(with.status, without.status, "{planner}");
+        assert_eq!(with.plan, without.plan, "{planner}: the plans differ");
+        assert_eq!(with.final_state, without.final_state, "{planner}");
+        assert_eq!(without.counters.reused_rollouts, 0, "{planner}");
+        if planner == "nrs" {
+            assert!(
+                with.counters.reused_rollouts > 0,
+                "the scene no longer repeats a push: pick one that does"
+            );
+            assert_eq!(
+                with.counters.rollouts + with.counters.reused_rollouts,
+                without.counters.rollouts,
+                "every push the memo answered is one simulated without it"
+            );
+        }
+    }
+}

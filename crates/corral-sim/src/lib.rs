@@ -33,6 +33,6 @@ pub use execution::{
 
 pub use robot::{PushEnd, PushRollout, RapierPushModel, RobotCentricModel};
 pub use world::{
-    ObjectCentricModel, PhysicsParams, RapierObjectModel, Recording, Rollout, RolloutEnd,
-    TABLE_GRAVITY,
+    resting_pose, ObjectCentricModel, PhysicsParams, RapierObjectModel, Recording, Rollout,
+    RolloutEnd, TABLE_GRAVITY,
 };

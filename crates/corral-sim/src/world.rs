@@ -266,6 +266,24 @@ pub(crate) fn to_pose(p: &Pose2) -> Pose {
     Pose::new(Vector::new(p.x as f32, p.y as f32), p.theta as f32)
 }
 
+/// The pose a world built at `p` reads back for a body that never moves: rapier keeps
+/// poses in `f32`, so a world's state gives `p` rounded as its bodies hold it. A planner
+/// that reuses a rollout for a state that differs only in untouched objects puts those
+/// objects where a rollout of its own would have left them.
+///
+/// ```
+/// use corral_core::math::Pose2;
+/// let p = Pose2::new(0.1, 0.2, 0.3);
+/// let q = corral_sim::resting_pose(&p);
+/// assert!(q.position().dist(p.position()) < 1e-7);
+/// ```
+pub fn resting_pose(p: &Pose2) -> Pose2 {
+    let b = RigidBodyBuilder::dynamic().pose(to_pose(p)).build();
+    let t = b.translation();
+    let r: &Rotation = b.rotation();
+    Pose2::new(t.x as f64, t.y as f64, wrap_angle(r.angle() as f64))
+}
+
 impl RapierObjectModel {
     /// Builds the model for a task.
     pub fn new(task: &Task, params: PhysicsParams) -> Self {
