@@ -30,6 +30,12 @@
 //!   - Singletons come by the distance of their goal to the nearest static obstacle (a bin
 //!     is packed from its walls inward, Sec. IV-A), then by their distance from the
 //!     end-effector.
+//! * **Restarts with cutoffs** (corral's): the search starts over with fresh random draws
+//!   (docking headings, RRT* paths) when its tree fails, up to `max_restarts` times, and
+//!   also when `restart_cutoff` · 2^run candidates failed in a run; the last run has
+//!   no cutoff ([`restart_cutoff`]). Without cutoffs one object whose push fails from every
+//!   docking pose of a draw makes the search try every order of the objects placed before
+//!   it.
 //! * **NESTED-PUSH** (Alg. 3):
 //!   1. The front object's path π_main is found by PUSH alone (line 5).
 //!   2. Each further object joins the back of the chain by the cheaper of two options,
@@ -1464,6 +1470,31 @@ pub(crate) struct Search<'a> {
     /// may move (by at most [`RELEASE_NUDGE`]; its path still avoids them); the rest of the
     /// plan places them again if they left their goals.
     pub(crate) release: Vec<usize>,
+    /// Candidates that failed in this run of the search: a push that failed, or one below
+    /// which the rest could not be placed. Compared with [`Search::cutoff`].
+    pub(crate) failures: usize,
+    /// The failures after which this run of the search gives up, so that
+    /// [`Search::search_restarting`] starts over with fresh random draws; `None`: no cutoff.
+    pub(crate) cutoff: Option<usize>,
+}
+
+/// The failed candidates (a push that failed, or one below which the rest could not be
+/// placed) after which run `run` (0 for the first) of Alg. 1's search gives up and starts
+/// over (`base` · 2^run), or `None` for no cutoff: `base` 0, or the last run
+/// allowed (`run >= max_restarts`), which searches to the end.
+///
+/// The search's time is heavy-tailed: the same scene with other random draws is planned in
+/// a second or not within minutes, when one object's push fails from every docking pose
+/// that the draws give and the search backtracks through the orders of the objects placed
+/// before it. Cutoffs that double from run to run (Gomes, Selman and Kautz, "Boosting
+/// combinatorial search through randomization", AAAI 1998) bound the time lost in such a
+/// tree and keep the search complete in its last run.
+pub(crate) fn restart_cutoff(base: usize, run: usize, max_restarts: usize) -> Option<usize> {
+    if base == 0 || run >= max_restarts {
+        return None;
+    }
+    let shift = u32::try_from(run).unwrap_or(u32::MAX);
+    Some(base.saturating_mul(1usize.checked_shl(shift).unwrap_or(usize::MAX)))
 }
 
 /// Goal footprints closer than this make a packed layout (m).
@@ -1581,8 +1612,12 @@ impl Search<'_> {
 
     /// [`Self::search`] of every object from `cfg`, started over with fresh random draws
     /// after a failure, up to `max_restarts` times within the budget.
+    ///
+    /// Run *r* of the search gives up after `restart_cutoff` · 2^*r* failed candidates
+    /// ([`restart_cutoff`]); the last one allowed (`r = max_restarts`) has no cutoff.
     fn search_restarting(&mut self, cfg: &Config, all: &[usize]) -> Option<Segment> {
         let release = self.release.clone();
+        self.start_run();
         let mut full = self.search(cfg, all, &[]);
         while full.is_none()
             && self.pusher.restart < self.pusher.params.max_restarts
@@ -1591,10 +1626,24 @@ impl Search<'_> {
             self.pusher.restart += 1;
             self.prefix = Segment::default();
             self.release.clone_from(&release);
+            self.start_run();
             full = self.search(cfg, all, &[]);
         }
         self.release.clear();
         full
+    }
+
+    /// Resets the failures of a new run of the search and sets its cutoff.
+    fn start_run(&mut self) {
+        let p = &self.pusher.params;
+        self.failures = 0;
+        self.cutoff = restart_cutoff(p.restart_cutoff, self.pusher.restart, p.max_restarts);
+        if let Some(c) = self.cutoff {
+            trace(format_args!(
+                "search run {} gives up after {c} failed candidates",
+                self.pusher.restart
+            ));
+        }
     }
 
     /// When the search places nothing, the placements in the way: first those that reach
@@ -1673,7 +1722,9 @@ impl Search<'_> {
             return Some(self.finish(cfg));
         }
         for l in self.candidates(cfg, &rem) {
-            if self.pusher.budget.exhausted(&self.pusher.counters) {
+            if self.pusher.budget.exhausted(&self.pusher.counters)
+                || self.cutoff.is_some_and(|c| self.failures >= c)
+            {
                 return None;
             }
             self.pusher.released.clone_from(&release);
@@ -1684,9 +1735,11 @@ impl Search<'_> {
             };
             self.pusher.released.clear();
             let Some((seg, next)) = found else {
+                self.failures += 1;
                 continue;
             };
             if !l.iter().all(|&k| self.pusher.at_goal(k, &next.state)) {
+                self.failures += 1;
                 continue;
             }
             let depth_before = self.prefix.steps.len();
@@ -1711,6 +1764,7 @@ impl Search<'_> {
             if let Some(tail) = self.search(&next, &rest, &pl2) {
                 return Some(seg.then(tail));
             }
+            self.failures += 1;
             self.prefix.steps.truncate(depth_before);
             self.prefix.cost = cost_before;
         }
@@ -1799,6 +1853,8 @@ impl Planner for NrsPlanner {
             packed,
             singles_only: false,
             release: Vec::new(),
+            failures: 0,
+            cutoff: None,
         };
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search_restarting(&cfg, &all);
@@ -1873,6 +1929,22 @@ impl Planner for NrsPlanner {
 mod tests {
     use super::*;
     use std::f64::consts::{FRAC_PI_2, PI};
+
+    #[test]
+    fn the_restart_cutoff_doubles_from_run_to_run_and_the_last_run_has_none() {
+        assert_eq!(restart_cutoff(40, 0, 8), Some(40));
+        assert_eq!(restart_cutoff(40, 1, 8), Some(80));
+        assert_eq!(restart_cutoff(40, 7, 8), Some(40 << 7));
+        assert_eq!(
+            restart_cutoff(40, 8, 8),
+            None,
+            "the last run searches to the end"
+        );
+        assert_eq!(restart_cutoff(40, 0, 0), None, "no restarts: no cutoff");
+        assert_eq!(restart_cutoff(0, 3, 8), None, "0 turns the cutoff off");
+        assert_eq!(restart_cutoff(usize::MAX / 2, 5, 10_000), Some(usize::MAX));
+        assert_eq!(restart_cutoff(1, 200, 10_000), Some(usize::MAX));
+    }
 
     fn goals_at(poses: &[Pose2]) -> Vec<PoseGoal> {
         poses
@@ -1993,6 +2065,8 @@ mod tests {
             packed: true,
             singles_only: false,
             release: Vec::new(),
+            failures: 0,
+            cutoff: None,
         };
         let cfg = Config {
             ee: home,

@@ -2,7 +2,7 @@
 //! over single pushes, plRS clears blockers, krrt pushes through physics without the policy.
 
 use corral_core::plan::PlanStep;
-use corral_core::planner::{Budget, PlanStatus};
+use corral_core::planner::{Budget, PlanStatus, Problem};
 use corral_core::task::{Task, TaskSpec};
 use corral_plan::registry;
 
@@ -350,4 +350,44 @@ fn nrs_plans_the_same_with_and_without_its_rollout_memo() {
             );
         }
     }
+}
+
+#[test]
+fn a_search_stuck_behind_an_object_it_cannot_push_restarts_with_fresh_draws() {
+    // `corral plan --task nrs/open-space-10 --planner nrs --seed 8` at 65dc269: object 8's
+    // push failed from every docking pose that the first run's draws gave, in each order of
+    // the objects placed before it, and the search backtracked through those orders for
+    // 81 873 nodes until its 120 s budget ended. A run that gives up after `restart_cutoff`
+    // failed candidates starts over with other docking poses and paths.
+    let task = Task::load("nrs/open-space-10", Some(8)).unwrap();
+    let run = |overrides: &[String]| {
+        let mut p = registry::create("nrs", &task, overrides).unwrap();
+        let problem = Problem {
+            task: &task,
+            start: &task.initial,
+            seed: 8,
+            cycle: 0,
+            pusher: None,
+        };
+        // one planning cycle, capped by its pushes (not by time, so that any machine gives
+        // the same answer)
+        p.solve(
+            &problem,
+            &Budget::unlimited().with_max_expansions(3000),
+            &mut (),
+        )
+    };
+    let restarting = run(&[]);
+    assert_eq!(
+        restarting.status,
+        PlanStatus::Exact,
+        "{:?}",
+        restarting.message
+    );
+    let stuck = run(&["restart_cutoff=0".to_string()]);
+    assert_ne!(
+        stuck.status,
+        PlanStatus::Exact,
+        "the scene no longer gets stuck"
+    );
 }
