@@ -33,7 +33,7 @@
 //! * **Restarts with cutoffs** (corral's): the search starts over with fresh random draws
 //!   (docking headings, RRT* paths) when its tree fails, up to `max_restarts` times, and
 //!   also when `restart_cutoff` · 2^run candidates failed in a run; the last run has
-//!   no cutoff ([`restart_cutoff`]). Without cutoffs one object whose push fails from every
+//!   no cutoff. Without cutoffs one object whose push fails from every
 //!   docking pose of a draw makes the search try every order of the objects placed before
 //!   it.
 //! * **NESTED-PUSH** (Alg. 3):
