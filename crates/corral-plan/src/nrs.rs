@@ -728,7 +728,6 @@ impl Pusher<'_> {
             ee: ee_end,
             ee_path,
             travel: cost,
-            ..
         } = rolled;
         let mut disturbed = false;
         for &j in placed {
@@ -1473,9 +1472,6 @@ pub(crate) struct Search<'a> {
     /// Candidates that failed in this run of the search: a push that failed, or one below
     /// which the rest could not be placed. Compared with [`Search::cutoff`].
     pub(crate) failures: usize,
-    /// The failures after which this run of the search gives up, so that
-    /// [`Search::search_restarting`] starts over with fresh random draws; `None`: no cutoff.
-    pub(crate) cutoff: Option<usize>,
 }
 
 /// The failed candidates (a push that failed, or one below which the rest could not be
@@ -1633,12 +1629,17 @@ impl Search<'_> {
         full
     }
 
-    /// Resets the failures of a new run of the search and sets its cutoff.
-    fn start_run(&mut self) {
+    /// The failures after which this run of the search gives up, so that
+    /// [`Self::search_restarting`] starts over with fresh random draws; `None`: no cutoff.
+    fn cutoff(&self) -> Option<usize> {
         let p = &self.pusher.params;
+        restart_cutoff(p.restart_cutoff, self.pusher.restart, p.max_restarts)
+    }
+
+    /// Resets the failures of a new run of the search.
+    fn start_run(&mut self) {
         self.failures = 0;
-        self.cutoff = restart_cutoff(p.restart_cutoff, self.pusher.restart, p.max_restarts);
-        if let Some(c) = self.cutoff {
+        if let Some(c) = self.cutoff() {
             trace(format_args!(
                 "search run {} gives up after {c} failed candidates",
                 self.pusher.restart
@@ -1723,7 +1724,7 @@ impl Search<'_> {
         }
         for l in self.candidates(cfg, &rem) {
             if self.pusher.budget.exhausted(&self.pusher.counters)
-                || self.cutoff.is_some_and(|c| self.failures >= c)
+                || self.cutoff().is_some_and(|c| self.failures >= c)
             {
                 return None;
             }
@@ -1854,7 +1855,6 @@ impl Planner for NrsPlanner {
             singles_only: false,
             release: Vec::new(),
             failures: 0,
-            cutoff: None,
         };
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search_restarting(&cfg, &all);
@@ -2066,7 +2066,6 @@ mod tests {
             singles_only: false,
             release: Vec::new(),
             failures: 0,
-            cutoff: None,
         };
         let cfg = Config {
             ee: home,

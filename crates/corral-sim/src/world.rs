@@ -217,18 +217,7 @@ pub(crate) fn read_poses(
 ) -> State {
     let mut poses = Vec::with_capacity(handles.len());
     for (k, h) in handles.iter().enumerate() {
-        match world.bodies.get(*h) {
-            Some(b) => {
-                let t = b.translation();
-                let r: &Rotation = b.rotation();
-                poses.push(Pose2::new(
-                    t.x as f64,
-                    t.y as f64,
-                    wrap_angle(r.angle() as f64),
-                ));
-            }
-            None => poses.push(fallback.poses[k]),
-        }
+        poses.push(world.bodies.get(*h).map_or(fallback.poses[k], body_pose));
     }
     State::new(poses)
 }
@@ -278,7 +267,11 @@ pub(crate) fn to_pose(p: &Pose2) -> Pose {
 /// assert!(q.position().dist(p.position()) < 1e-7);
 /// ```
 pub fn resting_pose(p: &Pose2) -> Pose2 {
-    let b = RigidBodyBuilder::dynamic().pose(to_pose(p)).build();
+    body_pose(&RigidBodyBuilder::dynamic().pose(to_pose(p)).build())
+}
+
+/// A body's pose as the planners see it.
+fn body_pose(b: &RigidBody) -> Pose2 {
     let t = b.translation();
     let r: &Rotation = b.rotation();
     Pose2::new(t.x as f64, t.y as f64, wrap_angle(r.angle() as f64))
