@@ -1238,8 +1238,10 @@ impl Pusher<'_> {
             }
         }
         trace(format_args!(
-            "{l:?}: placed, {:.2} m of travel against {:.2} m pushed one by one",
-            seg.cost, singles
+            "{l:?}: placed, {:.2} m of travel against {:.2} m pushed one by one (expected saving {:.2} m)",
+            seg.cost,
+            singles,
+            expected_saving(self.task, &cfg.state, &self.goals, l[0], front)
         ));
         (seg.cost <= singles).then_some((seg, cur))
     }
@@ -1882,6 +1884,16 @@ impl Planner for NrsPlanner {
             search.pusher.restart = 0;
             search.prefix = Segment::default();
             let alone = search.search_restarting(&cfg, &all);
+            trace(format_args!(
+                "nested search: {}; singles search: {}",
+                full.as_ref().map_or("no plan".to_string(), |f| format!(
+                    "{} nested pushes, {:.2} m",
+                    f.nested, f.cost
+                )),
+                alone
+                    .as_ref()
+                    .map_or("no plan".to_string(), |a| format!("{:.2} m", a.cost)),
+            ));
             if let Some(alone) = alone {
                 if full.as_ref().is_none_or(|f| alone.cost < f.cost) {
                     full = Some(alone);
