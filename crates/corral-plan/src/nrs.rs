@@ -29,7 +29,14 @@
 //!     nearest its way, and that same axis must lead at the goal).
 //!   - Singletons come by the distance of their goal to the nearest static obstacle (a bin
 //!     is packed from its walls inward, Sec. IV-A), then by their distance from the
-//!     end-effector.
+//!     end-effector; in a packed layout, by the distance of their goal from the robot's
+//!     home, farthest first.
+//!   - In a packed layout, pairs and singletons that keep every slot open come before the
+//!     others (a stable reordering of each list): a candidate shuts a slot in when its own
+//!     goal slot lies between two filled goal neighbours, or when it leaves an empty slot
+//!     that meets filled ones on two opposite sides along its row (its row filled at both
+//!     ends before its middle). The last object into such a slot has to go in square with
+//!     a few millimetres to spare on either side, which the object paths rarely find.
 //! * **Restarts with cutoffs** (corral's): the search starts over with fresh random draws
 //!   (docking headings, RRT* paths) when its tree fails, up to `max_restarts` times, and
 //!   also when `restart_cutoff` · 2^run candidates failed in a run; the last run has
@@ -1465,6 +1472,9 @@ pub(crate) struct Search<'a> {
     /// Whether the goal poses are packed (some two goal footprints within
     /// [`PACKED_GAP`]): orders the singletons of [`Search::candidates`].
     pub(crate) packed: bool,
+    /// Each object's goal neighbours ([`goal_neighbours`]): a packed layout's slots are
+    /// filled so that none is shut in between two filled ones ([`shut_in`]).
+    pub(crate) neighbours: Vec<Vec<usize>>,
     /// Only single pushes, whatever the variant (the second search of `compare_singles`).
     pub(crate) singles_only: bool,
     /// Objects at their goals that the first push of the next top-level [`Search::search`]
@@ -1498,21 +1508,133 @@ pub(crate) fn restart_cutoff(base: usize, run: usize, max_restarts: usize) -> Op
 /// Goal footprints closer than this make a packed layout (m).
 pub(crate) const PACKED_GAP: f64 = 0.02;
 
-/// Whether some two goal footprints of `goals` lie within [`PACKED_GAP`] of each other.
-pub(crate) fn packed_goals(task: &Task, goals: &[PoseGoal]) -> bool {
+/// Whether the goal footprints of objects `a` and `b` lie within [`PACKED_GAP`] of each
+/// other, for each pair of objects.
+fn goal_footprints_touch(task: &Task, goals: &[PoseGoal]) -> impl Fn(usize, usize) -> bool {
     let parts: Vec<_> = (0..goals.len())
         .map(|k| task.objects[k].shape.world_parts(&goals[k].pose))
         .collect();
-    (0..parts.len()).any(|a| {
-        (0..a).any(|b| {
-            parts[a]
-                .iter()
-                .any(|p| parts[b].iter().any(|q| p.distance(q) < PACKED_GAP))
+    move |a, b| {
+        parts[a]
+            .iter()
+            .any(|p| parts[b].iter().any(|q| p.distance(q) < PACKED_GAP))
+    }
+}
+
+/// Whether some two goal footprints of `goals` lie within [`PACKED_GAP`] of each other.
+pub(crate) fn packed_goals(task: &Task, goals: &[PoseGoal]) -> bool {
+    let touch = goal_footprints_touch(task, goals);
+    (0..goals.len()).any(|a| (0..a).any(|b| touch(a, b)))
+}
+
+/// For each object, the objects whose goal footprints face its own across a gap of less
+/// than [`PACKED_GAP`]: side by side, not corner to corner (their centres closer than
+/// their mean size plus that gap).
+pub(crate) fn goal_neighbours(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<usize>> {
+    let touch = goal_footprints_touch(task, goals);
+    let size = |k: usize| task.objects[k].shape.size();
+    (0..goals.len())
+        .map(|a| {
+            (0..goals.len())
+                .filter(|&b| {
+                    let centres = goals[a].pose.position().dist(goals[b].pose.position());
+                    b != a && centres < 0.5 * (size(a) + size(b)) + PACKED_GAP && touch(a, b)
+                })
+                .collect()
         })
-    })
+        .collect()
+}
+
+/// Two filled goal neighbours on sides of a slot this far apart (cosine of the angle
+/// between the directions to them, about 120°) shut it in.
+const SHUT_IN_COS: f64 = -0.5;
+
+/// Whether object `k`'s goal slot is shut in: two of its goal `neighbours` that `filled`
+/// says are placed lie on opposite sides of it (as the two neighbours of a middle slot of a
+/// bin's row). An object then has to go in straight, square to the gap, with a few
+/// millimetres to spare on either side: the object paths do not find that, and the
+/// search spent most of its time on such slots (inside-box-6 seed 4: 860 of the pushes it
+/// tried were object 5 to the middle slot between its two placed neighbours).
+pub(crate) fn shut_in(
+    goals: &[PoseGoal],
+    neighbours: &[Vec<usize>],
+    k: usize,
+    filled: &dyn Fn(usize) -> bool,
+) -> bool {
+    let g = goals[k].pose.position();
+    let dirs: Vec<Vec2> = neighbours[k]
+        .iter()
+        .filter(|&&j| filled(j))
+        .map(|&j| (goals[j].pose.position() - g).normalized())
+        .collect();
+    dirs.iter()
+        .enumerate()
+        .any(|(i, u)| dirs[..i].iter().any(|v| u.dot(*v) < SHUT_IN_COS))
+}
+
+/// Two neighbours lie the same way from a slot when the directions to them are this close
+/// (cosine, about 25°): the next slot of a row.
+const SAME_WAY_COS: f64 = 0.9;
+
+/// Whether object `k`'s empty goal slot will be shut in ([`shut_in`]) whatever the order:
+/// along its row it meets, through empty slots only, a filled one on two opposite sides.
+/// The empty run between them has to be filled, and its last slot then goes in between
+/// two filled neighbours (a bin's row filled at both ends before its middle).
+pub(crate) fn walled_in(
+    goals: &[PoseGoal],
+    neighbours: &[Vec<usize>],
+    k: usize,
+    filled: &dyn Fn(usize) -> bool,
+) -> bool {
+    let at = |j: usize| goals[j].pose.position();
+    let mut closed: Vec<Vec2> = Vec::new();
+    for &n in &neighbours[k] {
+        let u = (at(n) - at(k)).normalized();
+        let (mut prev, mut next) = (k, n);
+        let mut steps = 0;
+        let shut = loop {
+            if filled(next) {
+                break true;
+            }
+            steps += 1;
+            let ahead = neighbours[next].iter().copied().find(|&m| {
+                m != prev && m != k && (at(m) - at(next)).normalized().dot(u) > SAME_WAY_COS
+            });
+            match ahead {
+                Some(m) if steps <= goals.len() => (prev, next) = (next, m),
+                _ => break false,
+            }
+        };
+        if shut {
+            closed.push(u);
+        }
+    }
+    closed
+        .iter()
+        .enumerate()
+        .any(|(i, u)| closed[..i].iter().any(|v| u.dot(*v) < SHUT_IN_COS))
 }
 
 impl Search<'_> {
+    /// Whether placing `l` (rear first, the front placed first) from the arrangement where
+    /// `rem` are still to place keeps every slot open: its own when its object goes in
+    /// ([`shut_in`]), and those of the objects left, now and later ([`walled_in`]).
+    fn keeps_slots_open(&self, rem: &[usize], l: &[usize]) -> bool {
+        let goals = &self.pusher.goals;
+        let mut added: Vec<usize> = Vec::with_capacity(l.len());
+        for &k in l.iter().rev() {
+            let filled = |j: usize| !rem.contains(&j) || added.contains(&j);
+            if shut_in(goals, &self.neighbours, k, &filled) {
+                return false;
+            }
+            added.push(k);
+        }
+        let filled = |j: usize| !rem.contains(&j) || l.contains(&j);
+        rem.iter()
+            .filter(|j| !l.contains(j))
+            .all(|&j| !walled_in(goals, &self.neighbours, j, &filled))
+    }
+
     pub(crate) fn candidates(&self, cfg: &Config, rem: &[usize]) -> Vec<Vec<usize>> {
         let p = &self.pusher;
         let task = p.task;
@@ -1545,6 +1667,11 @@ impl Search<'_> {
             })
             .collect();
         singles.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        // a packed layout is filled so that no slot gets shut in between filled ones: the
+        // singletons that would shut one in come after the others (an object can at times
+        // go in square between two neighbours)
+        let open = |l: &[usize]| !packed || self.keeps_slots_open(rem, l);
+        singles.sort_by_key(|&(_, k)| !open(&[k]));
         let mut out = Vec::new();
         let nest = !self.singles_only && p.nests();
         if nest {
@@ -1565,6 +1692,7 @@ impl Search<'_> {
                 }
             }
             pairs.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+            pairs.sort_by_key(|&(_, b, a)| !open(&[b, a]));
             out.extend(
                 pairs
                     .into_iter()
@@ -1822,6 +1950,7 @@ impl Planner for NrsPlanner {
             }
         };
         let packed = packed_goals(task, &goals);
+        let neighbours = goal_neighbours(task, &goals);
         // `compare_singles`: the nested search may use `nested_share` of the time left, so
         // that the singles search keeps the rest
         let compare = compares_singles(self.variant, &self.params, &self.policy);
@@ -1854,6 +1983,7 @@ impl Planner for NrsPlanner {
             best: None,
             home,
             packed,
+            neighbours,
             singles_only: false,
             release: Vec::new(),
             failures: 0,
@@ -2043,26 +2173,24 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_packed_layout_is_filled_from_the_slot_farthest_from_home() {
-        let task = Task::load("nrs/tabletop-6", Some(1)).unwrap();
-        let planner = NrsPlanner::new(
-            NrsVariant::MonoNrs,
-            NrsParams::default(),
-            Arc::new(corral_mdp::bundled().unwrap()),
-        );
-        let goals = pose_goals(&task).unwrap();
-        let home = home_pose(&task);
-        let budget = Budget::unlimited();
-        let search = Search {
+    /// A mono-NRS search of `task` from its start, for the tests of its candidate order.
+    fn test_search<'a>(
+        task: &'a Task,
+        planner: &'a NrsPlanner,
+        budget: &'a Budget,
+        goals: Vec<PoseGoal>,
+    ) -> Search<'a> {
+        Search {
+            packed: packed_goals(task, &goals),
+            neighbours: goal_neighbours(task, &goals),
             pusher: Pusher {
-                task: &task,
+                task,
                 params: &planner.params,
                 policy: &planner.policy,
                 world: &planner.world,
-                goals: goals.clone(),
+                goals,
                 variant: NrsVariant::MonoNrs,
-                budget: &budget,
+                budget,
                 rng: stream_with(0, Stream::Planner, 0),
                 counters: Counters::default(),
                 seed: 0,
@@ -2073,12 +2201,30 @@ mod tests {
             },
             prefix: Segment::default(),
             best: None,
-            home,
-            packed: true,
+            home: home_pose(task),
             singles_only: false,
             release: Vec::new(),
             failures: 0,
-        };
+        }
+    }
+
+    fn mono_nrs() -> NrsPlanner {
+        NrsPlanner::new(
+            NrsVariant::MonoNrs,
+            NrsParams::default(),
+            Arc::new(corral_mdp::bundled().unwrap()),
+        )
+    }
+
+    #[test]
+    fn a_packed_layout_is_filled_from_the_slot_farthest_from_home() {
+        let task = Task::load("nrs/tabletop-6", Some(1)).unwrap();
+        let planner = mono_nrs();
+        let goals = pose_goals(&task).unwrap();
+        let home = home_pose(&task);
+        let budget = Budget::unlimited();
+        let search = test_search(&task, &planner, &budget, goals.clone());
+        assert!(search.packed);
         let cfg = Config {
             ee: home,
             state: task.initial.clone(),
@@ -2091,5 +2237,90 @@ mod tests {
             .collect();
         let farthest = order.iter().cloned().fold(0.0, f64::max);
         assert_eq!(order[0], farthest, "{order:?}");
+    }
+
+    /// The objects of `task` whose goals are the slots at `xs` along the row at `y`.
+    fn slots_at(goals: &[PoseGoal], y: f64, xs: &[f64]) -> Vec<usize> {
+        xs.iter()
+            .map(|&x| {
+                let at = Vec2::new(x, y);
+                (0..goals.len())
+                    .find(|&k| goals[k].pose.position().dist(at) < 1e-9)
+                    .expect("a goal slot there")
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_bins_goal_slots_neighbour_the_slots_beside_them_in_their_row() {
+        let task = Task::load("nrs/inside-box-7", Some(1)).unwrap();
+        let goals = pose_goals(&task).unwrap();
+        let bottom = slots_at(&goals, -0.1275, &[-0.15, -0.05, 0.05, 0.15]);
+        let top = slots_at(&goals, 0.1275, &[-0.10, 0.0, 0.10]);
+        let n = goal_neighbours(&task, &goals);
+        let sorted = |mut v: Vec<usize>| {
+            v.sort_unstable();
+            v
+        };
+        assert_eq!(n[bottom[0]], vec![bottom[1]]);
+        assert_eq!(n[bottom[1]], sorted(vec![bottom[0], bottom[2]]));
+        assert_eq!(n[bottom[3]], vec![bottom[2]]);
+        assert_eq!(
+            n[top[1]],
+            sorted(vec![top[0], top[2]]),
+            "19 cm between the rows"
+        );
+    }
+
+    #[test]
+    fn a_slot_between_two_filled_neighbours_is_shut_in_and_a_row_filled_at_both_ends_walls_in_its_middle(
+    ) {
+        let task = Task::load("nrs/inside-box-4", Some(1)).unwrap();
+        let goals = pose_goals(&task).unwrap();
+        let s = slots_at(&goals, -0.1275, &[-0.15, -0.05, 0.05, 0.15]);
+        let n = goal_neighbours(&task, &goals);
+        let of = |filled: Vec<usize>| move |j: usize| filled.contains(&j);
+        assert!(shut_in(&goals, &n, s[1], &of(vec![s[0], s[2]])));
+        assert!(!shut_in(&goals, &n, s[1], &of(vec![s[0]])));
+        assert!(!shut_in(&goals, &n, s[0], &of(vec![s[1], s[2], s[3]])));
+        assert!(walled_in(&goals, &n, s[1], &of(vec![s[0], s[3]])));
+        assert!(walled_in(&goals, &n, s[2], &of(vec![s[0], s[3]])));
+        assert!(!walled_in(&goals, &n, s[1], &of(vec![s[0]])));
+        assert!(!walled_in(&goals, &n, s[2], &of(vec![s[1]])));
+        assert!(!walled_in(&goals, &n, s[0], &of(vec![s[1], s[3]])));
+    }
+
+    #[test]
+    fn a_bins_row_is_not_filled_so_that_a_slot_gets_shut_in() {
+        let task = Task::load("nrs/inside-box-4", Some(1)).unwrap();
+        let planner = mono_nrs();
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let search = test_search(&task, &planner, &budget, goals.clone());
+        let mut s = slots_at(&goals, -0.1275, &[-0.15, -0.05, 0.05, 0.15]);
+        // the farthest slot from home is tried first: make it the one that would shut a
+        // slot in (the row's far end, with the second slot from the near end filled)
+        if search.home.position().x > 0.0 {
+            s.reverse();
+        }
+        let mut state = task.initial.clone();
+        state.poses[s[1]] = goals[s[1]].pose;
+        let rem = vec![s[0], s[2], s[3]];
+        assert!(search.keeps_slots_open(&rem, &[s[0]]));
+        assert!(search.keeps_slots_open(&rem, &[s[2]]));
+        assert!(
+            !search.keeps_slots_open(&rem, &[s[3]]),
+            "walls in the slot between"
+        );
+        assert!(
+            !search.keeps_slots_open(&rem, &[s[2], s[3]]),
+            "shuts the rear one in"
+        );
+        let cfg = Config {
+            ee: search.home,
+            state,
+        };
+        let order: Vec<usize> = search.candidates(&cfg, &rem).iter().map(|c| c[0]).collect();
+        assert_eq!(order.last(), Some(&s[3]), "{order:?} of {s:?}");
     }
 }
