@@ -1567,6 +1567,11 @@ pub(crate) fn shut_in(
         .filter(|&&j| filled(j))
         .map(|&j| (goals[j].pose.position() - g).normalized())
         .collect();
+    opposite(&dirs)
+}
+
+/// Whether two of the unit directions `dirs` point to opposite sides ([`SHUT_IN_COS`]).
+fn opposite(dirs: &[Vec2]) -> bool {
     dirs.iter()
         .enumerate()
         .any(|(i, u)| dirs[..i].iter().any(|v| u.dot(*v) < SHUT_IN_COS))
@@ -1609,10 +1614,7 @@ pub(crate) fn walled_in(
             closed.push(u);
         }
     }
-    closed
-        .iter()
-        .enumerate()
-        .any(|(i, u)| closed[..i].iter().any(|v| u.dot(*v) < SHUT_IN_COS))
+    opposite(&closed)
 }
 
 impl Search<'_> {
