@@ -131,13 +131,13 @@ fn nested_pushes(plan: &corral_core::plan::Plan) -> usize {
 
 #[test]
 fn nrs_keeps_the_cheaper_of_its_nested_plan_and_the_singles_plan() {
-    // `corral plan --task nrs/tabletop-4 --seed 2`: Alg. 1's first plan (`compare_singles`
+    // `corral plan --task nrs/tabletop-4 --seed 1`: Alg. 1's first plan (`compare_singles`
     // off) nests two pairs; with it on, NRS returns whichever of that plan and mono-NRS's
-    // costs less travel
-    let task = Task::load("nrs/tabletop-4", Some(2)).unwrap();
-    let first = plan_seeded("nrs", &task, &["compare_singles=false".to_string()], 2);
-    let best = plan_seeded("nrs", &task, &[], 2);
-    let mono = plan_seeded("mono-nrs", &task, &[], 2);
+    // costs less travel (seed 2 nested until the packed slot order of 0fb6d65)
+    let task = Task::load("nrs/tabletop-4", Some(1)).unwrap();
+    let first = plan_seeded("nrs", &task, &["compare_singles=false".to_string()], 1);
+    let best = plan_seeded("nrs", &task, &[], 1);
+    let mono = plan_seeded("mono-nrs", &task, &[], 1);
     for run in [&first, &best, &mono] {
         assert_eq!(run.status, PlanStatus::Exact, "{:?}", run.message);
     }
