@@ -1470,7 +1470,7 @@ pub(crate) struct Search<'a> {
     pub(crate) best: Option<(usize, f64, Segment)>,
     pub(crate) home: Pose2,
     /// Whether the goal poses are packed (some two goal footprints within
-    /// [`PACKED_GAP`]): orders the singletons of [`Search::candidates`].
+    /// [`PACKED_GAP`]): orders the singletons and pairs of [`Search::candidates`].
     pub(crate) packed: bool,
     /// Each object's goal neighbours ([`goal_neighbours`]): a packed layout's slots are
     /// filled so that none is shut in between two filled ones ([`shut_in`]).
@@ -1672,8 +1672,10 @@ impl Search<'_> {
         // a packed layout is filled so that no slot gets shut in between filled ones: the
         // singletons that would shut one in come after the others (an object can at times
         // go in square between two neighbours)
-        let open = |l: &[usize]| !packed || self.keeps_slots_open(rem, l);
-        singles.sort_by_key(|&(_, k)| !open(&[k]));
+        let open = |l: &[usize]| self.keeps_slots_open(rem, l);
+        if packed {
+            singles.sort_by_cached_key(|&(_, k)| !open(&[k]));
+        }
         let mut out = Vec::new();
         let nest = !self.singles_only && p.nests();
         if nest {
@@ -1694,7 +1696,9 @@ impl Search<'_> {
                 }
             }
             pairs.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
-            pairs.sort_by_key(|&(_, b, a)| !open(&[b, a]));
+            if packed {
+                pairs.sort_by_cached_key(|&(_, b, a)| !open(&[b, a]));
+            }
             out.extend(
                 pairs
                     .into_iter()
