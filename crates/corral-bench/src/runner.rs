@@ -263,38 +263,8 @@ fn run_in_model(
     let remaining = (spec.timeout_s - t0.elapsed().as_secs_f64()).max(0.0);
     let budget = corral_core::planner::Budget::seconds(budget_s.min(remaining));
     let run = corral_plan::plan_in_model(planner, task, &task.initial, spec.seed, &budget, &mut ());
-    let mut pushes = 0u64;
-    let mut travel = 0.0;
-    let mut at = None::<corral_core::math::Vec2>;
-    let mut walk = |at: &mut Option<corral_core::math::Vec2>, w: corral_core::math::Vec2| {
-        if let Some(prev) = *at {
-            travel += prev.dist(w);
-        }
-        *at = Some(w);
-    };
-    for step in &run.plan.steps {
-        match &step.step {
-            PlanStep::Push(u) => {
-                pushes += 1;
-                for w in std::iter::once(&u.start).chain(&u.path) {
-                    walk(&mut at, w.position());
-                }
-            }
-            // a policy push travels its planar transit to the dock, then the policy's path
-            PlanStep::PolicyPush(p) => {
-                pushes += 1;
-                for w in p.transit.iter().chain([&p.dock]).chain(&p.ee_path) {
-                    walk(&mut at, w.position());
-                }
-            }
-            PlanStep::Transit(t) => {
-                for w in &t.path {
-                    walk(&mut at, w.position());
-                }
-            }
-            PlanStep::Motion(_) => {}
-        }
-    }
+    let pushes = run.plan.pushes() as u64;
+    let travel = run.plan.travel();
     let actions = run
         .plan
         .steps

@@ -371,6 +371,12 @@ pub fn plan(a: PlanArgs) -> Result<()> {
             run.counters.mode1,
             run.counters.mode2
         );
+        if run.plan.pushes() > 0 {
+            println!(
+                "  end-effector travel {:.2} m in the model (pushes and transits)",
+                run.plan.travel()
+            );
+        }
         if run.counters.reused_rollouts > 0 {
             println!(
                 "  {} more rollouts reused from the memo of identical pushes",

@@ -160,4 +160,53 @@ impl Plan {
     pub fn is_empty(&self) -> bool {
         self.steps.is_empty()
     }
+
+    /// The end-effector poses the plan passes through, in order: each push's start and
+    /// path, each policy push's transit, docking pose and the policy's path in the
+    /// planner's model, each transit's path (object motions have none).
+    pub fn end_effector_poses(&self) -> impl Iterator<Item = &Pose2> {
+        self.steps
+            .iter()
+            .flat_map(|s| -> Box<dyn Iterator<Item = &Pose2> + '_> {
+                match &s.step {
+                    PlanStep::Push(u) => Box::new(std::iter::once(&u.start).chain(&u.path)),
+                    PlanStep::PolicyPush(p) => Box::new(
+                        p.transit
+                            .iter()
+                            .chain(std::iter::once(&p.dock))
+                            .chain(&p.ee_path),
+                    ),
+                    PlanStep::Transit(t) => Box::new(t.path.iter()),
+                    PlanStep::Motion(_) => Box::new(std::iter::empty()),
+                }
+            })
+    }
+
+    /// The end-effector's travel in the planner's model (m): the length of the polyline
+    /// through [`Self::end_effector_poses`] — pushes and transits, paper 000's cost.
+    ///
+    /// ```
+    /// use corral_core::math::Pose2;
+    /// use corral_core::plan::{Plan, PlanStep, PlannedStep, Transit};
+    /// let step = PlannedStep {
+    ///     step: PlanStep::Transit(Transit {
+    ///         path: vec![Pose2::new(0.0, 0.0, 0.0), Pose2::new(0.3, 0.4, 0.0)],
+    ///         lifted: false,
+    ///     }),
+    ///     predicted: None,
+    /// };
+    /// assert!((Plan { steps: vec![step] }.travel() - 0.5).abs() < 1e-12);
+    /// ```
+    pub fn travel(&self) -> f64 {
+        let mut poses = self.end_effector_poses().map(Pose2::position);
+        let Some(mut at) = poses.next() else {
+            return 0.0;
+        };
+        let mut sum = 0.0;
+        for p in poses {
+            sum += at.dist(p);
+            at = p;
+        }
+        sum
+    }
 }

@@ -162,7 +162,7 @@ pub fn plan_summary_json(
         "goal_reached": run.goal_reached, "status": run.status, "motions": run.plan.motions(), "pushes": run.plan.pushes(),
         "planning_time_s": run.planning_time_s, "nodes": run.counters.nodes, "cycles": run.cycles,
         "rollouts": run.counters.rollouts, "heuristic": run.heuristic, "objects_at_goal": report.objects_at_goal(),
-        "objects": task.len(), "message": run.message,
+        "objects": task.len(), "message": run.message, "travel_m": run.plan.travel(),
     })
 }
 

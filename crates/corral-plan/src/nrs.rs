@@ -87,6 +87,16 @@
 //!   2. the objects that rejected pushes disturbed, most often first: in Γ an object can come
 //!      to rest against a placed neighbour so that every push of it drags the neighbour
 //!      along. The path still avoids a neighbour released for this reason.
+//! * **Preparatory pushes** (corral's): the planar TRANSIT can leave the fence boxed in —
+//!   between a bin's wall and the objects, it reaches no docking pose for any goal push,
+//!   and Alg. 1, all of whose moves place objects, fails at once. When the search, its
+//!   restarts and its releases place nothing, and the fence docks for the goal pushes of
+//!   only some of the objects left (straight to the goal, PUSH's docking poses), it pushes
+//!   one loose object 5 or 10 cm in one of 16 directions: of the pushes it can dock for,
+//!   the one after which it docks for the most objects (more than before), the shortest on
+//!   a tie. Then it searches again; at most `max_opening_pushes` times per planning call.
+//!   Without a plan after them, the pushes are returned as an approximate plan, and the
+//!   closed loop replans from where they leave the objects.
 //! * **mono-nrs** tries singletons only (the powerset of line 4 replaced by the singletons).
 //! * **krrt** replaces PUSH's policy with a kinodynamic RRT over random end-effector
 //!   controls simulated through physics (King et al., \[25\] in paper 000), from the same
@@ -1317,7 +1327,77 @@ impl Pusher<'_> {
         }
         best.1
     }
+
+    /// Whether the fence, from `cfg`, reaches a free docking pose for pushing object `j`
+    /// to its goal along the straight line there (the docking poses PUSH tries first:
+    /// path-oriented, flush, then random within ±45°, each centred and slid).
+    fn dockable(&mut self, cfg: &Config, j: usize) -> bool {
+        let waypoints = resample(
+            &[cfg.state.poses[j], self.goals[j].pose],
+            self.params.horizon_length,
+        );
+        waypoints.is_empty() || self.dock(cfg, &[j], &waypoints).is_some()
+    }
+
+    /// A preparatory push (corral's, see the module docs): the fence boxed in by the loose
+    /// objects, so that it docks for the goal pushes of only some of the objects in `rem`,
+    /// or none, pushes one of them [`OPENING_STEPS`] in one of [`OPENING_HEADINGS`]
+    /// directions (avoiding `placed`). Of those it can dock for, the one after which it
+    /// docks for the most objects of `rem` — more than before — is returned, the shortest
+    /// travel on a tie, with how many it docks for then. `None` when no such push opens
+    /// anything.
+    fn opening_push(
+        &mut self,
+        cfg: &Config,
+        rem: &[usize],
+        placed: &[usize],
+    ) -> Option<(Segment, Config, usize)> {
+        let now = rem.iter().filter(|&&j| self.dockable(cfg, j)).count();
+        if now == rem.len() {
+            return None;
+        }
+        let mut best: Option<(Segment, Config, usize)> = None;
+        for &k in rem {
+            let p = cfg.state.poses[k];
+            for h in 0..OPENING_HEADINGS {
+                let u =
+                    Vec2::from_angle(std::f64::consts::TAU * h as f64 / OPENING_HEADINGS as f64);
+                for d in OPENING_STEPS {
+                    if self.budget.exhausted(&self.counters) {
+                        return best;
+                    }
+                    let target = Pose2::from_parts(p.position() + u * d, p.theta);
+                    let Some((seg, next)) = self.push(cfg, &[k], &target, placed) else {
+                        continue;
+                    };
+                    let opened = rem.iter().filter(|&&j| self.dockable(&next, j)).count();
+                    let better = best
+                        .as_ref()
+                        .is_none_or(|b| opened > b.2 || (opened == b.2 && seg.cost < b.0.cost));
+                    if opened > now && better {
+                        best = Some((seg, next, opened));
+                    }
+                }
+            }
+        }
+        if let Some((seg, _, opened)) = &best {
+            trace(format_args!(
+                "opening push ({:.2} m): the fence docks for {opened} of {} objects, against {now}",
+                seg.cost,
+                rem.len()
+            ));
+        }
+        best
+    }
 }
+
+/// Directions of the preparatory pushes tried when the fence is boxed in (see
+/// [`Pusher::opening_push`]): every 22.5°.
+const OPENING_HEADINGS: usize = 16;
+
+/// Lengths of the preparatory pushes tried in each direction (m): about one object's short
+/// side and long side, the room a 12 cm fence needs to get by or turn.
+const OPENING_STEPS: [f64; 2] = [0.05, 0.1];
 
 /// A rear object this close to the placed object ahead of it may nudge that object on its
 /// way to its goal, which is then pushed back (m; see [`Pusher::push_leaving`]).
@@ -1836,6 +1916,44 @@ impl Search<'_> {
         None
     }
 
+    /// When the search places nothing because the fence is boxed in: up to
+    /// `max_opening_pushes` preparatory pushes ([`Pusher::opening_push`]), the search run
+    /// again ([`Self::search_restarting`]) after each. Returns the pushes followed by the
+    /// plan found, or `None` — with [`Self::best`] then holding the pushes and what the
+    /// last search placed after them, so that a closed loop executes them and replans.
+    fn search_opening(&mut self, cfg: &Config, all: &[usize]) -> Option<Segment> {
+        let mut opened = Segment::default();
+        let mut cur = cfg.clone();
+        for _ in 0..self.pusher.params.max_opening_pushes {
+            if self.pusher.budget.exhausted(&self.pusher.counters) {
+                break;
+            }
+            let (placed, rem): (Vec<usize>, Vec<usize>) = all
+                .iter()
+                .partition(|&&k| self.pusher.at_goal(k, &cur.state));
+            let Some((seg, next, _)) = self.pusher.opening_push(&cur, &rem, &placed) else {
+                break;
+            };
+            opened = opened.then(seg);
+            cur = next;
+            self.best = None;
+            self.pusher.restart = 0;
+            self.prefix = Segment::default();
+            if let Some(full) = self.search_restarting(&cur, all) {
+                return Some(opened.then(full));
+            }
+            let at_goal = all
+                .iter()
+                .filter(|&&k| self.pusher.at_goal(k, &cur.state))
+                .count();
+            self.best = Some(match self.best.take() {
+                Some((n, c, seg)) => (n, opened.cost + c, opened.clone().then(seg)),
+                None => (at_goal, opened.cost, opened.clone()),
+            });
+        }
+        None
+    }
+
     /// NRS(O_r, x): a complete path from `cfg` placing `remaining`, or `None` (plRS's
     /// search for that variant).
     pub(crate) fn search(
@@ -2048,6 +2166,15 @@ impl Planner for NrsPlanner {
         {
             search.singles_only = false;
             full = search.search_releasing(&cfg, &all);
+        }
+        // still nothing placed: the fence may be boxed in by the loose objects; push one
+        // aside to open room, and search again
+        if full.is_none()
+            && search.best.as_ref().is_none_or(|b| b.0 <= at_start)
+            && !budget.exhausted(&search.pusher.counters)
+        {
+            search.singles_only = false;
+            full = search.search_opening(&cfg, &all);
         }
         let timed_out = budget.exhausted(&search.pusher.counters);
         let (status, seg) = match full {

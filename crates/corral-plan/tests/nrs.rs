@@ -391,3 +391,37 @@ fn a_search_stuck_behind_an_object_it_cannot_push_restarts_with_fresh_draws() {
         "the scene no longer gets stuck"
     );
 }
+
+#[test]
+fn a_fence_boxed_in_by_the_objects_pushes_one_aside_before_it_places_any() {
+    // `corral plan --task nrs/inside-box-6 --planner nrs --seed 2` pushed nothing in 120 s:
+    // from the home pose, between the bin's right wall and objects 0 and 4, the fence
+    // reached no docking pose for any object's goal push, so every search failed at once.
+    // A preparatory push of one object opens room, and the search places every object
+    // after it; without it (`max_opening_pushes=0`) the plan is empty.
+    let task = Task::load("nrs/inside-box-6", Some(2)).unwrap();
+    let solve = |overrides: &[String]| {
+        let mut p = registry::create("mono-nrs", &task, overrides).unwrap();
+        let problem = Problem {
+            task: &task,
+            start: &task.initial,
+            seed: 2,
+            cycle: 0,
+            pusher: None,
+        };
+        p.solve(&problem, &Budget::seconds(60.0), &mut ())
+    };
+    let held = solve(&["max_opening_pushes=0".to_string()]);
+    assert!(held.plan.is_empty(), "{:?}", held.status);
+    let opened = solve(&[]);
+    assert_eq!(opened.status, PlanStatus::Exact, "{:?}", opened.message);
+    // the first push places nothing: it only makes room
+    let first = opened.plan.steps.iter().find_map(|s| match &s.step {
+        PlanStep::PolicyPush(_) => s.predicted.as_ref(),
+        _ => None,
+    });
+    let first = first.expect("a policy push");
+    assert_eq!(task.goal.report(&task, first).objects_at_goal(), 0);
+    let end = opened.plan.final_prediction().unwrap();
+    assert!(task.goal.satisfied(&task, end));
+}

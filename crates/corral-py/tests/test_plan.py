@@ -9,7 +9,7 @@ import corral
 PLAN_JSON_KEYS = {
     "task", "planner", "seed", "budget_s", "goal_reached", "status", "motions", "pushes",
     "planning_time_s", "nodes", "cycles", "rollouts", "heuristic", "objects_at_goal",
-    "objects", "message",
+    "objects", "message", "travel_m",
 }
 PLAN_FILE_KEYS = {
     "task", "task_seed", "planner", "seed", "params", "status", "goal_reached",
