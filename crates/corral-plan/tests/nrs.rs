@@ -352,6 +352,29 @@ fn nrs_plans_the_same_with_and_without_its_rollout_memo() {
     }
 }
 
+/// One planning cycle of `planner` from the task's start, capped by its pushes (not by
+/// time, so that any machine gives the same answer).
+fn first_cycle(
+    planner: &str,
+    task: &Task,
+    seed: u64,
+    overrides: &[String],
+) -> corral_core::planner::PlanOutcome {
+    let mut p = registry::create(planner, task, overrides).unwrap();
+    let problem = Problem {
+        task,
+        start: &task.initial,
+        seed,
+        cycle: 0,
+        pusher: None,
+    };
+    p.solve(
+        &problem,
+        &Budget::unlimited().with_max_expansions(3000),
+        &mut (),
+    )
+}
+
 #[test]
 fn a_search_stuck_behind_an_object_it_cannot_push_restarts_with_fresh_draws() {
     // `corral plan --task nrs/open-space-10 --planner nrs --seed 8` at 65dc269: object 8's
@@ -360,23 +383,7 @@ fn a_search_stuck_behind_an_object_it_cannot_push_restarts_with_fresh_draws() {
     // 81 873 nodes until its 120 s budget ended. A run that gives up after `restart_cutoff`
     // failed candidates starts over with other docking poses and paths.
     let task = Task::load("nrs/open-space-10", Some(8)).unwrap();
-    let run = |overrides: &[String]| {
-        let mut p = registry::create("nrs", &task, overrides).unwrap();
-        let problem = Problem {
-            task: &task,
-            start: &task.initial,
-            seed: 8,
-            cycle: 0,
-            pusher: None,
-        };
-        // one planning cycle, capped by its pushes (not by time, so that any machine gives
-        // the same answer)
-        p.solve(
-            &problem,
-            &Budget::unlimited().with_max_expansions(3000),
-            &mut (),
-        )
-    };
+    let run = |overrides: &[String]| first_cycle("nrs", &task, 8, overrides);
     let restarting = run(&[]);
     assert_eq!(
         restarting.status,
@@ -400,17 +407,7 @@ fn a_fence_boxed_in_by_the_objects_pushes_one_aside_before_it_places_any() {
     // A preparatory push of one object opens room, and the search places every object
     // after it; without it (`max_opening_pushes=0`) the plan is empty.
     let task = Task::load("nrs/inside-box-6", Some(2)).unwrap();
-    let solve = |overrides: &[String]| {
-        let mut p = registry::create("mono-nrs", &task, overrides).unwrap();
-        let problem = Problem {
-            task: &task,
-            start: &task.initial,
-            seed: 2,
-            cycle: 0,
-            pusher: None,
-        };
-        p.solve(&problem, &Budget::seconds(60.0), &mut ())
-    };
+    let solve = |overrides: &[String]| first_cycle("mono-nrs", &task, 2, overrides);
     let held = solve(&["max_opening_pushes=0".to_string()]);
     assert!(held.plan.is_empty(), "{:?}", held.status);
     let opened = solve(&[]);
