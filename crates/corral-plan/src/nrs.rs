@@ -1918,7 +1918,7 @@ impl Search<'_> {
 
     /// When the search places nothing because the fence is boxed in: up to
     /// `max_opening_pushes` preparatory pushes ([`Pusher::opening_push`]), the search run
-    /// again ([`Self::search_restarting`]) after each. Returns the pushes followed by the
+    /// again ([`Self::search_restarting`]) after each, until it places something. Returns the pushes followed by the
     /// plan found, or `None` — with [`Self::best`] then holding the pushes and what the
     /// last search placed after them, so that a closed loop executes them and replans.
     fn search_opening(&mut self, cfg: &Config, all: &[usize]) -> Option<Segment> {
@@ -1946,10 +1946,15 @@ impl Search<'_> {
                 .iter()
                 .filter(|&&k| self.pusher.at_goal(k, &cur.state))
                 .count();
+            let placed_more = self.best.as_ref().is_some_and(|b| b.0 > at_goal);
             self.best = Some(match self.best.take() {
                 Some((n, c, seg)) => (n, opened.cost + c, opened.clone().then(seg)),
                 None => (at_goal, opened.cost, opened.clone()),
             });
+            // the search now gets somewhere: the closed loop carries on from its best plan
+            if placed_more {
+                break;
+            }
         }
         None
     }
