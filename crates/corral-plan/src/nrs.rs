@@ -1916,11 +1916,20 @@ impl Search<'_> {
         None
     }
 
+    /// Whether the searches so far placed nothing beyond the `at_start` objects at their
+    /// goals from the start, with budget left: the case for releasing a placement
+    /// ([`Self::search_releasing`]) or a preparatory push ([`Self::search_opening`]).
+    fn placed_nothing(&self, at_start: usize) -> bool {
+        self.best.as_ref().is_none_or(|b| b.0 <= at_start)
+            && !self.pusher.budget.exhausted(&self.pusher.counters)
+    }
+
     /// When the search places nothing because the fence is boxed in: up to
     /// `max_opening_pushes` preparatory pushes ([`Pusher::opening_push`]), the search run
-    /// again ([`Self::search_restarting`]) after each, until it places something. Returns the pushes followed by the
-    /// plan found, or `None` — with [`Self::best`] then holding the pushes and what the
-    /// last search placed after them, so that a closed loop executes them and replans.
+    /// again ([`Self::search_restarting`]) after each, until it places something. Returns
+    /// the pushes followed by the plan found, or `None` — with [`Self::best`] then holding
+    /// the pushes and what the last search placed after them, so that a closed loop
+    /// executes them and replans.
     fn search_opening(&mut self, cfg: &Config, all: &[usize]) -> Option<Segment> {
         let mut opened = Segment::default();
         let mut cur = cfg.clone();
@@ -2165,19 +2174,13 @@ impl Planner for NrsPlanner {
         let at_start = (0..task.len())
             .filter(|&k| search.pusher.at_goal(k, &cfg.state))
             .count();
-        if full.is_none()
-            && search.best.as_ref().is_none_or(|b| b.0 <= at_start)
-            && !budget.exhausted(&search.pusher.counters)
-        {
+        if full.is_none() && search.placed_nothing(at_start) {
             search.singles_only = false;
             full = search.search_releasing(&cfg, &all);
         }
         // still nothing placed: the fence may be boxed in by the loose objects; push one
         // aside to open room, and search again
-        if full.is_none()
-            && search.best.as_ref().is_none_or(|b| b.0 <= at_start)
-            && !budget.exhausted(&search.pusher.counters)
-        {
+        if full.is_none() && search.placed_nothing(at_start) {
             search.singles_only = false;
             full = search.search_opening(&cfg, &all);
         }

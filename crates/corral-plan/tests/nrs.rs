@@ -48,28 +48,6 @@ fn beside_the_path() -> Task {
         .unwrap()
 }
 
-fn travel(plan: &corral_core::plan::Plan) -> f64 {
-    let len = |p: &[corral_core::math::Pose2]| -> f64 {
-        p.windows(2)
-            .map(|w| w[0].position().dist(w[1].position()))
-            .sum()
-    };
-    plan.steps
-        .iter()
-        .map(|s| match &s.step {
-            PlanStep::PolicyPush(p) => {
-                len(&p.transit)
-                    + p.ee_path
-                        .first()
-                        .map_or(0.0, |f| f.position().dist(p.dock.position()))
-                    + len(&p.ee_path)
-            }
-            PlanStep::Transit(t) => len(&t.path),
-            _ => 0.0,
-        })
-        .sum()
-}
-
 fn plan(planner: &str, task: &Task, overrides: &[String]) -> corral_plan::ModelRun {
     plan_seeded(planner, task, overrides, 0)
 }
@@ -115,7 +93,7 @@ fn nrs_pushes_a_pair_beside_the_path_together_and_mono_nrs_does_not() {
     assert_eq!(nested_pushes(&mono.plan), 0);
     // the pair pushed together travels less (the comparison over many scenes is the
     // nrs-paper benchmark's, Fig. 5)
-    let (t_nested, t_mono) = (travel(&nested.plan), travel(&mono.plan));
+    let (t_nested, t_mono) = (nested.plan.travel(), mono.plan.travel());
     assert!(
         t_nested < t_mono,
         "NRS {t_nested:.3} m, mono-NRS {t_mono:.3} m"
@@ -143,7 +121,7 @@ fn nrs_keeps_the_cheaper_of_its_nested_plan_and_the_singles_plan() {
     }
     assert!(nested_pushes(&first.plan) > 0, "Alg. 1's plan did not nest");
     assert_eq!(nested_pushes(&mono.plan), 0);
-    let (t_first, t_best, t_mono) = (travel(&first.plan), travel(&best.plan), travel(&mono.plan));
+    let (t_first, t_best, t_mono) = (first.plan.travel(), best.plan.travel(), mono.plan.travel());
     assert!(
         t_best <= t_first.min(t_mono) + 1e-9,
         "NRS {t_best:.3} m, its nested plan {t_first:.3} m, mono-NRS {t_mono:.3} m"
@@ -168,7 +146,7 @@ fn nrs_returns_a_first_plan_without_nested_pushes_without_searching_again() {
     );
     assert_eq!(best.counters.rollouts, first.counters.rollouts);
     assert_eq!(best.counters.expansions, first.counters.expansions);
-    assert_eq!(travel(&best.plan), travel(&first.plan));
+    assert_eq!(best.plan.travel(), first.plan.travel());
 }
 
 #[test]
