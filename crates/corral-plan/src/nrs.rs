@@ -64,6 +64,16 @@
 //!   the time left, so that the singles search keeps the rest. Off, NRS is Alg. 1 as
 //!   written; krrt, the paper's baseline, always is (its kinodynamic PUSH is too slow to
 //!   search twice).
+//! * **Nesting into the plan kept** (corral's, `nest_tries`): Alg. 1 takes the pair of
+//!   the largest expected saving at each level wherever it lies, and the greedy order after
+//!   it sends the end-effector on a different tour, which in open space loses more travel
+//!   than the nested push saves. So after the searches, for two objects that the plan kept
+//!   places one by one, the ordered pair of the larger expected saving (where the first of
+//!   the two starts) is pushed as a nested push in place of that placement, the other one
+//!   dropped, and the placements after it made again in their order
+//!   ([`Search::replay`], which redraws a failing push up to twice). The new plan is kept
+//!   when its whole travel is less, and its own pairs are tried next; at most `nest_tries`
+//!   pairs in all. The singles plan's tour is kept and changes only where the pair is.
 //! * **PUSH** (Alg. 6):
 //!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
 //!   2. A docking pose behind the rear object, path-oriented first, then up to
@@ -261,14 +271,67 @@ pub(crate) struct Segment {
     pub(crate) cost: f64,
     /// How many of its pushes push a chain of two objects or more.
     pub(crate) nested: usize,
+    /// The placements of Alg. 1 in it, in order ([`Search::nest_singles`] rearranges them).
+    pub(crate) placements: Vec<Placement>,
+}
+
+/// One move of Alg. 1 within a [`Segment`]: the subset it placed and where it began.
+#[derive(Debug, Clone)]
+pub(crate) struct Placement {
+    /// The objects placed (rear first, front last).
+    pub(crate) objects: Vec<usize>,
+    /// The configuration it started from.
+    pub(crate) start: Config,
+    /// Index of its first step in the segment's steps.
+    pub(crate) step: usize,
+    /// The segment's travel before it (m).
+    pub(crate) cost_before: f64,
 }
 
 impl Segment {
     pub(crate) fn then(mut self, other: Segment) -> Segment {
+        let (steps, cost) = (self.steps.len(), self.cost);
+        self.placements
+            .extend(other.placements.into_iter().map(|mut p| {
+                p.step += steps;
+                p.cost_before += cost;
+                p
+            }));
         self.steps.extend(other.steps);
         self.cost += other.cost;
         self.nested += other.nested;
         self
+    }
+
+    /// This segment as one placement of `objects` from `start` (its inner ones dropped).
+    fn placing(mut self, objects: &[usize], start: &Config) -> Segment {
+        self.placements = vec![Placement {
+            objects: objects.to_vec(),
+            start: start.clone(),
+            step: 0,
+            cost_before: 0.0,
+        }];
+        self
+    }
+
+    /// The first `step` steps, `cost` of travel, as a segment (placements before `step` kept).
+    fn truncated(&self, step: usize, cost: f64) -> Segment {
+        let steps: Vec<PlannedStep> = self.steps[..step].to_vec();
+        let nested = steps
+            .iter()
+            .filter(|s| matches!(&s.step, PlanStep::PolicyPush(p) if p.chain.len() > 1))
+            .count();
+        Segment {
+            steps,
+            cost,
+            nested,
+            placements: self
+                .placements
+                .iter()
+                .filter(|p| p.step < step)
+                .cloned()
+                .collect(),
+        }
     }
 }
 
@@ -361,6 +424,10 @@ pub(crate) struct Pusher<'a> {
     /// Rollouts already simulated in this planning call ([`RolloutMemo`]).
     pub(crate) memo: RolloutMemo,
 }
+
+/// Fresh draws (those of the search's restarts) for a placement that fails when
+/// [`Search::replay`] makes it with the first run's.
+const REPLAY_REDRAWS: usize = 2;
 
 /// How far the first push of a search may move a released placement (m): far enough to
 /// drag a neighbour it rests against, not so far that the plan carries it away.
@@ -797,6 +864,7 @@ impl Pusher<'_> {
             steps: step,
             cost,
             nested: usize::from(chain.len() > 1),
+            placements: Vec::new(),
         };
         let end = Config {
             ee: ee_end,
@@ -838,9 +906,10 @@ impl Pusher<'_> {
                     Rolled::NotDocked => None,
                     Rolled::Pushed(mut p) => {
                         trace(format_args!(
-                            "push {chain:?} to {target:?} from dock {dock:?}: reused, reached {} after {} actions",
+                            "push {chain:?} to {target:?} from dock {dock:?}: reused, reached {} after {} actions ({transit_m:.2} m transit, {:.2} m push)",
                             p.reached,
                             p.ee_path.len(),
+                            p.travel
                         ));
                         p.travel += transit_m;
                         Some(p)
@@ -871,10 +940,11 @@ impl Pusher<'_> {
                 pusher_clear_of_obstacles(task, p)
             });
             trace(format_args!(
-                "push {chain:?} to {target:?} from dock {dock:?}: {:?} after {} actions, {} waypoints",
+                "push {chain:?} to {target:?} from dock {dock:?}: {:?} after {} actions, {} waypoints ({transit_m:.2} m transit, {:.2} m push)",
                 out.end,
                 out.ee_path.len(),
-                waypoints.len()
+                waypoints.len(),
+                out.push_travel_m
             ));
             (out.ee_path, out.end == FollowEnd::Reached)
         };
@@ -1808,6 +1878,7 @@ impl Search<'_> {
         match path {
             Some(path) => Segment {
                 nested: 0,
+                placements: Vec::new(),
                 cost: path_length(&path),
                 steps: vec![PlannedStep {
                     step: PlanStep::Transit(Transit {
@@ -1968,6 +2039,144 @@ impl Search<'_> {
         None
     }
 
+    /// The placements `order` (each a subset, rear first) made from `cfg` in that order, as
+    /// Alg. 1 makes each — NESTED-PUSH, the objects at their goals placed — and the final
+    /// transit; an object that an earlier push left at its goal is not pushed again. `None`
+    /// when a push fails or an object is left off its goal.
+    fn replay(&mut self, cfg: &Config, order: &[Vec<usize>]) -> Option<Segment> {
+        let n = self.pusher.task.len();
+        let mut cur = cfg.clone();
+        let mut seg = Segment::default();
+        for l in order {
+            if self.pusher.budget.exhausted(&self.pusher.counters) {
+                return None;
+            }
+            let l: Vec<usize> = l
+                .iter()
+                .copied()
+                .filter(|&k| !self.pusher.at_goal(k, &cur.state))
+                .collect();
+            if l.is_empty() {
+                continue;
+            }
+            let placed: Vec<usize> = (0..n)
+                .filter(|&k| !l.contains(&k) && self.pusher.at_goal(k, &cur.state))
+                .collect();
+            // the draws of the search's first run, then those of its restarts
+            let mut made = None;
+            for run in 0..=REPLAY_REDRAWS {
+                self.pusher.restart = run;
+                made = self
+                    .pusher
+                    .nested_push(&cur, &l, &placed)
+                    .filter(|(_, next)| l.iter().all(|&k| self.pusher.at_goal(k, &next.state)));
+                if made.is_some() || self.pusher.budget.exhausted(&self.pusher.counters) {
+                    break;
+                }
+            }
+            self.pusher.restart = 0;
+            let (s, next) = made?;
+            seg = seg.then(s.placing(&l, &cur));
+            cur = next;
+        }
+        if (0..n).any(|k| !self.pusher.at_goal(k, &cur.state)) {
+            return None;
+        }
+        Some(seg.then(self.finish(&cur)))
+    }
+
+    /// Nested pushes in place of single ones (corral's, `nest_tries`): for two objects that
+    /// `plan` places one by one, the ordered pair (rear b, front a) of the larger expected
+    /// saving ([`expected_saving`], where the first of the two placements starts) takes that
+    /// placement's place, the other one is dropped, and the placements after it are made
+    /// again in their order ([`Self::replay`]). The new plan is kept when its whole travel is
+    /// less, and the pairs of the new plan are tried next. At most `nest_tries` pairs in
+    /// all; a pair that did not pay is not tried again. Returns the cheapest plan.
+    ///
+    /// The search of Alg. 1 takes the pair of the largest saving at each level wherever it
+    /// lies, and the end-effector's tour around the objects after it is the greedy order's
+    /// from there; starting from the order of the singles plan keeps its tour and changes
+    /// only where the pair is pushed.
+    fn nest_singles(&mut self, plan: Segment) -> Segment {
+        let params = self.pusher.params;
+        let max_turn = params.max_chain_turn_deg.to_radians();
+        let mut tries = params.nest_tries;
+        let mut rejected: Vec<(usize, usize)> = Vec::new();
+        let mut best = plan;
+        // the same first draws as a first search run: path-oriented docking, direct paths
+        let restart = std::mem::replace(&mut self.pusher.restart, 0);
+        'improve: while tries > 0 {
+            let pl = best.placements.clone();
+            let task = self.pusher.task;
+            let mut pairs: Vec<(f64, usize, usize, usize, usize)> = Vec::new();
+            for (i, pi) in pl.iter().enumerate().filter(|(_, p)| p.objects.len() == 1) {
+                let st = &pi.start.state;
+                for (j, pj) in pl.iter().enumerate().skip(i + 1) {
+                    if pj.objects.len() != 1 {
+                        continue;
+                    }
+                    let (x, y) = (pi.objects[0], pj.objects[0]);
+                    for (b, a) in [(x, y), (y, x)] {
+                        if rejected.contains(&(b, a))
+                            || chain_turn(task, st, &self.pusher.goals, a) > max_turn
+                        {
+                            continue;
+                        }
+                        let saving = expected_saving(task, st, &self.pusher.goals, b, a);
+                        if saving > params.min_saving {
+                            pairs.push((saving, i, j, b, a));
+                        }
+                    }
+                }
+            }
+            trace(format_args!(
+                "nesting into a plan of {} placements: {} pairs to try",
+                pl.len(),
+                pairs.len()
+            ));
+            pairs.sort_by(|p, q| {
+                q.0.total_cmp(&p.0)
+                    .then((p.1, p.2, p.3).cmp(&(q.1, q.2, q.3)))
+            });
+            for (saving, i, j, b, a) in pairs {
+                if tries == 0 || self.pusher.budget.exhausted(&self.pusher.counters) {
+                    break 'improve;
+                }
+                tries -= 1;
+                let order: Vec<Vec<usize>> = pl
+                    .iter()
+                    .enumerate()
+                    .skip(i)
+                    .filter(|&(k, _)| k != j)
+                    .map(|(k, p)| {
+                        if k == i {
+                            vec![b, a]
+                        } else {
+                            p.objects.clone()
+                        }
+                    })
+                    .collect();
+                let tail = self.replay(&pl[i].start, &order);
+                let prefix = best.truncated(pl[i].step, pl[i].cost_before);
+                let cost = tail
+                    .as_ref()
+                    .map_or(f64::INFINITY, |t| prefix.cost + t.cost);
+                trace(format_args!(
+                    "nesting [{b}, {a}] into the plan at placement {i} (expected saving {saving:.2} m): {cost:.2} m against {:.2} m",
+                    best.cost
+                ));
+                if let Some(tail) = tail.filter(|_| cost < best.cost - 1e-9) {
+                    best = prefix.then(tail);
+                    continue 'improve;
+                }
+                rejected.push((b, a));
+            }
+            break;
+        }
+        self.pusher.restart = restart;
+        best
+    }
+
     /// NRS(O_r, x): a complete path from `cfg` placing `remaining`, or `None` (plRS's
     /// search for that variant).
     pub(crate) fn search(
@@ -2011,8 +2220,10 @@ impl Search<'_> {
                 self.failures += 1;
                 continue;
             }
+            let seg = seg.placing(&l, cfg);
             let depth_before = self.prefix.steps.len();
             let cost_before = self.prefix.cost;
+            let placements_before = self.prefix.placements.len();
             self.prefix = std::mem::take(&mut self.prefix).then(seg.clone());
             let placed_now = pl.len() + l.len();
             if self.best.as_ref().is_none_or(|(n, c, _)| {
@@ -2036,6 +2247,7 @@ impl Search<'_> {
             self.failures += 1;
             self.prefix.steps.truncate(depth_before);
             self.prefix.cost = cost_before;
+            self.prefix.placements.truncate(placements_before);
         }
         None
     }
@@ -2169,6 +2381,17 @@ impl Planner for NrsPlanner {
                 }
             }
         }
+        // nested pushes in place of single ones of the plan kept, its order kept
+        if compare && self.params.nest_tries > 0 && !budget.exhausted(&search.pusher.counters) {
+            if let Some(f) = full.take() {
+                let cost = f.cost;
+                let nested = search.nest_singles(f);
+                if nested.cost < cost {
+                    reported = false;
+                }
+                full = Some(nested);
+            }
+        }
         // a search that places nothing beyond what is at its goal already: release the
         // placements its pushes kept disturbing, one at a time
         let at_start = (0..task.len())
@@ -2212,6 +2435,44 @@ impl Planner for NrsPlanner {
 mod tests {
     use super::*;
     use std::f64::consts::{FRAC_PI_2, PI};
+
+    #[test]
+    fn a_segments_placements_follow_its_steps_and_travel_when_joined_and_cut() {
+        let cfg = |x: f64| Config {
+            ee: Pose2::new(x, 0.0, 0.0),
+            state: State::new(Vec::new()),
+        };
+        let step = || PlannedStep {
+            step: PlanStep::Transit(Transit {
+                path: vec![Pose2::new(0.0, 0.0, 0.0)],
+                lifted: false,
+            }),
+            predicted: None,
+        };
+        let one = |k: usize, x: f64, cost: f64| {
+            Segment {
+                steps: vec![step(), step()],
+                cost,
+                ..Segment::default()
+            }
+            .placing(&[k], &cfg(x))
+        };
+        let joined = one(3, 0.0, 1.5)
+            .then(one(5, 1.0, 2.0))
+            .then(one(7, 2.0, 0.5));
+        let at: Vec<(usize, usize, f64)> = joined
+            .placements
+            .iter()
+            .map(|p| (p.objects[0], p.step, p.cost_before))
+            .collect();
+        assert_eq!(at, vec![(3, 0, 0.0), (5, 2, 1.5), (7, 4, 3.5)]);
+        assert_eq!(joined.placements[1].start.ee.x, 1.0);
+        let p = &joined.placements[2];
+        let head = joined.truncated(p.step, p.cost_before);
+        assert_eq!(head.steps.len(), 4);
+        assert_eq!(head.cost, 3.5);
+        assert_eq!(head.placements.len(), 2);
+    }
 
     #[test]
     fn the_restart_cutoff_doubles_from_run_to_run_and_the_last_run_has_none() {

@@ -129,6 +129,27 @@ fn nrs_keeps_the_cheaper_of_its_nested_plan_and_the_singles_plan() {
 }
 
 #[test]
+fn nrs_nests_a_pair_into_its_singles_plan_where_the_whole_plan_travels_less() {
+    // `CORRAL_NRS_TRACE=1 corral plan --task nrs/open-space-8 --planner nrs --seed 4`: Alg.
+    // 1's plan (one nested push, 25.93 m) costs more than the singles plan (23.84 m), which
+    // pushes objects 2 and 6 one by one; pushed as a pair in place of the first of the two,
+    // the rest of the plan made again in its order, the whole plan costs 23.41 m
+    let task = Task::load("nrs/open-space-8", Some(4)).unwrap();
+    let nested = plan_seeded("nrs", &task, &[], 4);
+    let singles = plan_seeded("nrs", &task, &["nest_tries=0".to_string()], 4);
+    for run in [&nested, &singles] {
+        assert_eq!(run.status, PlanStatus::Exact, "{:?}", run.message);
+    }
+    assert_eq!(nested_pushes(&singles.plan), 0, "the kept plan nests");
+    assert!(nested_pushes(&nested.plan) > 0, "no pair put into the plan");
+    let (t_nested, t_singles) = (nested.plan.travel(), singles.plan.travel());
+    assert!(
+        t_nested < t_singles,
+        "with the pair {t_nested:.3} m, without {t_singles:.3} m"
+    );
+}
+
+#[test]
 fn nrs_returns_a_first_plan_without_nested_pushes_without_searching_again() {
     // `corral plan --task nrs/open-space-6 --seed 1`: Alg. 1's first plan nests no pair, so
     // it is already a plan of single pushes; `compare_singles` used to search again anyway,
