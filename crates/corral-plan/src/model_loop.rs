@@ -53,6 +53,9 @@ pub fn plan_in_model(
     let mut counters = Counters::default();
     let mut cycle = 0u64;
     let mut empty = 0u64;
+    // where the last cycle's plan left the end-effector: the next cycle starts there, as
+    // the closed loop's does from the observed pusher (`None`: the robot's home pose)
+    let mut pusher: Option<Pose2> = None;
     let done = |status, goal_reached, plan, state: State, counters, cycle, message| {
         let heuristic = task.goal.heuristic(task, &state);
         ModelRun {
@@ -92,7 +95,7 @@ pub fn plan_in_model(
             start: &state,
             seed,
             cycle,
-            pusher: None,
+            pusher,
         };
         let out = planner.solve(&problem, budget, observer);
         observer.cycle_finished(cycle, &out);
@@ -108,6 +111,9 @@ pub fn plan_in_model(
         }
         if let Some(s) = out.plan.final_prediction() {
             state = s.clone();
+        }
+        if let Some(p) = out.plan.end_effector_poses().last() {
+            pusher = Some(*p);
         }
         if out.plan.is_empty() {
             empty += 1;
@@ -223,4 +229,88 @@ pub fn policy_pushes_json(plan: &Plan) -> Vec<serde_json::Value> {
             _ => None,
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use corral_core::plan::{PlannedStep, Transit};
+    use corral_core::planner::PlanOutcome;
+
+    /// Moves the end-effector 10 cm along x in each of its first three cycles, then finds
+    /// nothing; records the pusher pose each cycle was given.
+    struct Walker {
+        given: Vec<Option<Pose2>>,
+    }
+
+    impl Planner for Walker {
+        fn name(&self) -> &'static str {
+            "walker"
+        }
+
+        fn solve(
+            &mut self,
+            problem: &Problem<'_>,
+            _budget: &Budget,
+            _observer: &mut dyn PlanObserver,
+        ) -> PlanOutcome {
+            self.given.push(problem.pusher);
+            let from = problem.pusher.unwrap_or(Pose2::new(0.0, 0.0, 0.0));
+            let to = Pose2::new(from.x + 0.1, from.y, from.theta);
+            let walks = self.given.len() <= 3;
+            let plan = Plan {
+                steps: walks
+                    .then(|| PlannedStep {
+                        step: PlanStep::Transit(Transit {
+                            path: vec![from, to],
+                            lifted: false,
+                        }),
+                        predicted: Some(problem.start.clone()),
+                    })
+                    .into_iter()
+                    .collect(),
+            };
+            PlanOutcome::timed(
+                PlanStatus::Approximate,
+                plan,
+                1.0,
+                Counters::default(),
+                Instant::now(),
+                None,
+            )
+        }
+    }
+
+    #[test]
+    fn each_model_cycle_starts_where_the_last_cycles_plan_left_the_end_effector() {
+        // `corral plan` used to start every cycle's plan at the home pose (`pusher: None`),
+        // so that a replan's first transit ignored where the previous plan left the fence,
+        // unlike the closed loop, and the plan's travel counted a jump between cycles
+        let task = Task::load("nrs/open-space-2", Some(1)).unwrap();
+        let mut walker = Walker { given: Vec::new() };
+        let run = plan_in_model(
+            &mut walker,
+            &task,
+            &task.initial,
+            1,
+            &Budget::unlimited(),
+            &mut (),
+        );
+        assert_eq!(run.status, PlanStatus::Infeasible);
+        let xs: Vec<Option<f64>> = walker.given.iter().map(|p| p.map(|p| p.x)).collect();
+        assert_eq!(xs.len() as u64, run.cycles);
+        assert_eq!(xs[0], None);
+        for (k, x) in xs.iter().enumerate().skip(1) {
+            let x = x.expect("a cycle after the first knows the end-effector's pose");
+            // an empty plan leaves the end-effector where it was
+            let want = 0.1 * k.min(3) as f64;
+            assert!((x - want).abs() < 1e-9, "cycle {k} started at x = {x}");
+        }
+        // one unbroken walk of three 10 cm steps, no jump back between cycles
+        assert!(
+            (run.plan.travel() - 0.3).abs() < 1e-9,
+            "{}",
+            run.plan.travel()
+        );
+    }
 }
