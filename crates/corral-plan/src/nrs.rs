@@ -74,6 +74,9 @@
 //!   ([`Search::replay`], which redraws a failing push up to twice). The new plan is kept
 //!   when its whole travel is less, and its own pairs are tried next; at most `nest_tries`
 //!   pairs in all. The singles plan's tour is kept and changes only where the pair is.
+//!   Spread-out goals only: a packed layout's order fills its slots so that none is shut
+//!   in, which a pair moved forward can break (on tabletop in Γ the tries doubled NRS's
+//!   planning time and lost 4 of 30 scenes).
 //! * **PUSH** (Alg. 6):
 //!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
 //!   2. A docking pose behind the rear object, path-oriented first, then up to
@@ -2381,8 +2384,14 @@ impl Planner for NrsPlanner {
                 }
             }
         }
-        // nested pushes in place of single ones of the plan kept, its order kept
-        if compare && self.params.nest_tries > 0 && !budget.exhausted(&search.pusher.counters) {
+        // nested pushes in place of single ones of the plan kept, its order kept; goals
+        // spread out only (a packed layout's order keeps its slots open, which a pair moved
+        // forward can break)
+        if compare
+            && !packed
+            && self.params.nest_tries > 0
+            && !budget.exhausted(&search.pusher.counters)
+        {
             if let Some(f) = full.take() {
                 let cost = f.cost;
                 let nested = search.nest_singles(f);
