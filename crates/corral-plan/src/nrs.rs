@@ -71,7 +71,7 @@
 //!   places one by one, the ordered pair of the larger expected saving (where the first of
 //!   the two starts) is pushed as a nested push in place of that placement, the other one
 //!   dropped, and the placements after it made again in their order
-//!   ([`Search::replay`], which redraws a failing push up to twice). The new plan is kept
+//!   (`Search::replay`, which redraws a failing push up to twice). The new plan is kept
 //!   when its whole travel is less, and its own pairs are tried next; at most `nest_tries`
 //!   pairs in all. The singles plan's tour is kept and changes only where the pair is.
 //!   Spread-out goals only: a packed layout's order fills its slots so that none is shut
