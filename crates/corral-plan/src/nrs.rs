@@ -456,6 +456,19 @@ impl Pusher<'_> {
                 <= share * g.rotation_tolerance
     }
 
+    /// The expected saving of the ordered pair (rear `b`, front `a`) in `s`
+    /// ([`expected_saving`]) when it is worth trying as a nested push: the front object's
+    /// chain turns at most `max_chain_turn_deg` ([`chain_turn`]) and the saving exceeds
+    /// `min_saving`; else `None`.
+    fn pair_saving(&self, s: &State, b: usize, a: usize) -> Option<f64> {
+        let max_turn = self.params.max_chain_turn_deg.to_radians();
+        if chain_turn(self.task, s, &self.goals, a) > max_turn {
+            return None;
+        }
+        let saving = expected_saving(self.task, s, &self.goals, b, a);
+        (saving > self.params.min_saving).then_some(saving)
+    }
+
     /// Whether this variant pushes chains ([`pushes_chains`]).
     fn nests(&self) -> bool {
         pushes_chains(self.variant, self.params, self.policy)
@@ -1833,18 +1846,10 @@ impl Search<'_> {
         let nest = !self.singles_only && p.nests();
         if nest {
             let mut pairs = Vec::new();
-            let max_turn = p.params.max_chain_turn_deg.to_radians();
-            // a front object whose chain would have to turn too far leads no pair
-            for &a in rem
-                .iter()
-                .filter(|&&a| chain_turn(task, &cfg.state, &p.goals, a) <= max_turn)
-            {
+            for &a in rem {
                 for &b in rem {
-                    if a != b {
-                        let s = expected_saving(task, &cfg.state, &p.goals, b, a);
-                        if s > p.params.min_saving {
-                            pairs.push((s, b, a));
-                        }
+                    if let Some(s) = (a != b).then(|| p.pair_saving(&cfg.state, b, a)).flatten() {
+                        pairs.push((s, b, a));
                     }
                 }
             }
@@ -2101,16 +2106,13 @@ impl Search<'_> {
     /// from there; starting from the order of the singles plan keeps its tour and changes
     /// only where the pair is pushed.
     fn nest_singles(&mut self, plan: Segment) -> Segment {
-        let params = self.pusher.params;
-        let max_turn = params.max_chain_turn_deg.to_radians();
-        let mut tries = params.nest_tries;
+        let mut tries = self.pusher.params.nest_tries;
         let mut rejected: Vec<(usize, usize)> = Vec::new();
         let mut best = plan;
         // the same first draws as a first search run: path-oriented docking, direct paths
         let restart = std::mem::replace(&mut self.pusher.restart, 0);
         'improve: while tries > 0 {
             let pl = best.placements.clone();
-            let task = self.pusher.task;
             let mut pairs: Vec<(f64, usize, usize, usize, usize)> = Vec::new();
             for (i, pi) in pl.iter().enumerate().filter(|(_, p)| p.objects.len() == 1) {
                 let st = &pi.start.state;
@@ -2120,13 +2122,10 @@ impl Search<'_> {
                     }
                     let (x, y) = (pi.objects[0], pj.objects[0]);
                     for (b, a) in [(x, y), (y, x)] {
-                        if rejected.contains(&(b, a))
-                            || chain_turn(task, st, &self.pusher.goals, a) > max_turn
-                        {
+                        if rejected.contains(&(b, a)) {
                             continue;
                         }
-                        let saving = expected_saving(task, st, &self.pusher.goals, b, a);
-                        if saving > params.min_saving {
+                        if let Some(saving) = self.pusher.pair_saving(st, b, a) {
                             pairs.push((saving, i, j, b, a));
                         }
                     }
