@@ -113,7 +113,12 @@
 //! * **mono-nrs** tries singletons only (the powerset of line 4 replaced by the singletons).
 //! * **krrt** replaces PUSH's policy with a kinodynamic RRT over random end-effector
 //!   controls simulated through physics (King et al., \[25\] in paper 000), from the same
-//!   docking pose. Its plans are robot pushes executed open-loop.
+//!   docking pose. Its plans are robot pushes executed open-loop. A tree that does not
+//!   reach the target within `krrt_nodes` ends the push at its node nearest the target when
+//!   that is `krrt_min_progress` nearer than the start, and PUSH docks again from there
+//!   (`max_redocks`), as it does after a policy push that strays; the tree's controls only
+//!   move the pusher forward from where it touches the object, so it cannot go round to
+//!   another face by itself.
 //!
 //! Listing slips read through:
 //! - Alg. 3 lines 20, 22 and 27 write `.q` where the object poses `.p` are meant.
@@ -819,7 +824,7 @@ impl Pusher<'_> {
             ));
             return None;
         };
-        if !rolled.reached && self.variant == NrsVariant::Krrt {
+        if !rolled.reached && rolled.ee_path.is_empty() {
             return None;
         }
         let Pushed {
@@ -944,7 +949,7 @@ impl Pusher<'_> {
         };
         let (ee_path, reached) = if self.variant == NrsVariant::Krrt {
             match self.krrt(&mut w, chain, target) {
-                Some(p) => (p, true),
+                Some(k) => (k.path, k.reached),
                 None => (Vec::new(), false),
             }
         } else {
@@ -983,13 +988,15 @@ impl Pusher<'_> {
 
     /// krrt's replacement of the policy: a kinodynamic RRT over short end-effector controls
     /// from the docked world, each simulated from a freshly built world (exact branching).
-    /// Returns the end-effector path, leaving `w` at its end, or `None`.
+    /// Returns the end-effector path to the node that reached the target, or else to the
+    /// node nearest it when that gained `krrt_min_progress`, leaving `w` at its end; `None`
+    /// when neither.
     fn krrt(
         &mut self,
         w: &mut ExecutionWorld,
         chain: &[usize],
         target: &Pose2,
-    ) -> Option<Vec<Pose2>> {
+    ) -> Option<KrrtPath> {
         let front = *chain.last()?;
         let g = self.goals[front];
         let tol_p = g.position_tolerance;
@@ -1011,7 +1018,8 @@ impl Pusher<'_> {
         };
         let metric = |s: &State, q: &Pose2| {
             s.poses[front].position().dist(q.position())
-                + 0.05 * symmetric_angle_diff(s.poses[front].theta, q.theta, g.symmetry).abs()
+                + KRRT_ANGLE_WEIGHT
+                    * symmetric_angle_diff(s.poses[front].theta, q.theta, g.symmetry).abs()
         };
         let start_pos = nodes[0].state.poses[front].position();
         let span = start_pos.dist(target.position()) * 0.5 + 0.1;
@@ -1021,7 +1029,7 @@ impl Pusher<'_> {
             if self.budget.exhausted(&self.counters) {
                 break;
             }
-            let sample = if self.rng.random::<f64>() < 0.3 {
+            let sample = if self.rng.random::<f64>() < KRRT_GOAL_BIAS {
                 *target
             } else {
                 Pose2::new(
@@ -1100,7 +1108,42 @@ impl Pusher<'_> {
                 break;
             }
         }
-        let mut k = found?;
+        if trace_on() {
+            let (mut dp, mut dr) = (f64::INFINITY, f64::INFINITY);
+            for n in &nodes {
+                let d = n.state.poses[front].position().dist(target.position());
+                if d < dp {
+                    dp = d;
+                    dr = symmetric_angle_diff(n.state.poses[front].theta, target.theta, g.symmetry)
+                        .abs();
+                }
+            }
+            trace(format_args!(
+                "krrt {chain:?}: {} after {} nodes; nearest {:.3} m, {:.1} deg off; start {:.3} m",
+                if found.is_some() { "reached" } else { "failed" },
+                nodes.len(),
+                dp,
+                dr.to_degrees(),
+                start_pos.dist(target.position())
+            ));
+        }
+        // a tree that did not reach the target ends at its node nearest it, when that is
+        // `krrt_min_progress` nearer than the start: PUSH docks again from there
+        let (end, reached) = match found {
+            Some(k) => (k, true),
+            None => {
+                let to_target = |s: &State| metric(s, target);
+                let k = (0..nodes.len()).min_by(|&a, &b| {
+                    to_target(&nodes[a].state).total_cmp(&to_target(&nodes[b].state))
+                })?;
+                let gained = to_target(&nodes[0].state) - to_target(&nodes[k].state);
+                if gained < self.params.krrt_min_progress {
+                    return None;
+                }
+                (k, false)
+            }
+        };
+        let mut k = end;
         let mut path = Vec::new();
         while nodes[k].parent != usize::MAX {
             path.push(nodes[k].ee);
@@ -1109,7 +1152,7 @@ impl Pusher<'_> {
         path.reverse();
         // replay the controls in the docked world so it ends where the tree did
         w.push_path(&path);
-        Some(path)
+        Some(KrrtPath { path, reached })
     }
 
     /// Where along `path` (arc length) the point nearest `p` lies, and that point.
@@ -1557,6 +1600,20 @@ pub(crate) fn chain_turn(task: &Task, s: &State, goals: &[PoseGoal], a: usize) -
         .map(|k| angle(local.rotated(ga.theta + period * f64::from(k))))
         .fold(f64::INFINITY, f64::min);
     angle(axis).max(at_goal)
+}
+
+/// krrt's distance of a state to a target: metres of the front object's position plus this
+/// many metres per radian off the target's heading (modulo the goal's symmetry).
+const KRRT_ANGLE_WEIGHT: f64 = 0.05;
+
+/// Share of krrt's expansions toward the target itself (goal bias).
+const KRRT_GOAL_BIAS: f64 = 0.3;
+
+/// What krrt's kinodynamic RRT returns: the end-effector path to the node it ends at, and
+/// whether that node reached the target (else it is the tree's node nearest the target).
+struct KrrtPath {
+    path: Vec<Pose2>,
+    reached: bool,
 }
 
 /// The NRS planner (also `mono-nrs` and `krrt`).
@@ -2624,6 +2681,52 @@ mod tests {
             NrsParams::default(),
             Arc::new(corral_mdp::bundled().unwrap()),
         )
+    }
+
+    /// krrt's tree, too small to reach a target half a metre away, ends the push at its node
+    /// nearest the target (which PUSH docks again from) when that gained
+    /// `krrt_min_progress`, and fails the push when the progress asked for is more than the
+    /// table.
+    #[test]
+    fn a_krrt_tree_that_misses_its_target_ends_at_its_nearest_node_when_that_gained_enough() {
+        let task = Task::load("test/nrs-2", Some(0)).unwrap();
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let start = task.initial.poses[0];
+        let dir = (Vec2::new(0.0, 0.0) - start.position()).normalized();
+        let target = Pose2::from_parts(start.position() + dir * 0.5, start.theta);
+        let dock = corral_mdp::bundled()
+            .unwrap()
+            .dock_pose(&start, dock_heading(&start, dir, 1));
+        let cfg = Config {
+            ee: dock,
+            state: task.initial.clone(),
+        };
+        for progress in [0.05, 100.0] {
+            let params = NrsParams {
+                krrt_nodes: 40,
+                krrt_min_progress: progress,
+                ..NrsParams::default()
+            };
+            let planner = NrsPlanner::new(
+                NrsVariant::Krrt,
+                params,
+                Arc::new(corral_mdp::bundled().unwrap()),
+            );
+            let mut search = test_search(&task, &planner, &budget, goals.clone());
+            search.pusher.variant = NrsVariant::Krrt;
+            let mut w = search.pusher.docked_world(&cfg, &dock).unwrap();
+            let out = search.pusher.krrt(&mut w, &[0], &target);
+            if progress > 1.0 {
+                assert!(out.is_none(), "progress {progress}");
+                continue;
+            }
+            let out = out.expect("a partial push");
+            assert!(!out.reached && !out.path.is_empty());
+            let before = start.position().dist(target.position());
+            let after = w.true_state().poses[0].position().dist(target.position());
+            assert!(after < before - 0.04, "{before} -> {after}");
+        }
     }
 
     #[test]

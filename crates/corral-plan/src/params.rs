@@ -375,6 +375,8 @@ define_params! {
         krrt_nodes: usize = 400, [1, 1000000], "nodes", "krrt only: nodes of the kinodynamic RRT that replaces PUSH, per push", "chosen 400";
         /// Controls per krrt expansion.
         krrt_controls: usize = 4, [1, 1000], "controls", "krrt only: end-effector controls simulated per expansion — one steering the front object toward the sample, the others random; the outcome nearest the sample is kept", "chosen 4, as kdRRF";
+        /// Progress a krrt tree that missed its target must make to end the push there.
+        krrt_min_progress: f64 = 0.05, [0.0, 100.0], "m", "krrt only: a kinodynamic RRT that does not reach its target within its nodes ends the push at its node nearest the target (position plus 0.05 m per radian of heading) when that is at least this much nearer than the start, and PUSH docks again from there (max_redocks, as the policy's pushes do); a larger value than the table ends every such tree as a failed push", "corral's: the tree's controls move the pusher forward from where it touches the object, so a tree whose object slid off the pusher's face cannot recover, and in the model a failed tree was 95 of 100 on open-space-2 seed 1; chosen 5 cm";
     }
 }
 
