@@ -824,7 +824,9 @@ impl Pusher<'_> {
             ));
             return None;
         };
-        if !rolled.reached && rolled.ee_path.is_empty() {
+        // krrt's tree that gained too little pushed nothing (a policy push that strays at
+        // once docks again, as before)
+        if !rolled.reached && self.variant == NrsVariant::Krrt && rolled.ee_path.is_empty() {
             return None;
         }
         let Pushed {
