@@ -1023,6 +1023,12 @@ impl Pusher<'_> {
                 + KRRT_ANGLE_WEIGHT
                     * symmetric_angle_diff(s.poses[front].theta, q.theta, g.symmetry).abs()
         };
+        // the tree's node nearest `q` by `metric` (the root of an empty tree)
+        let nearest = |nodes: &[Node], q: &Pose2| {
+            (0..nodes.len())
+                .min_by(|&a, &b| metric(&nodes[a].state, q).total_cmp(&metric(&nodes[b].state, q)))
+                .unwrap_or(0)
+        };
         let start_pos = nodes[0].state.poses[front].position();
         let span = start_pos.dist(target.position()) * 0.5 + 0.1;
         let mid = start_pos.lerp(target.position(), 0.5);
@@ -1041,11 +1047,7 @@ impl Pusher<'_> {
                         .random_range(-std::f64::consts::PI..std::f64::consts::PI),
                 )
             };
-            let near = (0..nodes.len())
-                .min_by(|&a, &b| {
-                    metric(&nodes[a].state, &sample).total_cmp(&metric(&nodes[b].state, &sample))
-                })
-                .unwrap_or(0);
+            let near = nearest(&nodes, &sample);
             let mut best: Option<(State, Pose2, f64)> = None;
             // the steering control (the end-effector moved so the front object heads for the
             // sample) and random ones; the outcome nearest the sample is kept
@@ -1134,11 +1136,8 @@ impl Pusher<'_> {
         let (end, reached) = match found {
             Some(k) => (k, true),
             None => {
-                let to_target = |s: &State| metric(s, target);
-                let k = (0..nodes.len()).min_by(|&a, &b| {
-                    to_target(&nodes[a].state).total_cmp(&to_target(&nodes[b].state))
-                })?;
-                let gained = to_target(&nodes[0].state) - to_target(&nodes[k].state);
+                let k = nearest(&nodes, target);
+                let gained = metric(&nodes[0].state, target) - metric(&nodes[k].state, target);
                 if gained < self.params.krrt_min_progress {
                     return None;
                 }
