@@ -218,6 +218,7 @@ fn main() {
                         FollowEnd::Lost { .. } => "lost",
                         FollowEnd::Blocked { .. } => "blocked",
                         FollowEnd::NotLowered => "notlowered",
+                        FollowEnd::Stopped { .. } => "stopped",
                     };
                     *ends.entry(key).or_insert(0) += 1;
                 }

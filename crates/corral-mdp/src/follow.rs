@@ -77,6 +77,13 @@ pub enum FollowEnd {
     },
     /// The pusher was not lowered.
     NotLowered,
+    /// The execution world stopped the pusher heading for `waypoint`: an arm's monitor, or
+    /// the contact reflex when an object was pressed into an obstacle
+    /// ([`corral_sim::ExecutionWorld::arm_stop`]).
+    Stopped {
+        /// Index into the path.
+        waypoint: usize,
+    },
 }
 
 /// The outcome of [`follow_path`].
@@ -275,6 +282,9 @@ pub fn follow_path_guarded(
                     eprintln!("  wp {i}: recentre {:.1} mm: {a:?}", off * 1e3);
                 }
                 act(world, &mut out, a);
+                if world.arm_stop().is_some() {
+                    break;
+                }
             }
         }
         let shorten = last && params.shorten_final_step;
@@ -341,6 +351,12 @@ pub fn follow_path_guarded(
             }
             act(world, &mut out, &a);
             steps += 1;
+            if world.arm_stop().is_some() {
+                out.final_position_error_m = pe;
+                out.final_angle_error_rad = ae;
+                out.end = FollowEnd::Stopped { waypoint: i };
+                return out;
+            }
         }
         let f = *poses_of(&world.observe_filtered(CHECK_FRAMES))
             .last()

@@ -74,6 +74,18 @@ pub struct WorldParams {
     pub lift_time: f64,
     /// Steps after a push for the pushed objects to come to rest (at most).
     pub max_settle_steps: u32,
+    /// How deep the lowered pusher may press an object into a static obstacle (m) before
+    /// it stops and backs off ([`JAM_RETRACT_STEPS`]), as a force-limited arm's contact
+    /// reflex would; the motion ends with [`MonitorEvent::ContactJam`] in
+    /// [`ExecutionWorld::arm_stop`], cleared by the next transit. The kinematic pusher is
+    /// infinitely strong, so without the limit an object squeezed against a thin wall is
+    /// driven into it and through it. Normal contact stays below 1 mm.
+    #[serde(default = "default_jam_depth")]
+    pub jam_depth: f64,
+}
+
+fn default_jam_depth() -> f64 {
+    0.003
 }
 
 impl Default for WorldParams {
@@ -90,6 +102,7 @@ impl Default for WorldParams {
             transit_speed: 0.2,
             lift_time: 0.4,
             max_settle_steps: 90,
+            jam_depth: default_jam_depth(),
         }
     }
 }
@@ -108,6 +121,10 @@ pub struct DrawnMaterial {
 /// Largest turning rate of the pusher during a path push (rad/s); a fence turning in place
 /// sweeps objects, so it turns no faster than a slow push moves.
 pub const PUSH_ANGULAR_SPEED: f64 = 1.0;
+
+/// Steps the pusher backs off after a jam ([`WorldParams::jam_depth`]): at the push speed of
+/// 5 cm/s and Γ's 60 Hz, 5 mm, enough for the pressed object to leave the obstacle.
+pub const JAM_RETRACT_STEPS: u64 = 6;
 
 /// Why the pusher could not be lowered.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -155,6 +172,10 @@ pub struct WorldTotals {
     pub pushes: u64,
     /// Physics steps.
     pub steps: u64,
+    /// Motions stopped because the pusher jammed an object against an obstacle
+    /// ([`WorldParams::jam_depth`]).
+    #[serde(default)]
+    pub jams: u64,
 }
 
 /// Which total a driven path length counts toward.
@@ -299,6 +320,52 @@ impl ExecutionWorld {
             }
         }
         self.settle();
+    }
+
+    /// The first object (index) that the lowered pusher presses into a static obstacle by
+    /// more than [`WorldParams::jam_depth`], with that obstacle's index.
+    fn jammed(&self) -> Option<MonitorEvent> {
+        if self.lifted || self.task.obstacles.is_empty() {
+            return None;
+        }
+        let depth = self.params.jam_depth;
+        let s = self.true_state();
+        for (i, (o, p)) in self.task.objects.iter().zip(&s.poses).enumerate() {
+            for (k, ob) in self.task.obstacles.iter().enumerate() {
+                if o.shape.overlaps_convex(p, &ob.convex(), depth) {
+                    return Some(MonitorEvent::ContactJam {
+                        object: i,
+                        obstacle: k,
+                    });
+                }
+            }
+        }
+        None
+    }
+
+    /// The contact reflex after a jam: the lowered pusher backs off along the command it
+    /// was following (from `cmd`, `steps` steps of `dt` back at `-v`, `-omega`), stays down,
+    /// and the scene settles. Returns the (length, time) of the retreat.
+    fn retract(&mut self, mut cmd: Pose2, v: Vec2, omega: f64, dt: f64, steps: u64) -> (f64, f64) {
+        let mut k = 0;
+        while k < steps {
+            cmd = Pose2::from_parts(cmd.position() - v * dt, wrap_angle(cmd.theta - omega * dt));
+            let next = match self.actuator.step(&cmd, dt) {
+                Ok(p) => p,
+                Err(e) => {
+                    self.stop_on(e);
+                    break;
+                }
+            };
+            if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
+                b.set_next_kinematic_position(to_pose(&next));
+            }
+            self.pusher_pose = next;
+            self.step();
+            k += 1;
+        }
+        self.settle();
+        (v.norm() * dt * k as f64, dt * k as f64)
     }
 
     /// The parameters.
@@ -452,6 +519,10 @@ impl ExecutionWorld {
         if self.lifted || path.iter().any(|w| !w.is_finite()) {
             return 0.0;
         }
+        // a jam stopped the last push only: a new transit starts afresh
+        if matches!(self.arm_stop, Some(MonitorEvent::ContactJam { .. })) {
+            self.arm_stop = None;
+        }
         let speed = self.params.transit_speed;
         let mut len = 0.0;
         for wp in path {
@@ -564,6 +635,8 @@ impl ExecutionWorld {
         let n = ((duration / self.params.dt).ceil() as u64).max(1);
         let dt = duration / n as f64;
         let mut done = n;
+        // (length, time) of a retreat from a jam
+        let mut back = (0.0, 0.0);
         // the command integrates on its own: an arm's small tracking errors must not add up
         // into the next step's command (for the floating pusher command and pose agree)
         let mut cmd = self.pusher_pose;
@@ -582,9 +655,21 @@ impl ExecutionWorld {
             }
             self.pusher_pose = next;
             self.step();
+            if let Some(jam) = self.jammed() {
+                done = k + 1;
+                back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
+                self.arm_stop = Some(jam);
+                self.totals.jams += 1;
+                break;
+            }
         }
         let duration = duration * done as f64 / n as f64;
         let len = v.norm() * duration;
+        self.totals.time_s += back.1;
+        match travel {
+            Travel::Push => self.totals.push_travel_m += back.0,
+            Travel::Transit => self.totals.transit_travel_m += back.0,
+        }
         match travel {
             Travel::Push => self.totals.push_travel_m += len,
             Travel::Transit => self.totals.transit_travel_m += len,
