@@ -61,15 +61,6 @@ pub enum MonitorEvent {
     /// No admissible configuration for the requested pusher pose (IK failed, the tracking
     /// error grew beyond its bound, or the request was not finite).
     Unreachable,
-    /// The pusher pressed an object into a static obstacle beyond the execution world's
-    /// `jam_depth`: the contact reflex of a force-limited arm (the floating pusher of the
-    /// execution world stops the same way).
-    ContactJam {
-        /// The object pressed (task index).
-        object: usize,
-        /// The obstacle it was pressed into (task index).
-        obstacle: usize,
-    },
 }
 
 impl std::fmt::Display for MonitorEvent {
@@ -87,10 +78,6 @@ impl std::fmt::Display for MonitorEvent {
                 links.0, links.1
             ),
             MonitorEvent::Unreachable => write!(f, "pusher pose unreachable"),
-            MonitorEvent::ContactJam { object, obstacle } => write!(
-                f,
-                "object {object} pressed into obstacle {obstacle}: the push stopped"
-            ),
         }
     }
 }

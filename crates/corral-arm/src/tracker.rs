@@ -118,9 +118,6 @@ pub struct EventCounts {
     pub self_collision: u32,
     /// [`MonitorEvent::Unreachable`].
     pub unreachable: u32,
-    /// [`MonitorEvent::ContactJam`] (raised by the execution world, not by the tracker).
-    #[serde(default)]
-    pub contact_jam: u32,
 }
 
 impl EventCounts {
@@ -131,18 +128,13 @@ impl EventCounts {
             MonitorEvent::Singularity { .. } => &mut self.singularity,
             MonitorEvent::SelfCollision { .. } => &mut self.self_collision,
             MonitorEvent::Unreachable => &mut self.unreachable,
-            MonitorEvent::ContactJam { .. } => &mut self.contact_jam,
         };
         *c = c.saturating_add(1);
     }
 
     /// All events.
     pub fn total(&self) -> u32 {
-        self.joint_limit
-            + self.singularity
-            + self.self_collision
-            + self.unreachable
-            + self.contact_jam
+        self.joint_limit + self.singularity + self.self_collision + self.unreachable
     }
 }
 

@@ -77,9 +77,9 @@ pub enum FollowEnd {
     },
     /// The pusher was not lowered.
     NotLowered,
-    /// The execution world stopped the pusher heading for `waypoint`: an arm's monitor, or
-    /// the contact reflex when an object was pressed into an obstacle
-    /// ([`corral_sim::ExecutionWorld::arm_stop`]).
+    /// An arm's monitor stopped the pusher heading for `waypoint`
+    /// ([`corral_sim::ExecutionWorld::arm_stop`]): the pusher is lifted, so following
+    /// ends.
     Stopped {
         /// Index into the path.
         waypoint: usize,

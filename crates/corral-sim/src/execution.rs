@@ -75,11 +75,11 @@ pub struct WorldParams {
     /// Steps after a push for the pushed objects to come to rest (at most).
     pub max_settle_steps: u32,
     /// How deep the lowered pusher may press an object into a static obstacle (m) before
-    /// it stops and backs off ([`JAM_RETRACT_STEPS`]), as a force-limited arm's contact
-    /// reflex would; the motion ends with [`MonitorEvent::ContactJam`] in
-    /// [`ExecutionWorld::arm_stop`], cleared by the next transit. The kinematic pusher is
-    /// infinitely strong, so without the limit an object squeezed against a thin wall is
-    /// driven into it and through it. Normal contact stays below 1 mm.
+    /// the motion under way stops and the pusher backs off ([`JAM_RETRACT_STEPS`]), as a
+    /// force-limited arm's contact reflex would (counted in [`WorldTotals::jams`]); the
+    /// next motion starts from there. The kinematic pusher is infinitely strong, so
+    /// without the limit an object squeezed against a thin wall is driven into it and
+    /// through it. Normal contact stays below 1 mm.
     #[serde(default = "default_jam_depth")]
     pub jam_depth: f64,
 }
@@ -322,25 +322,20 @@ impl ExecutionWorld {
         self.settle();
     }
 
-    /// The first object (index) that the lowered pusher presses into a static obstacle by
-    /// more than [`WorldParams::jam_depth`], with that obstacle's index.
-    fn jammed(&self) -> Option<MonitorEvent> {
+    /// Whether the lowered pusher presses an object into a static obstacle by more than
+    /// [`WorldParams::jam_depth`].
+    fn jammed(&self) -> bool {
         if self.lifted || self.task.obstacles.is_empty() {
-            return None;
+            return false;
         }
         let depth = self.params.jam_depth;
         let s = self.true_state();
-        for (i, (o, p)) in self.task.objects.iter().zip(&s.poses).enumerate() {
-            for (k, ob) in self.task.obstacles.iter().enumerate() {
-                if o.shape.overlaps_convex(p, &ob.convex(), depth) {
-                    return Some(MonitorEvent::ContactJam {
-                        object: i,
-                        obstacle: k,
-                    });
-                }
-            }
-        }
-        None
+        self.task.objects.iter().zip(&s.poses).any(|(o, p)| {
+            self.task
+                .obstacles
+                .iter()
+                .any(|ob| o.shape.overlaps_convex(p, &ob.convex(), depth))
+        })
     }
 
     /// The contact reflex after a jam: the lowered pusher backs off along the command it
@@ -519,10 +514,6 @@ impl ExecutionWorld {
         if self.lifted || path.iter().any(|w| !w.is_finite()) {
             return 0.0;
         }
-        // a jam stopped the last push only: a new transit starts afresh
-        if matches!(self.arm_stop, Some(MonitorEvent::ContactJam { .. })) {
-            self.arm_stop = None;
-        }
         let speed = self.params.transit_speed;
         let mut len = 0.0;
         for wp in path {
@@ -655,10 +646,9 @@ impl ExecutionWorld {
             }
             self.pusher_pose = next;
             self.step();
-            if let Some(jam) = self.jammed() {
+            if self.jammed() {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
-                self.arm_stop = Some(jam);
                 self.totals.jams += 1;
                 break;
             }

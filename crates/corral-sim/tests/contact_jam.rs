@@ -1,0 +1,123 @@
+//! The contact reflex of Γ (regression for the inside-box runs of issue 6 that ended
+//! "stuck"): the kinematic pusher used to drive an object squeezed against a bin's 1 cm wall
+//! into and through it (1–2 cm deep), after which no plan could start from the observed
+//! arrangement. Now the pusher stops and backs off once an object is pressed more than
+//! `jam_depth` into an obstacle.
+
+use corral_core::math::Pose2;
+use corral_core::task::{Task, TaskSpec};
+use corral_sim::{ExecutionWorld, WorldParams};
+
+/// A 9.5 × 6.5 cm cuboid 1 cm in front of a 1 cm wall (its inner face at y = −0.165, as the
+/// inside-box bin's), turned 90° so that its long side points at the wall.
+fn wall_task() -> Task {
+    let toml = r#"
+name = "test/wall"
+budget_s = 10.0
+[workspace]
+size = [0.59, 0.43]
+[[classes]]
+name = "cuboid"
+[[obstacles]]
+polygon = [[-0.255, -0.175], [0.255, -0.175], [0.255, -0.165], [-0.255, -0.165]]
+[[objects]]
+id = 0
+class = "cuboid"
+pose = [0.0, -0.1075, 1.5707963]
+mass = 0.2
+friction = 0.5
+[objects.shape]
+type = "box"
+size = [0.095, 0.065]
+[goal.slots]
+poses = [[0.0, 0.1, 0.0]]
+assign = "nearest"
+[pusher]
+type = "fence"
+width = 0.12
+thickness = 0.01
+"#;
+    TaskSpec::from_toml(toml, "test/wall")
+        .unwrap()
+        .validate(Some(0))
+        .unwrap()
+}
+
+/// How deep the object lies inside the wall (m; negative: clear of it).
+fn depth_into_wall(w: &ExecutionWorld) -> f64 {
+    let p = w.true_state().poses[0];
+    let (c, s) = (p.theta.cos().abs(), p.theta.sin().abs());
+    let half_y = 0.0475 * s + 0.0325 * c;
+    -0.165 - (p.y - half_y)
+}
+
+/// Pushes the object toward the wall from behind it (the fence 2 mm above its top face),
+/// `distance` metres, under `params`.
+fn push_into_wall(params: WorldParams, distance: f64) -> ExecutionWorld {
+    let task = wall_task();
+    let mut w = ExecutionWorld::new(&task, &task.initial, params, 3);
+    let behind = Pose2::new(
+        0.0,
+        -0.1075 + 0.0475 + 0.005 + 0.002,
+        -std::f64::consts::FRAC_PI_2,
+    );
+    w.transit_to(behind);
+    w.lower().expect("the fence is lowered behind the object");
+    w.push(-std::f64::consts::FRAC_PI_2, distance);
+    w
+}
+
+#[test]
+fn a_push_into_a_wall_stops_at_the_wall_instead_of_driving_the_object_through_it() {
+    // 6 cm of push for 1.2 cm of gap: without the reflex the object ends 10 mm deep in
+    // the 10 mm wall
+    let w = push_into_wall(WorldParams::default(), 0.06);
+    let depth = depth_into_wall(&w);
+    assert!(
+        depth <= WorldParams::default().jam_depth + 0.001,
+        "the object is {:.1} mm inside the wall",
+        depth * 1e3
+    );
+    assert_eq!(w.totals().jams, 1, "the push ends with the contact reflex");
+    assert_eq!(w.arm_stop(), None);
+    assert!(!w.is_lifted(), "the pusher backs off and stays down");
+    // it reached the wall (the push was not stopped early) and backed off
+    assert!(
+        depth > -0.002,
+        "the object stopped {:.1} mm short",
+        -depth * 1e3
+    );
+    assert!(w.totals().push_travel_m > 0.01 && w.totals().push_travel_m < 0.03);
+}
+
+#[test]
+fn without_the_reflex_the_same_push_drives_the_object_into_the_wall() {
+    // the check above can fail: with the limit out of reach, the kinematic fence wins
+    let params = WorldParams {
+        jam_depth: 1.0,
+        ..WorldParams::default()
+    };
+    let w = push_into_wall(params, 0.06);
+    let depth = depth_into_wall(&w);
+    assert!(
+        depth > 0.008,
+        "the object is only {:.1} mm inside the wall",
+        depth * 1e3
+    );
+    assert_eq!(w.arm_stop(), None);
+    assert_eq!(w.totals().jams, 0);
+}
+
+#[test]
+fn the_next_push_after_a_jam_starts_from_where_the_pusher_backed_off() {
+    let mut w = push_into_wall(WorldParams::default(), 0.06);
+    let backed = w.pusher_pose();
+    // pressing on is stopped again, and the object still does not go in
+    w.push(-std::f64::consts::FRAC_PI_2, 0.02);
+    assert_eq!(w.totals().jams, 2);
+    assert!(depth_into_wall(&w) <= WorldParams::default().jam_depth + 0.001);
+    // a push away from the wall is not stopped
+    w.push(std::f64::consts::FRAC_PI_2, 0.02);
+    assert_eq!(w.totals().jams, 2);
+    assert!(w.pusher_pose().y > backed.y + 0.01);
+}
