@@ -546,6 +546,10 @@ pub struct RunReport {
     pub push_travel_m: f64,
     /// Transit length above the table (m).
     pub transit_m: f64,
+    /// Motions the contact reflex stopped: the pusher pressed an object into a static
+    /// obstacle by more than `world.jam_depth` and backed off.
+    #[serde(default)]
+    pub jams: u64,
     /// Objects at their goal at the end (true arrangement).
     pub objects_at_goal: usize,
     /// Objects in the task.
@@ -607,7 +611,7 @@ pub fn run_summary_json(
         "motions": r.motions, "pushes": r.pushes, "robot_pushes": r.robot_pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
         "planning_time_s": r.planning_time_s, "planning_time_per_motion_s": r.planning_time_per_motion_s,
         "planning_time_per_action_s": r.planning_time_per_action_s,
-        "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m,
+        "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m, "jams": r.jams,
         "objects_at_goal": r.objects_at_goal, "objects": r.objects, "model_gap_m": r.model_gap_m, "cycles": r.cycles,
         "final_heuristic": r.final_heuristic,
         "robot": r.arm.as_ref().map_or("floating", |a| a.robot.as_str()),
@@ -1426,6 +1430,7 @@ pub fn run_closed_loop_recorded(
         travel_m: totals.push_travel_m + totals.transit_travel_m,
         push_travel_m: totals.push_travel_m,
         transit_m: totals.transit_travel_m,
+        jams: totals.jams,
         objects_at_goal: report_true.objects_at_goal(),
         objects: task.len(),
         model_gap_m: gap,
