@@ -197,6 +197,34 @@ fn a_guard_stops_the_policy_before_a_forbidden_pose() {
     assert_eq!(out.end, FollowEnd::Reached);
 }
 
+#[test]
+fn an_arm_stop_ends_the_follow_at_once() {
+    // a Panda 0.8 m behind the cuboid: the dock is in reach, 10 cm further is not, so a
+    // monitor stops the push on the way and following ends there (the pusher is lifted)
+    let policy = bundled().unwrap();
+    let p = Pose2::new(0.0, 0.0, 0.0);
+    let task = common::cuboid_task(&[p]);
+    let mut w = corral_sim::ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 0);
+    let arm = corral_arm::ArmTracker::new(corral_arm::ArmParams {
+        base: corral_arm::BasePose {
+            x: -0.8,
+            y: 0.0,
+            z: 0.0,
+            yaw: 0.0,
+        },
+        ..corral_arm::ArmParams::default()
+    });
+    w.set_actuator(Box::new(corral_sim::ArmActuator::new(arm, true)));
+    let dock = policy.dock_pose(&p, 0.0);
+    w.transit_to(dock);
+    w.lower().expect("the dock is in reach");
+    let far = vec![Pose2::new(0.2, 0.0, 0.0)];
+    let out = corral_mdp::follow_path(&mut w, &policy, &[0], &far, &Default::default());
+    assert!(w.arm_stop().is_some(), "{:?}", out.end);
+    assert_eq!(out.end, FollowEnd::Stopped { waypoint: 0 });
+    assert!(w.is_lifted());
+}
+
 /// Chains of two lined up along `heading`, their objects turned by `rot` from it, pushed in
 /// the noise-free model along `bending` paths; how many end `Reached`.
 fn chains_reached(rot: f64, len: f64, curvature: f64, seeds: u64) -> u64 {

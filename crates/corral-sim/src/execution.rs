@@ -16,6 +16,7 @@ use crate::world::{
 };
 use crate::TABLE_GRAVITY;
 use corral_arm::{ArmStats, MonitorEvent};
+use corral_core::geometry::Convex;
 use corral_core::math::{wrap_angle, Pose2, Vec2};
 use corral_core::rng::{stream, Rng, Stream};
 use corral_core::scene::{Pusher, State};
@@ -207,6 +208,8 @@ pub struct ExecutionWorld {
     pub frames: Vec<WorldFrame>,
     actuator: Box<dyn PusherActuator>,
     arm_stop: Option<MonitorEvent>,
+    /// The task's static obstacles, for the contact reflex's check after every step.
+    obstacle_parts: Vec<Convex>,
 }
 
 impl ExecutionWorld {
@@ -265,6 +268,7 @@ impl ExecutionWorld {
             totals: WorldTotals::default(),
             initial: start.clone(),
             task: task.clone(),
+            obstacle_parts: task.obstacles.iter().map(|ob| ob.convex()).collect(),
             record_every: 0,
             frames: Vec::new(),
             actuator: Box::new(()),
@@ -325,16 +329,15 @@ impl ExecutionWorld {
     /// Whether the lowered pusher presses an object into a static obstacle by more than
     /// [`WorldParams::jam_depth`].
     fn jammed(&self) -> bool {
-        if self.lifted || self.task.obstacles.is_empty() {
+        if self.lifted || self.obstacle_parts.is_empty() {
             return false;
         }
         let depth = self.params.jam_depth;
         let s = self.true_state();
         self.task.objects.iter().zip(&s.poses).any(|(o, p)| {
-            self.task
-                .obstacles
+            self.obstacle_parts
                 .iter()
-                .any(|ob| o.shape.overlaps_convex(p, &ob.convex(), depth))
+                .any(|ob| o.shape.overlaps_convex(p, ob, depth))
         })
     }
 
@@ -345,22 +348,31 @@ impl ExecutionWorld {
         let mut k = 0;
         while k < steps {
             cmd = Pose2::from_parts(cmd.position() - v * dt, wrap_angle(cmd.theta - omega * dt));
-            let next = match self.actuator.step(&cmd, dt) {
-                Ok(p) => p,
-                Err(e) => {
-                    self.stop_on(e);
-                    break;
-                }
-            };
-            if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
-                b.set_next_kinematic_position(to_pose(&next));
+            if !self.step_pusher(&cmd, dt) {
+                break;
             }
-            self.pusher_pose = next;
-            self.step();
             k += 1;
         }
         self.settle();
         (v.norm() * dt * k as f64, dt * k as f64)
+    }
+
+    /// One physics step with the lowered pusher commanded to `cmd`; `false`, with the
+    /// motion stopped ([`Self::stop_on`]), when the actuator refuses it.
+    fn step_pusher(&mut self, cmd: &Pose2, dt: f64) -> bool {
+        let next = match self.actuator.step(cmd, dt) {
+            Ok(p) => p,
+            Err(e) => {
+                self.stop_on(e);
+                return false;
+            }
+        };
+        if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
+            b.set_next_kinematic_position(to_pose(&next));
+        }
+        self.pusher_pose = next;
+        self.step();
+        true
     }
 
     /// The parameters.
@@ -633,19 +645,10 @@ impl ExecutionWorld {
         let mut cmd = self.pusher_pose;
         for k in 0..n {
             cmd = Pose2::from_parts(cmd.position() + v * dt, wrap_angle(cmd.theta + omega * dt));
-            let next = match self.actuator.step(&cmd, dt) {
-                Ok(p) => p,
-                Err(e) => {
-                    done = k;
-                    self.stop_on(e);
-                    break;
-                }
-            };
-            if let Some(b) = self.world.bodies.get_mut(self.pusher_body) {
-                b.set_next_kinematic_position(to_pose(&next));
+            if !self.step_pusher(&cmd, dt) {
+                done = k;
+                break;
             }
-            self.pusher_pose = next;
-            self.step();
             if self.jammed() {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
@@ -655,16 +658,11 @@ impl ExecutionWorld {
         }
         let duration = duration * done as f64 / n as f64;
         let len = v.norm() * duration;
-        self.totals.time_s += back.1;
         match travel {
-            Travel::Push => self.totals.push_travel_m += back.0,
-            Travel::Transit => self.totals.transit_travel_m += back.0,
+            Travel::Push => self.totals.push_travel_m += len + back.0,
+            Travel::Transit => self.totals.transit_travel_m += len + back.0,
         }
-        match travel {
-            Travel::Push => self.totals.push_travel_m += len,
-            Travel::Transit => self.totals.transit_travel_m += len,
-        }
-        self.totals.time_s += duration;
+        self.totals.time_s += duration + back.1;
         Some(len)
     }
 

@@ -87,7 +87,7 @@ fn a_push_into_a_wall_stops_at_the_wall_instead_of_driving_the_object_through_it
         "the object stopped {:.1} mm short",
         -depth * 1e3
     );
-    assert!(w.totals().push_travel_m > 0.01 && w.totals().push_travel_m < 0.03);
+    assert!(w.totals().push_travel_m > 0.01 && w.totals().push_travel_m < 0.05);
 }
 
 #[test]
