@@ -86,6 +86,32 @@ impl Convex {
         }
     }
 
+    /// How deep the two parts overlap (m; 0 or less when they are apart): the depth that
+    /// [`Self::overlaps`] compares with its tolerance.
+    pub fn penetration(&self, other: &Convex) -> f64 {
+        match (self, other) {
+            (
+                Convex::Circle {
+                    center: a,
+                    radius: ra,
+                },
+                Convex::Circle {
+                    center: b,
+                    radius: rb,
+                },
+            ) => ra + rb - a.dist(*b),
+            (Convex::Polygon(v), Convex::Circle { center, radius })
+            | (Convex::Circle { center, radius }, Convex::Polygon(v)) => {
+                if polygon_contains(v, *center) {
+                    radius + polygon_boundary_distance(v, *center)
+                } else {
+                    radius - polygon_boundary_distance(v, *center)
+                }
+            }
+            (Convex::Polygon(a), Convex::Polygon(b)) => sat_penetration(a, b),
+        }
+    }
+
     /// Whether the two parts overlap by more than `tolerance` (touching is not overlap).
     pub fn overlaps(&self, other: &Convex, tolerance: f64) -> bool {
         match (self, other) {

@@ -127,6 +127,12 @@ pub const PUSH_ANGULAR_SPEED: f64 = 1.0;
 /// 5 cm/s and Γ's 60 Hz, 5 mm, enough for the pressed object to leave the obstacle.
 pub const JAM_RETRACT_STEPS: u64 = 6;
 
+/// How much deeper than when a motion began an object already deeper than
+/// [`WorldParams::jam_depth`] in an obstacle may be pressed before the reflex stops the
+/// motion (m): an object Γ or an observation left in a wall does not stop every motion
+/// elsewhere.
+pub const JAM_DEEPER: f64 = 0.001;
+
 /// Why the pusher could not be lowered.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum LowerError {
@@ -326,19 +332,38 @@ impl ExecutionWorld {
         self.settle();
     }
 
+    /// How deep each object lies in a static obstacle (m; 0 when clear of every one).
+    fn obstacle_depths(&self) -> Vec<f64> {
+        if self.obstacle_parts.is_empty() {
+            return Vec::new();
+        }
+        let s = self.true_state();
+        self.task
+            .objects
+            .iter()
+            .zip(&s.poses)
+            .map(|(o, p)| {
+                o.shape
+                    .world_parts(p)
+                    .iter()
+                    .flat_map(|part| self.obstacle_parts.iter().map(|ob| part.penetration(ob)))
+                    .fold(0.0, f64::max)
+            })
+            .collect()
+    }
+
     /// Whether the lowered pusher presses an object into a static obstacle by more than
-    /// [`WorldParams::jam_depth`].
-    fn jammed(&self) -> bool {
+    /// [`WorldParams::jam_depth`], or, for an object already that deep when the motion
+    /// began (`before`, from [`Self::obstacle_depths`]), by [`JAM_DEEPER`] more than then.
+    fn jammed(&self, before: &[f64]) -> bool {
         if self.lifted || self.obstacle_parts.is_empty() {
             return false;
         }
-        let depth = self.params.jam_depth;
-        let s = self.true_state();
-        self.task.objects.iter().zip(&s.poses).any(|(o, p)| {
-            self.obstacle_parts
-                .iter()
-                .any(|ob| o.shape.overlaps_convex(p, ob, depth))
-        })
+        let limit = self.params.jam_depth;
+        self.obstacle_depths()
+            .iter()
+            .zip(before)
+            .any(|(d, b)| *d > limit.max(b + JAM_DEEPER))
     }
 
     /// The contact reflex after a jam: the lowered pusher backs off along the command it
@@ -640,6 +665,7 @@ impl ExecutionWorld {
         let mut done = n;
         // (length, time) of a retreat from a jam
         let mut back = (0.0, 0.0);
+        let depths = self.obstacle_depths();
         // the command integrates on its own: an arm's small tracking errors must not add up
         // into the next step's command (for the floating pusher command and pose agree)
         let mut cmd = self.pusher_pose;
@@ -649,7 +675,7 @@ impl ExecutionWorld {
                 done = k;
                 break;
             }
-            if self.jammed() {
+            if self.jammed(&depths) {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
                 self.totals.jams += 1;

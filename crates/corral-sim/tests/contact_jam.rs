@@ -121,3 +121,33 @@ fn the_next_push_after_a_jam_starts_from_where_the_pusher_backed_off() {
     assert_eq!(w.totals().jams, 2);
     assert!(w.pusher_pose().y > backed.y + 0.01);
 }
+
+#[test]
+fn an_object_already_in_a_wall_does_not_stop_every_motion() {
+    // regression (`corral-plan` test `a_replan_from_a_fence_sunk_into_an_object_pressed_
+    // against_a_wall_is_feasible`): a start with an object 4 mm in the wall, deeper than
+    // `jam_depth`, made the reflex stop every motion, wherever the pusher was
+    let task = wall_task();
+    let mut start = task.initial.clone();
+    start.poses[0] = Pose2::new(0.0, -0.165 + 0.0475 - 0.004, std::f64::consts::FRAC_PI_2);
+    let mut w = ExecutionWorld::new(&task, &start, WorldParams::default(), 3);
+    assert!(depth_into_wall(&w) > WorldParams::default().jam_depth);
+    // a push in the open, 15 cm from the object
+    w.transit_to(Pose2::new(0.0, 0.1, 0.0));
+    w.lower().unwrap();
+    w.push(0.0, 0.05);
+    assert_eq!(w.totals().jams, 0);
+    assert!(w.totals().push_travel_m > 0.049);
+    // pressing the object further in is still stopped
+    let behind = Pose2::new(
+        0.0,
+        start.poses[0].y + 0.0475 + 0.005 + 0.002,
+        -std::f64::consts::FRAC_PI_2,
+    );
+    w.transit_to(behind);
+    w.lower().unwrap();
+    let before = depth_into_wall(&w);
+    w.push(-std::f64::consts::FRAC_PI_2, 0.03);
+    assert_eq!(w.totals().jams, 1);
+    assert!(depth_into_wall(&w) <= before.max(0.003) + 0.002);
+}
