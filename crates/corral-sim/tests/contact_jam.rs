@@ -111,14 +111,17 @@ fn without_the_reflex_the_same_push_drives_the_object_into_the_wall() {
 #[test]
 fn the_next_push_after_a_jam_starts_from_where_the_pusher_backed_off() {
     let mut w = push_into_wall(WorldParams::default(), 0.06);
+    // pressing on is stopped again, and again: the object does not go in step by step
+    for k in 0..5 {
+        w.push(-std::f64::consts::FRAC_PI_2, 0.02);
+        assert_eq!(w.totals().jams, 2 + k);
+        assert!(depth_into_wall(&w) <= WorldParams::default().jam_depth + 0.001);
+    }
+    w.push(std::f64::consts::FRAC_PI_2, 0.03);
     let backed = w.pusher_pose();
-    // pressing on is stopped again, and the object still does not go in
-    w.push(-std::f64::consts::FRAC_PI_2, 0.02);
-    assert_eq!(w.totals().jams, 2);
-    assert!(depth_into_wall(&w) <= WorldParams::default().jam_depth + 0.001);
     // a push away from the wall is not stopped
     w.push(std::f64::consts::FRAC_PI_2, 0.02);
-    assert_eq!(w.totals().jams, 2);
+    assert_eq!(w.totals().jams, 6);
     assert!(w.pusher_pose().y > backed.y + 0.01);
 }
 
