@@ -290,6 +290,44 @@ pub fn sat_penetration(a: &[Vec2], b: &[Vec2]) -> f64 {
     min_pen
 }
 
+/// The translation that moves convex polygon `a` out of `b` by the least distance (the
+/// minimum translation vector over the separating axes), or `None` when they are separated
+/// or touching.
+///
+/// ```
+/// # use corral_core::geometry::sat_separation;
+/// # use corral_core::math::Vec2;
+/// let square = |x: f64| vec![
+///     Vec2::new(x, 0.0), Vec2::new(x + 1.0, 0.0), Vec2::new(x + 1.0, 1.0), Vec2::new(x, 1.0),
+/// ];
+/// let out = sat_separation(&square(0.75), &square(0.0)).unwrap();
+/// assert!((out.x - 0.25).abs() < 1e-12 && out.y.abs() < 1e-12);
+/// assert!(sat_separation(&square(2.0), &square(0.0)).is_none());
+/// ```
+pub fn sat_separation(a: &[Vec2], b: &[Vec2]) -> Option<Vec2> {
+    let mut best: Option<Vec2> = None;
+    for poly in [a, b] {
+        for k in 0..poly.len() {
+            let n = (poly[(k + 1) % poly.len()] - poly[k]).perp().normalized();
+            if n == Vec2::ZERO {
+                continue;
+            }
+            let (amin, amax) = project(a, n);
+            let (bmin, bmax) = project(b, n);
+            // `a` moved along +n by `up`, or along −n by `down`, clears `b` on this axis
+            let (up, down) = (bmax - amin, amax - bmin);
+            if up <= 0.0 || down <= 0.0 {
+                return None;
+            }
+            let t = if up <= down { n * up } else { n * -down };
+            if best.is_none_or(|m| t.norm() < m.norm()) {
+                best = Some(t);
+            }
+        }
+    }
+    best
+}
+
 fn project(v: &[Vec2], n: Vec2) -> (f64, f64) {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;

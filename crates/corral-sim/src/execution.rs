@@ -16,7 +16,7 @@ use crate::world::{
 };
 use crate::TABLE_GRAVITY;
 use corral_arm::{ArmStats, MonitorEvent};
-use corral_core::geometry::Convex;
+use corral_core::geometry::{sat_separation, Convex};
 use corral_core::math::{wrap_angle, Pose2, Vec2};
 use corral_core::rng::{stream, Rng, Stream};
 use corral_core::scene::{Pusher, State};
@@ -132,6 +132,10 @@ pub const JAM_RETRACT_STEPS: u64 = 6;
 /// motion (m): an object Γ or an observation left in a wall does not stop every motion
 /// elsewhere.
 pub const JAM_DEEPER: f64 = 0.001;
+
+/// How deep an object may stay in an obstacle after a jam's retreat (m): a resting contact's
+/// depth. A deeper one is set back to it ([`WorldParams::jam_depth`]).
+pub const JAM_REST_DEPTH: f64 = 0.0005;
 
 /// Why the pusher could not be lowered.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -364,6 +368,36 @@ impl ExecutionWorld {
             .iter()
             .zip(before)
             .any(|(d, b)| *d > limit.max(b + JAM_DEEPER))
+    }
+
+    /// After a jam's retreat: each object left more than [`JAM_REST_DEPTH`] deep in a static
+    /// obstacle is set back out of it by the least translation (to that depth), polygon
+    /// parts against polygon obstacles. The obstacle is rigid; the physics leaves the
+    /// penetration because the squeezed object comes to rest (and sleeps) inside it, and the
+    /// next motion's jam check would start from there, pressing it deeper motion by motion.
+    fn release_from_obstacles(&mut self) {
+        let s = self.true_state();
+        for (i, p) in s.poses.iter().enumerate() {
+            let mut pose = *p;
+            for ob in &self.obstacle_parts {
+                let Convex::Polygon(obv) = ob else { continue };
+                for part in self.task.objects[i].shape.world_parts(&pose) {
+                    let Convex::Polygon(v) = &part else { continue };
+                    if let Some(t) = sat_separation(v, obv) {
+                        let depth = t.norm();
+                        if depth > JAM_REST_DEPTH {
+                            let out = t * ((depth - JAM_REST_DEPTH) / depth);
+                            pose = Pose2::from_parts(pose.position() + out, pose.theta);
+                        }
+                    }
+                }
+            }
+            if pose != *p {
+                if let Some(b) = self.handles.get(i).and_then(|h| self.world.bodies.get_mut(*h)) {
+                    b.set_position(to_pose(&pose), true);
+                }
+            }
+        }
     }
 
     /// The contact reflex after a jam: the lowered pusher backs off along the command it
@@ -678,6 +712,7 @@ impl ExecutionWorld {
             if self.jammed(&depths) {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
+                self.release_from_obstacles();
                 self.totals.jams += 1;
                 break;
             }

@@ -154,3 +154,34 @@ fn an_object_already_in_a_wall_does_not_stop_every_motion() {
     assert_eq!(w.totals().jams, 1);
     assert!(depth_into_wall(&w) <= before.max(0.003) + 0.002);
 }
+
+#[test]
+fn presses_after_a_jam_do_not_take_an_object_deeper_into_the_wall_motion_by_motion() {
+    // regression (`corral run --task nrs/inside-box-4 --planner nrs --seed 8334114369066232`
+    // ended "stuck" with an object 16.6 mm deep in the bin's 10 mm wall after 18 jams): an
+    // object deeper than `jam_depth` when a motion begins may go `JAM_DEEPER` further, and a
+    // jam used to leave it where it stopped, so each of the policy's many short motions took
+    // it 1 mm further in. After the retreat it is now set back out of the wall.
+    let task = wall_task();
+    let mut start = task.initial.clone();
+    start.poses[0] = Pose2::new(0.0, -0.165 + 0.0475 - 0.004, std::f64::consts::FRAC_PI_2);
+    let mut w = ExecutionWorld::new(&task, &start, WorldParams::default(), 3);
+    let behind = Pose2::new(
+        0.0,
+        start.poses[0].y + 0.0475 + 0.005 + 0.002,
+        -std::f64::consts::FRAC_PI_2,
+    );
+    w.transit_to(behind);
+    w.lower().unwrap();
+    for _ in 0..12 {
+        w.push(-std::f64::consts::FRAC_PI_2, 0.01);
+    }
+    assert!(w.totals().jams >= 2, "{} jams", w.totals().jams);
+    let depth = depth_into_wall(&w);
+    assert!(
+        depth <= WorldParams::default().jam_depth + corral_sim::JAM_DEEPER,
+        "the object is {:.1} mm inside the wall after {} jams",
+        depth * 1e3,
+        w.totals().jams
+    );
+}
