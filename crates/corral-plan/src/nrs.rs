@@ -110,6 +110,20 @@
 //!   a tie. Then it searches again; at most `max_opening_pushes` times per planning call.
 //!   Without a plan after them, the pushes are returned as an approximate plan, and the
 //!   closed loop replans from where they leave the objects.
+//! * **Turning pushes** (corral's, `turning_pushes`): in Γ a bin's last object can come to
+//!   rest beside its slot but turned 60–90° from it, standing on end between placed
+//!   neighbours. No object path gets it in: the RRT* turns an object evenly along its way,
+//!   and there is no room to turn it on the way. When no preparatory push opens anything,
+//!   one loose object turned [`TURN_MIN_ERROR`] or more from its goal heading is pivoted:
+//!   the fence is put against it in 16 directions, slid toward either end so that it covers
+//!   a quarter, half or three quarters of the object from one end, and pushed 2, 4 or 6 cm
+//!   straight ahead, each push simulated in the model. The push that turns the object most
+//!   toward its goal heading is taken (at least [`TURN_MIN_GAIN`]). Placed objects must
+//!   stay at their goals. Failing that, they may be nudged by up to 3 cm and within their
+//!   rotation tolerance, provided the fence can still dock to push each one back. Then the
+//!   search runs again; such pushes count toward `max_opening_pushes`. They are robot
+//!   pushes (the pusher's path as planned): a pivot has no object path for the policy to
+//!   follow.
 //! * **mono-nrs** tries singletons only (the powerset of line 4 replaced by the singletons).
 //! * **krrt** replaces PUSH's policy with a kinodynamic RRT over random end-effector
 //!   controls simulated through physics (King et al., \[25\] in paper 000), from the same
@@ -1521,6 +1535,198 @@ impl Pusher<'_> {
     }
 }
 
+impl Pusher<'_> {
+    /// Object `k`'s heading error at `s`: how far (rad, up to its symmetry) it is turned
+    /// from its goal.
+    fn heading_error(&self, k: usize, s: &State) -> f64 {
+        let g = &self.goals[k];
+        symmetric_angle_diff(s.poses[k].theta, g.pose.theta, g.symmetry).abs()
+    }
+
+    /// A turning push (corral's, see the module docs): of the objects in `rem` turned at
+    /// least [`TURN_MIN_ERROR`] from their goals, one is pushed straight by the fence
+    /// against one end of a face, so that it pivots. The fence is put against each of the
+    /// four faces (along the object's body axes), slid toward either end of it so that it
+    /// covers [`TURN_COVER`] shares of it, and pushed [`TURN_STEPS`] straight ahead, each
+    /// simulated in the model. Of the pushes after which the object is at least
+    /// [`TURN_MIN_GAIN`] nearer its goal heading, `placed` undisturbed, and that the fence
+    /// reaches by a clear transit, the one of the largest gain is returned (the shortest on
+    /// a tie). A robot push (the pusher's path executed as planned), not a policy push: the
+    /// policy drives an object along a path, and a pivot has none.
+    fn turning_push(
+        &mut self,
+        cfg: &Config,
+        rem: &[usize],
+        placed: &[usize],
+    ) -> Option<(Segment, Config)> {
+        let all: Vec<usize> = (0..self.task.len()).collect();
+        let blockers = Blockers {
+            task: self.task,
+            state: &cfg.state,
+            objects: &all,
+        };
+        let half_fence = match self.task.pusher {
+            corral_core::scene::Pusher::Fence { width, .. } => 0.5 * width,
+            _ => return None,
+        };
+        // (tier, gain, push travel, object, fence start, end of the push, state after it)
+        #[allow(clippy::type_complexity)]
+        let mut best: Option<(u8, f64, f64, usize, Pose2, Pose2, State)> = None;
+        let mut tried = 0usize;
+        for &k in rem {
+            let e0 = self.heading_error(k, &cfg.state);
+            if e0 < TURN_MIN_ERROR {
+                continue;
+            }
+            let p = cfg.state.poses[k];
+            for h in 0..TURN_HEADINGS {
+                let heading = p.theta + std::f64::consts::TAU * h as f64 / TURN_HEADINGS as f64;
+                let dir = Vec2::from_angle(heading);
+                // the object's half-extent along the fence
+                let half_face = extent_behind(self.task, k, &p, dir.perp());
+                for cover in TURN_COVER {
+                    for side in [1.0, -1.0] {
+                        let lateral = side * (half_fence + half_face * (1.0 - 2.0 * cover));
+                        let start = self.policy.slid_dock_pose(&p, heading, lateral);
+                        if !blockers.pusher_free(&start, 0.0) {
+                            continue;
+                        }
+                        for d in TURN_STEPS {
+                            if self.budget.exhausted(&self.counters) {
+                                return None;
+                            }
+                            let end = Pose2::from_parts(start.position() + dir * d, heading);
+                            let Some(mut w) = self.docked_world(cfg, &start) else {
+                                continue;
+                            };
+                            w.push_path(&[end]);
+                            tried += 1;
+                            self.counters.rollouts += 1;
+                            self.counters.sim_steps += w.totals().steps;
+                            let s = w.true_state();
+                            let gain = e0 - self.heading_error(k, &s);
+                            // 0: the placed objects kept at their goals; 1: nudged by up
+                            // to RELEASE_NUDGE and turned by at most their goal tolerance
+                            // (the plan after it places them again); else rejected
+                            let tier = placed
+                                .iter()
+                                .map(|&j| {
+                                    let moved = s.poses[j]
+                                        .position()
+                                        .dist(cfg.state.poses[j].position());
+                                    let turned = symmetric_angle_diff(
+                                        s.poses[j].theta,
+                                        cfg.state.poses[j].theta,
+                                        self.goals[j].symmetry,
+                                    )
+                                    .abs();
+                                    if moved <= 0.005 && self.at_goal(j, &s) {
+                                        0
+                                    } else if moved <= RELEASE_NUDGE
+                                        && turned <= self.goals[j].rotation_tolerance
+                                    {
+                                        1
+                                    } else {
+                                        2
+                                    }
+                                })
+                                .max()
+                                .unwrap_or(0);
+                            let travel = w.totals().push_travel_m;
+                            let better = best.as_ref().is_none_or(|b| {
+                                tier < b.0
+                                    || tier == b.0
+                                        && (gain > b.1 + 1e-9 || gain > b.1 - 1e-9 && travel < b.2)
+                            });
+                            if gain < TURN_MIN_GAIN || tier > 1 || !better || !self.task.valid(&s)
+                            {
+                                continue;
+                            }
+                            // a nudged placement must be one the fence can push back: not
+                            // shoved into a corner it cannot get behind
+                            let next = Config {
+                                ee: w.pusher_pose(),
+                                state: s,
+                            };
+                            let nudged: Vec<usize> = placed
+                                .iter()
+                                .copied()
+                                .filter(|&j| !self.at_goal(j, &next.state))
+                                .collect();
+                            if nudged.iter().all(|&j| self.dockable(&next, j)) {
+                                best = Some((tier, gain, travel, k, start, next.ee, next.state));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let Some((tier, gain, travel, k, start, end, s)) = best else {
+            trace(format_args!(
+                "turning push: none of {tried} pushes tried turns an object {:.0} deg or more toward its goal heading",
+                TURN_MIN_GAIN.to_degrees()
+            ));
+            return None;
+        };
+        let transit = if self.planar() {
+            transit_path(&blockers, &cfg.ee, &start, &TransitParams::default())?
+        } else {
+            vec![cfg.ee, start]
+        };
+        let (transit_m, steps) = self.transit_clear(cfg, &transit, &start)?;
+        self.counters.sim_steps += steps;
+        self.counters.nodes += 1;
+        trace(format_args!(
+            "turning push of {k} ({:.2} m): {:.0} deg nearer its goal heading, of {tried} pushes tried{}",
+            transit_m + travel,
+            gain.to_degrees(),
+            if tier > 0 { ", nudging a placed object" } else { "" }
+        ));
+        let steps = vec![
+            PlannedStep {
+                step: PlanStep::Transit(Transit {
+                    path: transit,
+                    lifted: !self.planar(),
+                }),
+                predicted: None,
+            },
+            PlannedStep {
+                step: PlanStep::Push(RobotPush {
+                    object: Some(self.task.objects[k].id),
+                    start,
+                    path: vec![end],
+                }),
+                predicted: Some(s.clone()),
+            },
+        ];
+        let seg = Segment {
+            steps,
+            cost: transit_m + travel,
+            nested: 0,
+            placements: Vec::new(),
+        };
+        Some((seg, Config { ee: end, state: s }))
+    }
+}
+
+/// Heading error from which an object is a candidate for a turning push
+/// ([`Pusher::turning_push`]) (rad): 20°, twice the goal tolerance.
+const TURN_MIN_ERROR: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
+/// Least turn toward its goal heading that a turning push must give (rad): 10°.
+const TURN_MIN_GAIN: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// Directions of a turning push, every 22.5° from the object's body x axis: square to its
+/// faces and onto its corners.
+const TURN_HEADINGS: usize = 16;
+
+/// Shares of a face that the fence of a turning push covers, from one end: three quarters,
+/// half and a quarter of it (the smaller, the larger the lever).
+const TURN_COVER: [f64; 3] = [0.75, 0.5, 0.25];
+
+/// Lengths of a turning push (m).
+const TURN_STEPS: [f64; 3] = [0.02, 0.04, 0.06];
+
 /// Directions of the preparatory pushes tried when the fence is boxed in (see
 /// [`Pusher::opening_push`]): every 22.5°.
 const OPENING_HEADINGS: usize = 16;
@@ -2077,7 +2283,17 @@ impl Search<'_> {
             let (placed, rem): (Vec<usize>, Vec<usize>) = all
                 .iter()
                 .partition(|&&k| self.pusher.at_goal(k, &cur.state));
-            let Some((seg, next, _)) = self.pusher.opening_push(&cur, &rem, &placed) else {
+            let opening = self
+                .pusher
+                .opening_push(&cur, &rem, &placed)
+                .map(|(seg, next, _)| (seg, next));
+            let Some((seg, next)) = opening.or_else(|| {
+                self.pusher
+                    .params
+                    .turning_pushes
+                    .then(|| self.pusher.turning_push(&cur, &rem, &placed))
+                    .flatten()
+            }) else {
                 break;
             };
             opened = opened.then(seg);
