@@ -1569,9 +1569,7 @@ impl Pusher<'_> {
             corral_core::scene::Pusher::Fence { width, .. } => 0.5 * width,
             _ => return None,
         };
-        // (tier, gain, push travel, object, fence start, end of the push, state after it)
-        #[allow(clippy::type_complexity)]
-        let mut best: Option<(u8, f64, f64, usize, Pose2, Pose2, State)> = None;
+        let mut found: Vec<TurnTry> = Vec::new();
         let mut tried = 0usize;
         for &k in rem {
             let e0 = self.heading_error(k, &cfg.state);
@@ -1595,92 +1593,110 @@ impl Pusher<'_> {
                             if self.budget.exhausted(&self.counters) {
                                 return None;
                             }
-                            let end = Pose2::from_parts(start.position() + dir * d, heading);
                             let Some(mut w) = self.docked_world(cfg, &start) else {
                                 continue;
                             };
-                            w.push_path(&[end]);
+                            w.push_path(&[Pose2::from_parts(start.position() + dir * d, heading)]);
                             tried += 1;
                             self.counters.rollouts += 1;
                             self.counters.sim_steps += w.totals().steps;
                             let s = w.true_state();
                             let gain = e0 - self.heading_error(k, &s);
-                            // 0: the placed objects kept at their goals; 1: nudged by up
-                            // to RELEASE_NUDGE and turned by at most their goal tolerance
-                            // (the plan after it places them again); else rejected
-                            let tier = placed
-                                .iter()
-                                .map(|&j| {
-                                    let moved = s.poses[j]
-                                        .position()
-                                        .dist(cfg.state.poses[j].position());
-                                    let turned = symmetric_angle_diff(
-                                        s.poses[j].theta,
-                                        cfg.state.poses[j].theta,
-                                        self.goals[j].symmetry,
-                                    )
-                                    .abs();
-                                    if moved <= 0.005 && self.at_goal(j, &s) {
-                                        0
-                                    } else if moved <= RELEASE_NUDGE
-                                        && turned <= self.goals[j].rotation_tolerance
-                                    {
-                                        1
-                                    } else {
-                                        2
-                                    }
-                                })
-                                .max()
-                                .unwrap_or(0);
-                            let travel = w.totals().push_travel_m;
-                            let better = best.as_ref().is_none_or(|b| {
-                                tier < b.0
-                                    || tier == b.0
-                                        && (gain > b.1 + 1e-9 || gain > b.1 - 1e-9 && travel < b.2)
-                            });
-                            if gain < TURN_MIN_GAIN || tier > 1 || !better || !self.task.valid(&s)
-                            {
+                            if gain < TURN_MIN_GAIN || !self.task.valid(&s) {
                                 continue;
                             }
-                            // a nudged placement must be one the fence can push back: not
-                            // shoved into a corner it cannot get behind
-                            let next = Config {
-                                ee: w.pusher_pose(),
-                                state: s,
-                            };
-                            let nudged: Vec<usize> = placed
-                                .iter()
-                                .copied()
-                                .filter(|&j| !self.at_goal(j, &next.state))
-                                .collect();
-                            if nudged.iter().all(|&j| self.dockable(&next, j)) {
-                                best = Some((tier, gain, travel, k, start, next.ee, next.state));
+                            // every placed object kept at its goal, or nudged by at most
+                            // RELEASE_NUDGE and turned within its goal tolerance (the plan
+                            // after the push places it again)
+                            let mut nudges = false;
+                            let kept = placed.iter().all(|&j| {
+                                let moved =
+                                    s.poses[j].position().dist(cfg.state.poses[j].position());
+                                if moved <= 0.005 && self.at_goal(j, &s) {
+                                    return true;
+                                }
+                                nudges = true;
+                                let turned = symmetric_angle_diff(
+                                    s.poses[j].theta,
+                                    cfg.state.poses[j].theta,
+                                    self.goals[j].symmetry,
+                                );
+                                moved <= RELEASE_NUDGE
+                                    && turned.abs() <= self.goals[j].rotation_tolerance
+                            });
+                            if kept {
+                                found.push(TurnTry {
+                                    nudges,
+                                    gain,
+                                    travel: w.totals().push_travel_m,
+                                    object: k,
+                                    start,
+                                    end: Config {
+                                        ee: w.pusher_pose(),
+                                        state: s,
+                                    },
+                                });
                             }
                         }
                     }
                 }
             }
         }
-        let Some((tier, gain, travel, k, start, end, s)) = best else {
+        // the placements kept first, then the largest turn, then the shortest push
+        found.sort_by(|a, b| {
+            a.nudges
+                .cmp(&b.nudges)
+                .then(b.gain.total_cmp(&a.gain))
+                .then(a.travel.total_cmp(&b.travel))
+        });
+        let candidates = found.len();
+        let chosen = found.into_iter().take(TURN_CHECKS).find_map(|t| {
+            // a nudged placement must be one that can be pushed back: a path to its goal
+            // clear of the other placements, and a docking pose for the fence (not shoved
+            // into a corner it cannot get behind)
+            let nudged: Vec<usize> = placed
+                .iter()
+                .copied()
+                .filter(|&j| !self.at_goal(j, &t.end.state))
+                .collect();
+            let rrt = self.rrt();
+            let pushed_back = nudged.iter().all(|&j| {
+                let others: Vec<usize> = placed.iter().copied().filter(|&i| i != j).collect();
+                let around = Blockers {
+                    task: self.task,
+                    state: &t.end.state,
+                    objects: &others,
+                };
+                let goal = self.goals[j].pose;
+                object_path(&around, j, &goal, &rrt, &mut self.rng, self.budget).is_some()
+                    && self.dockable(&t.end, j)
+            });
+            if !pushed_back {
+                return None;
+            }
+            let transit = if self.planar() {
+                transit_path(&blockers, &cfg.ee, &t.start, &TransitParams::default())?
+            } else {
+                vec![cfg.ee, t.start]
+            };
+            let (transit_m, steps) = self.transit_clear(cfg, &transit, &t.start)?;
+            self.counters.sim_steps += steps;
+            Some((t, transit, transit_m))
+        });
+        let Some((turn, transit, transit_m)) = chosen else {
             trace(format_args!(
-                "turning push: none of {tried} pushes tried turns an object {:.0} deg or more toward its goal heading",
+                "turning push: none of {tried} pushes tried ({candidates} turning an object {:.0} deg or more toward its goal heading) is taken",
                 TURN_MIN_GAIN.to_degrees()
             ));
             return None;
         };
-        let transit = if self.planar() {
-            transit_path(&blockers, &cfg.ee, &start, &TransitParams::default())?
-        } else {
-            vec![cfg.ee, start]
-        };
-        let (transit_m, steps) = self.transit_clear(cfg, &transit, &start)?;
-        self.counters.sim_steps += steps;
         self.counters.nodes += 1;
+        let k = turn.object;
         trace(format_args!(
             "turning push of {k} ({:.2} m): {:.0} deg nearer its goal heading, of {tried} pushes tried{}",
-            transit_m + travel,
-            gain.to_degrees(),
-            if tier > 0 { ", nudging a placed object" } else { "" }
+            transit_m + turn.travel,
+            turn.gain.to_degrees(),
+            if turn.nudges { ", nudging a placed object" } else { "" }
         ));
         let steps = vec![
             PlannedStep {
@@ -1693,21 +1709,41 @@ impl Pusher<'_> {
             PlannedStep {
                 step: PlanStep::Push(RobotPush {
                     object: Some(self.task.objects[k].id),
-                    start,
-                    path: vec![end],
+                    start: turn.start,
+                    path: vec![turn.end.ee],
                 }),
-                predicted: Some(s.clone()),
+                predicted: Some(turn.end.state.clone()),
             },
         ];
         let seg = Segment {
             steps,
-            cost: transit_m + travel,
+            cost: transit_m + turn.travel,
             nested: 0,
             placements: Vec::new(),
         };
-        Some((seg, Config { ee: end, state: s }))
+        Some((seg, turn.end))
     }
 }
+
+/// A turning push simulated in the model ([`Pusher::turning_push`]).
+struct TurnTry {
+    /// Whether it nudges a placed object off its goal (by at most [`RELEASE_NUDGE`]).
+    nudges: bool,
+    /// How much nearer its goal heading it turns the object (rad).
+    gain: f64,
+    /// The push's travel (m).
+    travel: f64,
+    /// The object turned.
+    object: usize,
+    /// Where the fence is lowered.
+    start: Pose2,
+    /// The end-effector and the objects after the push.
+    end: Config,
+}
+
+/// Turning pushes, best first, whose transit (and, for a nudge, the docking for pushing the
+/// nudged object back) is checked before none is taken.
+const TURN_CHECKS: usize = 8;
 
 /// Heading error from which an object is a candidate for a turning push
 /// ([`Pusher::turning_push`]) (rad): 20°, twice the goal tolerance.
