@@ -2936,6 +2936,93 @@ mod tests {
         )
     }
 
+    /// Regression (`corral run --task nrs/inside-box-7 --planner nrs --seed
+    /// 1179680774479056` ended "stuck" at 6/7 after 33 cycles): Γ left the last object
+    /// standing on end beside its slot, 88° from its goal heading, between two placed
+    /// neighbours. No object path turns it into the slot, so every search failed; a turning
+    /// push pivots it toward its goal heading with the neighbours left at their goals.
+    #[test]
+    fn an_object_standing_on_end_beside_its_slot_is_pivoted_toward_its_goal_heading() {
+        let toml = r#"
+            name = "test/standing-beside-its-slot"
+            transit = "planar"
+            [workspace]
+            size = [0.59, 0.43]
+            out_of_bounds = 0.05
+            [[classes]]
+            name = "cuboid"
+            [[obstacles]]
+            polygon = [[-0.255, -0.175], [0.255, -0.175], [0.255, -0.165], [-0.255, -0.165]]
+            [[obstacles]]
+            polygon = [[-0.255, 0.165], [0.255, 0.165], [0.255, 0.175], [-0.255, 0.175]]
+            [[obstacles]]
+            polygon = [[-0.255, -0.165], [-0.245, -0.165], [-0.245, 0.165], [-0.255, 0.165]]
+            [[obstacles]]
+            polygon = [[0.245, -0.165], [0.255, -0.165], [0.255, 0.165], [0.245, 0.165]]
+            [[objects]]
+            id = 0
+            class = "cuboid"
+            pose = [0.029065, -0.108497, -1.610970]
+            shape = { type = "box", size = [0.095, 0.065] }
+            [[objects]]
+            id = 1
+            class = "cuboid"
+            pose = [-0.052765, -0.132395, -0.002212]
+            shape = { type = "box", size = [0.095, 0.065] }
+            [[objects]]
+            id = 2
+            class = "cuboid"
+            pose = [0.149287, -0.125327, 3.069352]
+            shape = { type = "box", size = [0.095, 0.065] }
+            [goal.slots]
+            poses = [[0.05, -0.1275, 0.0], [-0.05, -0.1275, 0.0], [0.15, -0.1275, 0.0]]
+            assign = "in-order"
+            [pusher]
+            type = "fence"
+            width = 0.12
+            thickness = 0.01
+        "#;
+        let task = corral_core::task::TaskSpec::from_toml(toml, "standing")
+            .unwrap()
+            .validate(None)
+            .unwrap();
+        let planner = NrsPlanner::new(
+            NrsVariant::Nrs,
+            NrsParams::default(),
+            Arc::new(corral_mdp::bundled().unwrap()),
+        );
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let mut search = test_search(&task, &planner, &budget, goals);
+        let p = &mut search.pusher;
+        let cfg = Config {
+            ee: home_pose(&task),
+            state: task.initial.clone(),
+        };
+        assert!(p.at_goal(1, &cfg.state) && p.at_goal(2, &cfg.state));
+        // the premise: no push gets it into its slot from there
+        let goal = p.goals[0].pose;
+        assert!(p.push(&cfg, &[0], &goal, &[1, 2]).is_none());
+        let before = p.heading_error(0, &cfg.state);
+        let (seg, next) = p.turning_push(&cfg, &[0], &[1, 2]).expect("a turning push");
+        let after = p.heading_error(0, &next.state);
+        assert!(
+            after <= before - TURN_MIN_GAIN,
+            "{:.1}° -> {:.1}°",
+            before.to_degrees(),
+            after.to_degrees()
+        );
+        assert!(p.at_goal(1, &next.state) && p.at_goal(2, &next.state));
+        assert!(matches!(
+            seg.steps.last().map(|s| &s.step),
+            Some(PlanStep::Push(RobotPush {
+                object: Some(_),
+                ..
+            }))
+        ));
+        assert!(seg.cost > 0.0);
+    }
+
     /// krrt's tree, too small to reach a target half a metre away, ends the push at its node
     /// nearest the target (which PUSH docks again from) when that gained
     /// `krrt_min_progress`, and fails the push when the progress asked for is more than the

@@ -77,8 +77,10 @@ pub struct WorldParams {
     pub max_settle_steps: u32,
     /// How deep the lowered pusher may press an object into a static obstacle (m) before
     /// the motion under way stops and the pusher backs off ([`JAM_RETRACT_STEPS`]), as a
-    /// force-limited arm's contact reflex would (counted in [`WorldTotals::jams`]); the
-    /// next motion starts from there. The kinematic pusher is infinitely strong, so
+    /// force-limited arm's contact reflex would (counted in [`WorldTotals::jams`]); an
+    /// object the retreat leaves deeper than [`JAM_REST_DEPTH`] is set back out of the
+    /// obstacle, and the next motion starts from there. The kinematic pusher is infinitely
+    /// strong, so
     /// without the limit an object squeezed against a thin wall is driven into it and
     /// through it. Normal contact stays below 1 mm.
     #[serde(default = "default_jam_depth")]
@@ -393,7 +395,11 @@ impl ExecutionWorld {
                 }
             }
             if pose != *p {
-                if let Some(b) = self.handles.get(i).and_then(|h| self.world.bodies.get_mut(*h)) {
+                if let Some(b) = self
+                    .handles
+                    .get(i)
+                    .and_then(|h| self.world.bodies.get_mut(*h))
+                {
                     b.set_position(to_pose(&pose), true);
                 }
             }
