@@ -114,13 +114,13 @@
 //!   rest beside its slot but turned 60–90° from it, standing on end between placed
 //!   neighbours. No object path gets it in: the RRT* turns an object evenly along its way,
 //!   and there is no room to turn it on the way. When no preparatory push opens anything,
-//!   one loose object turned [`TURN_MIN_ERROR`] or more from its goal heading is pivoted:
+//!   one loose object turned 20° or more from its goal heading is pivoted:
 //!   the fence is put against it in 16 directions, slid toward either end so that it covers
 //!   a quarter, half or three quarters of the object from one end, and pushed 2, 4 or 6 cm
 //!   straight ahead, each push simulated in the model. The push that turns the object most
-//!   toward its goal heading is taken (at least [`TURN_MIN_GAIN`]). Placed objects must
+//!   toward its goal heading is taken (at least 10°). Placed objects must
 //!   stay at their goals. Failing that, they may be nudged by up to 3 cm and within their
-//!   rotation tolerance, provided the fence can still dock to push each one back. Then the
+//!   rotation tolerance, provided each has a path back to its goal and a dock. Then the
 //!   search runs again; such pushes count toward `max_opening_pushes`. They are robot
 //!   pushes (the pusher's path as planned): a pivot has no object path for the policy to
 //!   follow.
