@@ -867,23 +867,15 @@ impl Pusher<'_> {
         }
         self.counters.nodes += 1;
         let step = if self.variant == NrsVariant::Krrt {
-            vec![
-                PlannedStep {
-                    step: PlanStep::Transit(Transit {
-                        path: transit,
-                        lifted: !self.planar(),
-                    }),
-                    predicted: None,
+            self.robot_push_steps(
+                transit,
+                RobotPush {
+                    object: Some(self.task.objects[front].id),
+                    start: dock,
+                    path: ee_path,
                 },
-                PlannedStep {
-                    step: PlanStep::Push(RobotPush {
-                        object: Some(self.task.objects[front].id),
-                        start: dock,
-                        path: ee_path,
-                    }),
-                    predicted: Some(s.clone()),
-                },
-            ]
+                &s,
+            )
         } else {
             vec![PlannedStep {
                 step: PlanStep::PolicyPush(PolicyPush {
@@ -1168,6 +1160,29 @@ impl Pusher<'_> {
         // replay the controls in the docked world so it ends where the tree did
         w.push_path(&path);
         Some(KrrtPath { path, reached })
+    }
+
+    /// A robot push's plan steps: the transit to its start, then the push, which the model
+    /// predicts ends at `after`.
+    fn robot_push_steps(
+        &self,
+        transit: Vec<Pose2>,
+        push: RobotPush,
+        after: &State,
+    ) -> Vec<PlannedStep> {
+        vec![
+            PlannedStep {
+                step: PlanStep::Transit(Transit {
+                    path: transit,
+                    lifted: !self.planar(),
+                }),
+                predicted: None,
+            },
+            PlannedStep {
+                step: PlanStep::Push(push),
+                predicted: Some(after.clone()),
+            },
+        ]
     }
 
     /// Where along `path` (arc length) the point nearest `p` lies, and that point.
@@ -1698,23 +1713,15 @@ impl Pusher<'_> {
             turn.gain.to_degrees(),
             if turn.nudges { ", nudging a placed object" } else { "" }
         ));
-        let steps = vec![
-            PlannedStep {
-                step: PlanStep::Transit(Transit {
-                    path: transit,
-                    lifted: !self.planar(),
-                }),
-                predicted: None,
+        let steps = self.robot_push_steps(
+            transit,
+            RobotPush {
+                object: Some(self.task.objects[k].id),
+                start: turn.start,
+                path: vec![turn.end.ee],
             },
-            PlannedStep {
-                step: PlanStep::Push(RobotPush {
-                    object: Some(self.task.objects[k].id),
-                    start: turn.start,
-                    path: vec![turn.end.ee],
-                }),
-                predicted: Some(turn.end.state.clone()),
-            },
-        ];
+            &turn.end.state,
+        );
         let seg = Segment {
             steps,
             cost: transit_m + turn.travel,

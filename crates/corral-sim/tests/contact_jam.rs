@@ -67,6 +67,26 @@ fn push_into_wall(params: WorldParams, distance: f64) -> ExecutionWorld {
     w
 }
 
+/// A world whose object starts 4 mm deep in the wall, deeper than `jam_depth`.
+fn sunk_world() -> ExecutionWorld {
+    let task = wall_task();
+    let mut start = task.initial.clone();
+    start.poses[0] = Pose2::new(0.0, -0.165 + 0.0475 - 0.004, std::f64::consts::FRAC_PI_2);
+    ExecutionWorld::new(&task, &start, WorldParams::default(), 3)
+}
+
+/// Lowers the fence 2 mm above the object's top face, to press it toward the wall.
+fn lower_behind(w: &mut ExecutionWorld) {
+    let y = w.true_state().poses[0].y;
+    let behind = Pose2::new(
+        0.0,
+        y + 0.0475 + 0.005 + 0.002,
+        -std::f64::consts::FRAC_PI_2,
+    );
+    w.transit_to(behind);
+    w.lower().expect("the fence is lowered behind the object");
+}
+
 #[test]
 fn a_push_into_a_wall_stops_at_the_wall_instead_of_driving_the_object_through_it() {
     // 6 cm of push for 1.2 cm of gap: without the reflex the object ends 10 mm deep in
@@ -130,10 +150,7 @@ fn an_object_already_in_a_wall_does_not_stop_every_motion() {
     // regression (`corral-plan` test `a_replan_from_a_fence_sunk_into_an_object_pressed_
     // against_a_wall_is_feasible`): a start with an object 4 mm in the wall, deeper than
     // `jam_depth`, made the reflex stop every motion, wherever the pusher was
-    let task = wall_task();
-    let mut start = task.initial.clone();
-    start.poses[0] = Pose2::new(0.0, -0.165 + 0.0475 - 0.004, std::f64::consts::FRAC_PI_2);
-    let mut w = ExecutionWorld::new(&task, &start, WorldParams::default(), 3);
+    let mut w = sunk_world();
     assert!(depth_into_wall(&w) > WorldParams::default().jam_depth);
     // a push in the open, 15 cm from the object
     w.transit_to(Pose2::new(0.0, 0.1, 0.0));
@@ -142,13 +159,7 @@ fn an_object_already_in_a_wall_does_not_stop_every_motion() {
     assert_eq!(w.totals().jams, 0);
     assert!(w.totals().push_travel_m > 0.049);
     // pressing the object further in is still stopped
-    let behind = Pose2::new(
-        0.0,
-        start.poses[0].y + 0.0475 + 0.005 + 0.002,
-        -std::f64::consts::FRAC_PI_2,
-    );
-    w.transit_to(behind);
-    w.lower().unwrap();
+    lower_behind(&mut w);
     let before = depth_into_wall(&w);
     w.push(-std::f64::consts::FRAC_PI_2, 0.03);
     assert_eq!(w.totals().jams, 1);
@@ -162,17 +173,8 @@ fn presses_after_a_jam_do_not_take_an_object_deeper_into_the_wall_motion_by_moti
     // object deeper than `jam_depth` when a motion begins may go `JAM_DEEPER` further, and a
     // jam used to leave it where it stopped, so each of the policy's many short motions took
     // it 1 mm further in. After the retreat it is now set back out of the wall.
-    let task = wall_task();
-    let mut start = task.initial.clone();
-    start.poses[0] = Pose2::new(0.0, -0.165 + 0.0475 - 0.004, std::f64::consts::FRAC_PI_2);
-    let mut w = ExecutionWorld::new(&task, &start, WorldParams::default(), 3);
-    let behind = Pose2::new(
-        0.0,
-        start.poses[0].y + 0.0475 + 0.005 + 0.002,
-        -std::f64::consts::FRAC_PI_2,
-    );
-    w.transit_to(behind);
-    w.lower().unwrap();
+    let mut w = sunk_world();
+    lower_behind(&mut w);
     for _ in 0..12 {
         w.push(-std::f64::consts::FRAC_PI_2, 0.01);
     }
