@@ -80,9 +80,8 @@ pub struct WorldParams {
     /// force-limited arm's contact reflex would (counted in [`WorldTotals::jams`]); an
     /// object the retreat leaves deeper than [`JAM_REST_DEPTH`] is set back out of the
     /// obstacle, and the next motion starts from there. The kinematic pusher is infinitely
-    /// strong, so
-    /// without the limit an object squeezed against a thin wall is driven into it and
-    /// through it. Normal contact stays below 1 mm.
+    /// strong, so without the limit an object squeezed against a thin wall is driven into it
+    /// and through it. Normal contact stays below 1 mm.
     #[serde(default = "default_jam_depth")]
     pub jam_depth: f64,
 }
@@ -377,7 +376,7 @@ impl ExecutionWorld {
     /// parts against polygon obstacles. The obstacle is rigid; the physics leaves the
     /// penetration because the squeezed object comes to rest (and sleeps) inside it, and the
     /// next motion's jam check would start from there, pressing it deeper motion by motion.
-    fn release_from_obstacles(&mut self) {
+    fn set_back_from_obstacles(&mut self) {
         let s = self.true_state();
         for (i, p) in s.poses.iter().enumerate() {
             let mut pose = *p;
@@ -718,7 +717,7 @@ impl ExecutionWorld {
             if self.jammed(&depths) {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
-                self.release_from_obstacles();
+                self.set_back_from_obstacles();
                 self.totals.jams += 1;
                 break;
             }
