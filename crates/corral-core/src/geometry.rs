@@ -269,25 +269,31 @@ pub fn polygon_boundary_distance(v: &[Vec2], p: Vec2) -> f64 {
 /// separated (or touching).
 pub fn sat_penetration(a: &[Vec2], b: &[Vec2]) -> f64 {
     let mut min_pen = f64::INFINITY;
-    for poly in [a, b] {
-        for k in 0..poly.len() {
-            let e = poly[(k + 1) % poly.len()] - poly[k];
-            let n = e.perp().normalized();
-            if n == Vec2::ZERO {
-                continue;
-            }
-            let (amin, amax) = project(a, n);
-            let (bmin, bmax) = project(b, n);
-            let pen = amax.min(bmax) - amin.max(bmin);
-            if pen < min_pen {
-                min_pen = pen;
-            }
-            if min_pen <= 0.0 {
-                return min_pen;
-            }
+    for (_, (amin, amax), (bmin, bmax)) in sat_axes(a, b) {
+        let pen = amax.min(bmax) - amin.max(bmin);
+        if pen < min_pen {
+            min_pen = pen;
+        }
+        if min_pen <= 0.0 {
+            return min_pen;
         }
     }
     min_pen
+}
+
+/// The separating-axis candidates of two convex polygons: each edge normal of `a`, then of
+/// `b` (degenerate edges skipped), with both polygons' projections `(min, max)` onto it.
+fn sat_axes<'a>(
+    a: &'a [Vec2],
+    b: &'a [Vec2],
+) -> impl Iterator<Item = (Vec2, (f64, f64), (f64, f64))> + 'a {
+    [a, b].into_iter().flat_map(move |poly| {
+        (0..poly.len()).filter_map(move |k| {
+            let e = poly[(k + 1) % poly.len()] - poly[k];
+            let n = e.perp().normalized();
+            (n != Vec2::ZERO).then(|| (n, project(a, n), project(b, n)))
+        })
+    })
 }
 
 /// The translation that moves convex polygon `a` out of `b` by the least distance (the
@@ -306,23 +312,15 @@ pub fn sat_penetration(a: &[Vec2], b: &[Vec2]) -> f64 {
 /// ```
 pub fn sat_separation(a: &[Vec2], b: &[Vec2]) -> Option<Vec2> {
     let mut best: Option<Vec2> = None;
-    for poly in [a, b] {
-        for k in 0..poly.len() {
-            let n = (poly[(k + 1) % poly.len()] - poly[k]).perp().normalized();
-            if n == Vec2::ZERO {
-                continue;
-            }
-            let (amin, amax) = project(a, n);
-            let (bmin, bmax) = project(b, n);
-            // `a` moved along +n by `up`, or along −n by `down`, clears `b` on this axis
-            let (up, down) = (bmax - amin, amax - bmin);
-            if up <= 0.0 || down <= 0.0 {
-                return None;
-            }
-            let t = if up <= down { n * up } else { n * -down };
-            if best.is_none_or(|m| t.norm() < m.norm()) {
-                best = Some(t);
-            }
+    for (n, (amin, amax), (bmin, bmax)) in sat_axes(a, b) {
+        // `a` moved along +n by `up`, or along −n by `down`, clears `b` on this axis
+        let (up, down) = (bmax - amin, amax - bmin);
+        if up <= 0.0 || down <= 0.0 {
+            return None;
+        }
+        let t = if up <= down { n * up } else { n * -down };
+        if best.is_none_or(|m| t.norm() < m.norm()) {
+            best = Some(t);
         }
     }
     best

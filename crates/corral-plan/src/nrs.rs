@@ -451,6 +451,9 @@ pub(crate) struct Pusher<'a> {
 /// [`Search::replay`] makes it with the first run's.
 const REPLAY_REDRAWS: usize = 2;
 
+/// How far a push may move a placed object that must stay where it is (m).
+const PLACED_SLIP: f64 = 0.005;
+
 /// How far the first push of a search may move a released placement (m): far enough to
 /// drag a neighbour it rests against, not so far that the plan carries it away.
 const RELEASE_NUDGE: f64 = 0.03;
@@ -466,13 +469,19 @@ impl Pusher<'_> {
         self.within(i, s, self.params.goal_margin)
     }
 
+    /// Whether placed object `j` is still placed after a push from `before` to `after`: at
+    /// its goal, and moved by at most [`PLACED_SLIP`].
+    fn stays_placed(&self, j: usize, before: &State, after: &State) -> bool {
+        after.poses[j].position().dist(before.poses[j].position()) <= PLACED_SLIP
+            && self.at_goal(j, after)
+    }
+
     /// Whether object `i` is within `share` of its goal's position and rotation tolerances.
     fn within(&self, i: usize, s: &State, share: f64) -> bool {
         let g = &self.goals[i];
         let p = s.poses[i];
         p.position().dist(g.pose.position()) <= share * g.position_tolerance
-            && symmetric_angle_diff(p.theta, g.pose.theta, g.symmetry).abs()
-                <= share * g.rotation_tolerance
+            && self.heading_error(i, s) <= share * g.rotation_tolerance
     }
 
     /// The expected saving of the ordered pair (rear `b`, front `a`) in `s`
@@ -855,7 +864,7 @@ impl Pusher<'_> {
             let moved = s.poses[j].position().dist(cfg.state.poses[j].position());
             if self.released.contains(&j) {
                 disturbed |= moved > RELEASE_NUDGE;
-            } else if moved > 0.005 || !self.at_goal(j, &s) {
+            } else if !self.stays_placed(j, &cfg.state, &s) {
                 disturbed = true;
                 if let Some(n) = self.disturbed.get_mut(j) {
                     *n += 1;
@@ -1625,12 +1634,12 @@ impl Pusher<'_> {
                             // after the push places it again)
                             let mut nudges = false;
                             let kept = placed.iter().all(|&j| {
-                                let moved =
-                                    s.poses[j].position().dist(cfg.state.poses[j].position());
-                                if moved <= 0.005 && self.at_goal(j, &s) {
+                                if self.stays_placed(j, &cfg.state, &s) {
                                     return true;
                                 }
                                 nudges = true;
+                                let moved =
+                                    s.poses[j].position().dist(cfg.state.poses[j].position());
                                 let turned = symmetric_angle_diff(
                                     s.poses[j].theta,
                                     cfg.state.poses[j].theta,
@@ -2946,53 +2955,22 @@ mod tests {
     /// Regression (`corral run --task nrs/inside-box-7 --planner nrs --seed
     /// 1179680774479056` ended "stuck" at 6/7 after 33 cycles): Γ left the last object
     /// standing on end beside its slot, 88° from its goal heading, between two placed
-    /// neighbours. No object path turns it into the slot, so every search failed; a turning
-    /// push pivots it toward its goal heading with the neighbours left at their goals.
+    /// neighbours (the arrangement read from the run's trace). No object path turns it into
+    /// the slot, so every search failed; a turning push pivots it toward its goal heading
+    /// with the placed objects left at their goals.
     #[test]
     fn an_object_standing_on_end_beside_its_slot_is_pivoted_toward_its_goal_heading() {
-        let toml = r#"
-            name = "test/standing-beside-its-slot"
-            transit = "planar"
-            [workspace]
-            size = [0.59, 0.43]
-            out_of_bounds = 0.05
-            [[classes]]
-            name = "cuboid"
-            [[obstacles]]
-            polygon = [[-0.255, -0.175], [0.255, -0.175], [0.255, -0.165], [-0.255, -0.165]]
-            [[obstacles]]
-            polygon = [[-0.255, 0.165], [0.255, 0.165], [0.255, 0.175], [-0.255, 0.175]]
-            [[obstacles]]
-            polygon = [[-0.255, -0.165], [-0.245, -0.165], [-0.245, 0.165], [-0.255, 0.165]]
-            [[obstacles]]
-            polygon = [[0.245, -0.165], [0.255, -0.165], [0.255, 0.165], [0.245, 0.165]]
-            [[objects]]
-            id = 0
-            class = "cuboid"
-            pose = [0.029065, -0.108497, -1.610970]
-            shape = { type = "box", size = [0.095, 0.065] }
-            [[objects]]
-            id = 1
-            class = "cuboid"
-            pose = [-0.052765, -0.132395, -0.002212]
-            shape = { type = "box", size = [0.095, 0.065] }
-            [[objects]]
-            id = 2
-            class = "cuboid"
-            pose = [0.149287, -0.125327, 3.069352]
-            shape = { type = "box", size = [0.095, 0.065] }
-            [goal.slots]
-            poses = [[0.05, -0.1275, 0.0], [-0.05, -0.1275, 0.0], [0.15, -0.1275, 0.0]]
-            assign = "in-order"
-            [pusher]
-            type = "fence"
-            width = 0.12
-            thickness = 0.01
-        "#;
-        let task = corral_core::task::TaskSpec::from_toml(toml, "standing")
-            .unwrap()
-            .validate(None)
-            .unwrap();
+        let task = Task::load("nrs/inside-box-7", Some(1179680774479056)).unwrap();
+        let mut stuck = task.initial.clone();
+        stuck.poses = vec![
+            Pose2::new(0.029065, -0.108497, -1.610970),
+            Pose2::new(-0.147752, -0.132386, 3.139361),
+            Pose2::new(-0.094473, 0.126247, -0.126356),
+            Pose2::new(0.149287, -0.125327, 3.069352),
+            Pose2::new(-0.052765, -0.132395, -0.002212),
+            Pose2::new(0.101526, 0.124618, 0.003053),
+            Pose2::new(0.006457, 0.132478, -3.141132),
+        ];
         let planner = NrsPlanner::new(
             NrsVariant::Nrs,
             NrsParams::default(),
@@ -3004,14 +2982,15 @@ mod tests {
         let p = &mut search.pusher;
         let cfg = Config {
             ee: home_pose(&task),
-            state: task.initial.clone(),
+            state: stuck,
         };
-        assert!(p.at_goal(1, &cfg.state) && p.at_goal(2, &cfg.state));
+        let placed: Vec<usize> = (1..7).collect();
+        assert!(placed.iter().all(|&j| p.at_goal(j, &cfg.state)));
         // the premise: no push gets it into its slot from there
         let goal = p.goals[0].pose;
-        assert!(p.push(&cfg, &[0], &goal, &[1, 2]).is_none());
+        assert!(p.push(&cfg, &[0], &goal, &placed).is_none());
         let before = p.heading_error(0, &cfg.state);
-        let (seg, next) = p.turning_push(&cfg, &[0], &[1, 2]).expect("a turning push");
+        let (seg, next) = p.turning_push(&cfg, &[0], &placed).expect("a turning push");
         let after = p.heading_error(0, &next.state);
         assert!(
             after <= before - TURN_MIN_GAIN,
@@ -3019,7 +2998,7 @@ mod tests {
             before.to_degrees(),
             after.to_degrees()
         );
-        assert!(p.at_goal(1, &next.state) && p.at_goal(2, &next.state));
+        assert!(placed.iter().all(|&j| p.at_goal(j, &next.state)));
         assert!(matches!(
             seg.steps.last().map(|s| &s.step),
             Some(PlanStep::Push(RobotPush {
