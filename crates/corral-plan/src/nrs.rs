@@ -37,6 +37,12 @@
 //!     that meets filled ones on two opposite sides along its row (its row filled at both
 //!     ends before its middle). The last object into such a slot has to go in square with
 //!     a few millimetres to spare on either side, which the object paths rarely find.
+//!   - In a packed layout, a candidate that encloses an empty slot is not tried at all: a
+//!     slot is enclosed when a placed goal neighbour lies on each of its open sides, the
+//!     sides of its goal pose from which an object can be pushed in at all (one slot width
+//!     out that way, the object is clear of the walls and the fence behind it within the
+//!     reachable region). A tabletop grid's far column cannot be entered from beyond it,
+//!     so its middle slot is enclosed by its two column neighbours and the slot in front.
 //! * **Restarts with cutoffs** (corral's): the search starts over with fresh random draws
 //!   (docking headings, RRT* paths) when its tree fails, up to `max_restarts` times, and
 //!   also when `restart_cutoff` · 2^run candidates failed in a run; the last run has
@@ -57,7 +63,9 @@
 //!      objects one by one in the same order (corral's; Alg. 3 keeps any feasible one).
 //! * **`compare_singles`** (corral's): when the search's plan has a nested push, or it found
 //!   none, it searches again with single pushes only, as mono-NRS does, and returns the
-//!   plan of less travel; a plan without nested pushes is returned as it is. A nested push
+//!   plan of less travel; a plan without nested pushes is returned as it is. Against a
+//!   nested plan in hand the singles search may take `singles_time_factor` × the time the
+//!   nested search took, not the rest of the budget. A nested push
 //!   that saves travel where it is made can leave the objects and the end-effector where
 //!   the rest costs more; with it, and the budget to finish both searches, NRS's plan in
 //!   the model costs no more than mono-NRS's. The nested search may use `nested_share` of
@@ -89,6 +97,10 @@
 //!      lets the pusher lift).
 //!   4. The policy along the path's small horizons; PUSH fails when the front object ends
 //!      a horizon farther than ε from its waypoint.
+//!   5. A push is rejected when it moves a placed object off its goal (by more than 5 mm),
+//!      or leaves an object that it moved, and that is not at its goal, where the fence
+//!      cannot get behind it for a push toward its goal (within 45° of the straight line):
+//!      an object carried past the tabletop's reach could never be brought back (corral's).
 //! * **Releasing a placement** (corral's, for the closed loop): when the search, with its
 //!   restarts, places nothing beyond what is already at its goal, it searches again with one
 //!   placed object released — the first push may move it by up to 3 cm, and the plan places
@@ -145,8 +157,9 @@
 
 use crate::params::NrsParams;
 use crate::paths::{
-    chain_axis, chain_path, extent_behind, home_pose, nearest_equivalent, object_path, path_length,
-    pusher_clear_of_obstacles, resample, transit_path, Blockers, RrtStarParams, TransitParams,
+    chain_axis, chain_path, dock_offset, extent_behind, home_pose, nearest_equivalent, object_path,
+    path_length, pusher_clear_of_obstacles, resample, transit_path, Blockers, RrtStarParams,
+    TransitParams,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
@@ -453,6 +466,10 @@ const REPLAY_REDRAWS: usize = 2;
 
 /// How far a push may move a placed object that must stay where it is (m).
 const PLACED_SLIP: f64 = 0.005;
+/// How far from the straight line to its goal a push may head and still count as one
+/// toward the goal, for [`Pusher::pushable_toward_goal`] (rad): 45°, so that each push brings
+/// the object at least cos 45° ≈ 0.7 of its length nearer.
+const STRAND_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
 
 /// How far the first push of a search may move a released placement (m): far enough to
 /// drag a neighbour it rests against, not so far that the plan carries it away.
@@ -474,6 +491,25 @@ impl Pusher<'_> {
     fn stays_placed(&self, j: usize, before: &State, after: &State) -> bool {
         after.poses[j].position().dist(before.poses[j].position()) <= PLACED_SLIP
             && self.at_goal(j, after)
+    }
+
+    /// Whether object `j` at its pose in `s` can still be pushed toward its goal: the fence,
+    /// docked behind it for a push within [`STRAND_ANGLE`] of the straight line to its goal,
+    /// has its centre where the end-effector may be (the task's reachable region, the
+    /// workspace's outer band). Static obstacles are not checked: this is about reach.
+    fn pushable_toward_goal(&self, j: usize, s: &State) -> bool {
+        let p = s.poses[j];
+        let to = self.goals[j].pose.position() - p.position();
+        if to.norm() < 1e-9 {
+            return true;
+        }
+        let base = to.angle();
+        let steps = [0.0, -0.5, 0.5, -1.0, 1.0];
+        steps.iter().any(|k| {
+            let u = Vec2::from_angle(base + k * STRAND_ANGLE);
+            let fence = p.position() - u * dock_offset(self.task, j, &p, u);
+            self.task.pusher_may_be_at(fence)
+        })
     }
 
     /// Whether object `i` is within `share` of its goal's position and rotation tolerances.
@@ -872,6 +908,18 @@ impl Pusher<'_> {
             }
         }
         if disturbed || !self.task.valid(&s) {
+            return None;
+        }
+        // a push that carries a loose object where the fence can no longer get behind it
+        // (past the reachable region's edge) strands it: no later push can bring it back
+        if let Some(j) = (0..self.task.len()).find(|&j| {
+            s.poses[j].position().dist(cfg.state.poses[j].position()) > PLACED_SLIP
+                && !self.at_goal(j, &s)
+                && !self.pushable_toward_goal(j, &s)
+        }) {
+            trace(format_args!(
+                "push {chain:?} to {target:?}: leaves object {j} where the fence cannot get behind it"
+            ));
             return None;
         }
         self.counters.nodes += 1;
@@ -1957,6 +2005,9 @@ pub(crate) struct Search<'a> {
     /// Each object's goal neighbours ([`goal_neighbours`]): a packed layout's slots are
     /// filled so that none is shut in between two filled ones ([`shut_in`]).
     pub(crate) neighbours: Vec<Vec<usize>>,
+    /// Each object's goal slot's open sides ([`goal_sides`]): a packed layout's slots are
+    /// never closed on all of them ([`enclosed`]).
+    pub(crate) sides: Vec<Vec<Vec2>>,
     /// Only single pushes, whatever the variant (the second search of `compare_singles`).
     pub(crate) singles_only: bool,
     /// Objects at their goals that the first push of the next top-level [`Search::search`]
@@ -2099,7 +2150,70 @@ pub(crate) fn walled_in(
     opposite(&closed)
 }
 
+/// For each object's goal slot, the sides (its goal pose's body axes, pointing out) from
+/// which an object can be pushed into it at all, whatever is placed: one slot width out that
+/// way the object's footprint is inside the workspace and clear of the static obstacles,
+/// and the fence behind it, for the push back in, has its centre where the end-effector may
+/// be (the task's reachable region). A tabletop grid's far column cannot be entered from
+/// beyond it, a bin's slot from its wall.
+pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal], state: &State) -> Vec<Vec<Vec2>> {
+    let statics = Blockers {
+        task,
+        state,
+        objects: &[],
+    };
+    goals
+        .iter()
+        .enumerate()
+        .map(|(k, g)| {
+            let x = Vec2::from_angle(g.pose.theta);
+            [x, -x, x.perp(), -x.perp()]
+                .into_iter()
+                .filter(|&d| {
+                    let reach = extent_behind(task, k, &g.pose, -d);
+                    let out = Pose2::from_parts(
+                        g.pose.position() + d * (2.0 * reach + PACKED_GAP),
+                        g.pose.theta,
+                    );
+                    let fence = out.position() + d * dock_offset(task, k, &out, -d);
+                    statics.object_free(k, &out, 0.0) && task.pusher_may_be_at(fence)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Whether object `k`'s empty goal slot is closed on every open side ([`goal_sides`]): a
+/// goal neighbour that `filled` says is placed lies that way. No push can bring an object
+/// into it then; the search does not place an object that encloses another's slot.
+pub(crate) fn enclosed(
+    goals: &[PoseGoal],
+    neighbours: &[Vec<usize>],
+    sides: &[Vec<Vec2>],
+    k: usize,
+    filled: &dyn Fn(usize) -> bool,
+) -> bool {
+    let g = goals[k].pose.position();
+    sides[k].iter().all(|d| {
+        neighbours[k].iter().any(|&j| {
+            filled(j) && (goals[j].pose.position() - g).normalized().dot(*d) > SAME_WAY_COS
+        })
+    })
+}
+
 impl Search<'_> {
+    /// Whether placing `l` leaves a slot of the objects still to place that was open
+    /// enclosed ([`enclosed`]).
+    fn encloses_a_slot(&self, rem: &[usize], l: &[usize]) -> bool {
+        let goals = &self.pusher.goals;
+        let before = |j: usize| !rem.contains(&j);
+        let after = |j: usize| !rem.contains(&j) || l.contains(&j);
+        rem.iter().filter(|j| !l.contains(j)).any(|&j| {
+            enclosed(goals, &self.neighbours, &self.sides, j, &after)
+                && !enclosed(goals, &self.neighbours, &self.sides, j, &before)
+        })
+    }
+
     /// Whether placing `l` (rear first, the front placed first) from the arrangement where
     /// `rem` are still to place keeps every slot open: its own when its object goes in
     /// ([`shut_in`]), and those of the objects left, now and later ([`walled_in`]).
@@ -2156,6 +2270,7 @@ impl Search<'_> {
         // go in square between two neighbours)
         let open = |l: &[usize]| self.keeps_slots_open(rem, l);
         if packed {
+            singles.retain(|&(_, k)| !self.encloses_a_slot(rem, &[k]));
             singles.sort_by_cached_key(|&(_, k)| !open(&[k]));
         }
         let mut out = Vec::new();
@@ -2171,6 +2286,7 @@ impl Search<'_> {
             }
             pairs.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
             if packed {
+                pairs.retain(|&(_, b, a)| !self.encloses_a_slot(rem, &[b, a]));
                 pairs.sort_by_cached_key(|&(_, b, a)| !open(&[b, a]));
             }
             out.extend(
@@ -2629,6 +2745,7 @@ impl Planner for NrsPlanner {
         };
         let packed = packed_goals(task, &goals);
         let neighbours = goal_neighbours(task, &goals);
+        let sides = goal_sides(task, &goals, &problem.start);
         // `compare_singles`: the nested search may use `nested_share` of the time left, so
         // that the singles search keeps the rest
         let compare = compares_singles(self.variant, &self.params, &self.policy);
@@ -2640,6 +2757,8 @@ impl Planner for NrsPlanner {
             ee: problem.pusher.unwrap_or(home),
             state: problem.start.clone(),
         };
+        // the singles search's budget, set once the nested search is done
+        let singles_budget;
         let mut search = Search {
             pusher: Pusher {
                 task,
@@ -2662,6 +2781,7 @@ impl Planner for NrsPlanner {
             home,
             packed,
             neighbours,
+            sides,
             singles_only: false,
             release: Vec::new(),
             failures: 0,
@@ -2672,8 +2792,14 @@ impl Planner for NrsPlanner {
         let mut reported = false;
         // `compare_singles`: a plan with nested pushes against one of single pushes only,
         // searched as mono-NRS searches (the same random streams), with the budget left;
-        // a first plan without nested pushes is already one of single pushes
-        search.pusher.budget = budget;
+        // a first plan without nested pushes is already one of single pushes. With a plan
+        // in hand, the singles search only competes with it: it may take
+        // `singles_time_factor` × the nested search's time, not the rest of the budget
+        singles_budget = match &full {
+            Some(_) => budget.capped(t0.elapsed().as_secs_f64() * self.params.singles_time_factor),
+            None => budget.clone(),
+        };
+        search.pusher.budget = &singles_budget;
         if compare
             && full.as_ref().is_none_or(|f| f.nested > 0)
             && !budget.exhausted(&search.pusher.counters)
@@ -2709,6 +2835,7 @@ impl Planner for NrsPlanner {
                 }
             }
         }
+        search.pusher.budget = budget;
         // nested pushes in place of single ones of the plan kept, its order kept; goals
         // spread out only (a packed layout's order keeps its slots open, which a pair moved
         // forward can break)
@@ -2919,6 +3046,7 @@ mod tests {
         Search {
             packed: packed_goals(task, &goals),
             neighbours: goal_neighbours(task, &goals),
+            sides: goal_sides(task, &goals, &task.initial),
             pusher: Pusher {
                 task,
                 params: &planner.params,
@@ -3127,6 +3255,66 @@ mod tests {
         assert!(!walled_in(&goals, &n, s[1], &of(vec![s[0]])));
         assert!(!walled_in(&goals, &n, s[2], &of(vec![s[1]])));
         assert!(!walled_in(&goals, &n, s[0], &of(vec![s[1], s[3]])));
+    }
+
+    #[test]
+    fn a_tabletop_slot_is_not_enclosed_by_its_neighbours_and_the_edge_of_the_reach() {
+        // `corral run --task nrs/tabletop-10 --seed 7192712553939205`: the search placed the
+        // grid's far middle slot's two column neighbours and then the slot in front of it;
+        // the reach ends 7 cm beyond the far column, so no push could bring an object into
+        // that slot any more, and the search tried other orders below it until the budget
+        // ran out
+        let task = Task::load("nrs/tabletop-10", Some(7192712553939205)).unwrap();
+        let planner = mono_nrs();
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let search = test_search(&task, &planner, &budget, goals.clone());
+        let far = slots_at(&goals, 0.0, &[0.3025])[0];
+        let [up, down] = [
+            slots_at(&goals, 0.075, &[0.3025])[0],
+            slots_at(&goals, -0.075, &[0.3025])[0],
+        ];
+        let front = slots_at(&goals, 0.0, &[0.1975])[0];
+        // open toward the front and along its column, not from beyond the reach
+        let sides = &search.sides[far];
+        assert_eq!(sides.len(), 3, "{sides:?}");
+        assert!(sides.iter().all(|d| d.x < 0.5), "{sides:?}");
+        let of = |filled: Vec<usize>| move |j: usize| filled.contains(&j);
+        let n = &search.neighbours;
+        assert!(!enclosed(
+            &goals,
+            n,
+            &search.sides,
+            far,
+            &of(vec![up, down])
+        ));
+        assert!(enclosed(
+            &goals,
+            n,
+            &search.sides,
+            far,
+            &of(vec![up, down, front])
+        ));
+        // the front slot is not a candidate while the far one is empty between its two
+        // placed neighbours; the others are
+        let rem: Vec<usize> = (0..task.len()).filter(|&k| k != up && k != down).collect();
+        assert!(search.encloses_a_slot(&rem, &[front]));
+        let mut state = task.initial.clone();
+        state.poses[up] = goals[up].pose;
+        state.poses[down] = goals[down].pose;
+        let cfg = Config {
+            ee: search.home,
+            state,
+        };
+        let tried: Vec<usize> = search.candidates(&cfg, &rem).iter().map(|c| c[0]).collect();
+        assert!(!tried.contains(&front), "{tried:?}");
+        assert!(tried.contains(&far), "{tried:?}");
+        // a bin's slot against its wall is not open from the wall
+        let bin = Task::load("nrs/inside-box-4", Some(1)).unwrap();
+        let bin_goals = pose_goals(&bin).unwrap();
+        let corner = slots_at(&bin_goals, -0.1275, &[-0.15])[0];
+        let bin_sides = goal_sides(&bin, &bin_goals, &bin.initial);
+        assert_eq!(bin_sides[corner].len(), 2, "{:?}", bin_sides[corner]);
     }
 
     #[test]

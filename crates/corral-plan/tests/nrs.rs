@@ -129,6 +129,25 @@ fn nrs_keeps_the_cheaper_of_its_nested_plan_and_the_singles_plan() {
 }
 
 #[test]
+fn a_singles_search_against_a_nested_plan_in_hand_stops_at_its_share_of_the_time() {
+    // `CORRAL_NRS_TRACE=1 corral plan --task nrs/tabletop-10 --seed 862896588176489`: the
+    // nested search found its plan in 4 s, and the singles search (`compare_singles`), with
+    // no cutoff on its last restart, ran until the 120 s budget was spent and found nothing.
+    // It now stops after `singles_time_factor` × the nested search's time; with 0 it does
+    // no work at all, and the nested plan is returned as it was found
+    let task = Task::load("nrs/tabletop-4", Some(1)).unwrap();
+    let first = plan_seeded("nrs", &task, &["compare_singles=false".to_string()], 1);
+    let capped = plan_seeded("nrs", &task, &["singles_time_factor=0".to_string()], 1);
+    for run in [&first, &capped] {
+        assert_eq!(run.status, PlanStatus::Exact, "{:?}", run.message);
+    }
+    assert!(nested_pushes(&first.plan) > 0, "Alg. 1's plan did not nest");
+    assert_eq!(capped.counters.rollouts, first.counters.rollouts);
+    assert_eq!(capped.counters.expansions, first.counters.expansions);
+    assert_eq!(capped.plan.travel(), first.plan.travel());
+}
+
+#[test]
 fn nrs_nests_a_pair_into_its_singles_plan_where_the_whole_plan_travels_less() {
     // `CORRAL_NRS_TRACE=1 corral plan --task nrs/open-space-8 --planner nrs --seed 4`: Alg.
     // 1's plan (one nested push, 25.93 m) costs more than the singles plan (23.84 m), which
