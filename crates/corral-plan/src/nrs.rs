@@ -99,8 +99,9 @@
 //!      a horizon farther than ε from its waypoint.
 //!   5. A push is rejected when it moves a placed object off its goal (by more than 5 mm),
 //!      or leaves an object that it moved, and that is not at its goal, where the fence
-//!      cannot get behind it for a push toward its goal (within 45° of the straight line):
-//!      an object carried past the tabletop's reach could never be brought back (corral's).
+//!      cannot get behind it for a push back toward its goal along each axis (a heading
+//!      within 75° of it): an object carried past the tabletop's reach could never be
+//!      brought back (corral's).
 //! * **Releasing a placement** (corral's, for the closed loop): when the search, with its
 //!   restarts, places nothing beyond what is already at its goal, it searches again with one
 //!   placed object released — the first push may move it by up to 3 cm, and the plan places
@@ -466,10 +467,11 @@ const REPLAY_REDRAWS: usize = 2;
 
 /// How far a push may move a placed object that must stay where it is (m).
 const PLACED_SLIP: f64 = 0.005;
-/// How far from the straight line to its goal a push may head and still count as one
-/// toward the goal, for [`Pusher::pushable_toward_goal`] (rad): 45°, so that each push brings
-/// the object at least cos 45° ≈ 0.7 of its length nearer.
-const STRAND_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
+/// How far from an axis a push may head and still count as one along it, for
+/// [`Pusher::pushable_toward_goal`] (rad): 75°, so that each push moves the object at least
+/// cos 75° ≈ 0.26 of its length that way. An object near the reach's edge can be worked
+/// back by pushes at a slant; only one that no slanted push moves back is stranded.
+const STRAND_ANGLE: f64 = 75.0 * std::f64::consts::PI / 180.0;
 
 /// How far the first push of a search may move a released placement (m): far enough to
 /// drag a neighbour it rests against, not so far that the plan carries it away.
@@ -493,23 +495,30 @@ impl Pusher<'_> {
             && self.at_goal(j, after)
     }
 
-    /// Whether object `j` at its pose in `s` can still be pushed toward its goal: the fence,
-    /// docked behind it for a push within [`STRAND_ANGLE`] of the straight line to its goal,
-    /// has its centre where the end-effector may be (the task's reachable region, the
-    /// workspace's outer band). Static obstacles are not checked: this is about reach.
+    /// Whether object `j` at its pose in `s` can still be worked back toward its goal: along
+    /// each world axis on which its goal lies farther than the position tolerance, some push
+    /// with a component that way (heading within [`STRAND_ANGLE`] of it) has the fence,
+    /// docked behind the object, where the end-effector may be (the task's reachable region,
+    /// the workspace's outer band). The reachable region is a box, so an object beyond its
+    /// edge on one axis, with its goal back across it, is stranded whatever its other
+    /// coordinate. Static obstacles are not checked: this is about reach.
     fn pushable_toward_goal(&self, j: usize, s: &State) -> bool {
         let p = s.poses[j];
         let to = self.goals[j].pose.position() - p.position();
-        if to.norm() < 1e-9 {
-            return true;
-        }
-        let base = to.angle();
-        let steps = [0.0, -0.5, 0.5, -1.0, 1.0];
-        steps.iter().any(|k| {
-            let u = Vec2::from_angle(base + k * STRAND_ANGLE);
-            let fence = p.position() - u * dock_offset(self.task, j, &p, u);
-            self.task.pusher_may_be_at(fence)
-        })
+        let tol = self.goals[j].position_tolerance;
+        let steps = [0.0, -1.0 / 3.0, 1.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0, -1.0, 1.0];
+        [Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]
+            .into_iter()
+            .map(|e| e * to.dot(e))
+            .filter(|need| need.norm() > tol)
+            .all(|need| {
+                let base = need.angle();
+                steps.iter().any(|k| {
+                    let u = Vec2::from_angle(base + k * STRAND_ANGLE);
+                    let fence = p.position() - u * dock_offset(self.task, j, &p, u);
+                    self.task.pusher_may_be_at(fence)
+                })
+            })
     }
 
     /// Whether object `i` is within `share` of its goal's position and rotation tolerances.
@@ -2745,7 +2754,7 @@ impl Planner for NrsPlanner {
         };
         let packed = packed_goals(task, &goals);
         let neighbours = goal_neighbours(task, &goals);
-        let sides = goal_sides(task, &goals, &problem.start);
+        let sides = goal_sides(task, &goals, problem.start);
         // `compare_singles`: the nested search may use `nested_share` of the time left, so
         // that the singles search keeps the rest
         let compare = compares_singles(self.variant, &self.params, &self.policy);
@@ -2757,8 +2766,6 @@ impl Planner for NrsPlanner {
             ee: problem.pusher.unwrap_or(home),
             state: problem.start.clone(),
         };
-        // the singles search's budget, set once the nested search is done
-        let singles_budget;
         let mut search = Search {
             pusher: Pusher {
                 task,
@@ -2795,7 +2802,7 @@ impl Planner for NrsPlanner {
         // a first plan without nested pushes is already one of single pushes. With a plan
         // in hand, the singles search only competes with it: it may take
         // `singles_time_factor` × the nested search's time, not the rest of the budget
-        singles_budget = match &full {
+        let singles_budget = match &full {
             Some(_) => budget.capped(t0.elapsed().as_secs_f64() * self.params.singles_time_factor),
             None => budget.clone(),
         };
@@ -3315,6 +3322,33 @@ mod tests {
         let corner = slots_at(&bin_goals, -0.1275, &[-0.15])[0];
         let bin_sides = goal_sides(&bin, &bin_goals, &bin.initial);
         assert_eq!(bin_sides[corner].len(), 2, "{:?}", bin_sides[corner]);
+    }
+
+    #[test]
+    fn an_object_carried_past_the_tabletops_reach_cannot_be_pushed_back_toward_its_goal() {
+        // `corral run --task nrs/tabletop-8 --seed 3306932916761368`: a push of object 2
+        // carried object 3 ahead of it to x = 0.38 m, beyond the far column, and later pushes
+        // to x = 0.43 m; the fence's centre may not pass x = 0.42 m, so nothing could push
+        // it back, and the run ended stuck at 7 of 8. Such a push is now rejected in the
+        // model (at 0.38 m pushes at a slant could still work it back)
+        let task = Task::load("nrs/tabletop-8", Some(3306932916761368)).unwrap();
+        let planner = mono_nrs();
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let search = test_search(&task, &planner, &budget, goals.clone());
+        let mut state = task.initial.clone();
+        let beyond = Pose2::new(0.43, 0.127, 0.0);
+        state.poses[3] = beyond;
+        assert!(
+            goals[3].pose.position().x < beyond.x,
+            "its goal lies back toward the robot"
+        );
+        assert!(!search.pusher.pushable_toward_goal(3, &state));
+        // where it was first carried to, pushes at a slant still work it back
+        state.poses[3] = Pose2::new(0.378, 0.066, 0.0);
+        assert!(search.pusher.pushable_toward_goal(3, &state));
+        state.poses[3] = Pose2::new(0.1, 0.066, 0.0);
+        assert!(search.pusher.pushable_toward_goal(3, &state));
     }
 
     #[test]
