@@ -158,9 +158,9 @@
 
 use crate::params::NrsParams;
 use crate::paths::{
-    chain_axis, chain_path, dock_offset, extent_behind, home_pose, nearest_equivalent, object_path,
-    path_length, pusher_clear_of_obstacles, resample, transit_path, Blockers, RrtStarParams,
-    TransitParams,
+    body_axes, chain_axis, chain_path, dock_offset, extent_behind, home_pose, nearest_equivalent,
+    object_path, path_length, pusher_clear_of_obstacles, resample, transit_path, Blockers,
+    RrtStarParams, TransitParams,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
@@ -2165,18 +2165,18 @@ pub(crate) fn walled_in(
 /// and the fence behind it, for the push back in, has its centre where the end-effector may
 /// be (the task's reachable region). A tabletop grid's far column cannot be entered from
 /// beyond it, a bin's slot from its wall.
-pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal], state: &State) -> Vec<Vec<Vec2>> {
+pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<Vec2>> {
+    // the static obstacles only (no object is checked, so any arrangement serves)
     let statics = Blockers {
         task,
-        state,
+        state: &task.initial,
         objects: &[],
     };
     goals
         .iter()
         .enumerate()
         .map(|(k, g)| {
-            let x = Vec2::from_angle(g.pose.theta);
-            [x, -x, x.perp(), -x.perp()]
+            body_axes(&g.pose)
                 .into_iter()
                 .filter(|&d| {
                     let reach = extent_behind(task, k, &g.pose, -d);
@@ -2754,7 +2754,7 @@ impl Planner for NrsPlanner {
         };
         let packed = packed_goals(task, &goals);
         let neighbours = goal_neighbours(task, &goals);
-        let sides = goal_sides(task, &goals, problem.start);
+        let sides = goal_sides(task, &goals);
         // `compare_singles`: the nested search may use `nested_share` of the time left, so
         // that the singles search keeps the rest
         let compare = compares_singles(self.variant, &self.params, &self.policy);
@@ -3053,7 +3053,7 @@ mod tests {
         Search {
             packed: packed_goals(task, &goals),
             neighbours: goal_neighbours(task, &goals),
-            sides: goal_sides(task, &goals, &task.initial),
+            sides: goal_sides(task, &goals),
             pusher: Pusher {
                 task,
                 params: &planner.params,
@@ -3320,7 +3320,7 @@ mod tests {
         let bin = Task::load("nrs/inside-box-4", Some(1)).unwrap();
         let bin_goals = pose_goals(&bin).unwrap();
         let corner = slots_at(&bin_goals, -0.1275, &[-0.15])[0];
-        let bin_sides = goal_sides(&bin, &bin_goals, &bin.initial);
+        let bin_sides = goal_sides(&bin, &bin_goals);
         assert_eq!(bin_sides[corner].len(), 2, "{:?}", bin_sides[corner]);
     }
 

@@ -199,11 +199,17 @@ pub fn pusher_clear_of_obstacles(task: &Task, pose: &Pose2) -> bool {
         })
 }
 
+/// The four axes of `pose`'s body frame, +x, −x, +y, −y: the outward normals of a box's
+/// faces.
+pub(crate) fn body_axes(pose: &Pose2) -> [Vec2; 4] {
+    let x = Vec2::from_angle(pose.theta);
+    [x, -x, x.perp(), -x.perp()]
+}
+
 /// The axis of `pose`'s body frame (±x or ±y) closest to `dir`: the normal of the face
 /// a push along `dir` presses on.
 pub(crate) fn chain_axis(pose: &Pose2, dir: Vec2) -> Vec2 {
-    let x = Vec2::from_angle(pose.theta);
-    [x, -x, x.perp(), -x.perp()]
+    body_axes(pose)
         .into_iter()
         .max_by(|a, b| a.dot(dir).total_cmp(&b.dot(dir)))
         .unwrap_or(dir)
@@ -378,10 +384,7 @@ pub fn object_path(
     // a slot against a wall or between placed neighbours is entered along one of the goal's
     // body axes: try the staged paths through a point `STAGE` before the goal on each,
     // the axis nearest the straight push first
-    let mut axes: Vec<Vec2> = {
-        let x = Vec2::from_angle(goal.theta);
-        vec![x, -x, x.perp(), -x.perp()]
-    };
+    let mut axes = body_axes(&goal);
     let straight = (goal.position() - start.position()).normalized();
     axes.sort_by(|a, b| b.dot(straight).total_cmp(&a.dot(straight)));
     for axis in axes.into_iter().filter(|_| params.direct_first) {
