@@ -382,6 +382,16 @@ pub enum Pusher {
     },
 }
 
+/// The rectangle of half-extents `hx` × `hy` about `pose` (body x along `hx`), its corners
+/// counter-clockwise from (−hx, −hy): one sine and cosine for the four corners, the same
+/// arithmetic as [`Pose2::transform_point`] on each.
+fn rectangle_at(pose: &Pose2, hx: f64, hy: f64) -> Convex {
+    let (s, c) = pose.theta.sin_cos();
+    let t = pose.position();
+    let at = |x: f64, y: f64| Vec2::new(c * x - s * y, s * x + c * y) + t;
+    Convex::Polygon(vec![at(-hx, -hy), at(hx, -hy), at(hx, hy), at(-hx, hy)])
+}
+
 impl Default for Pusher {
     fn default() -> Self {
         Pusher::Disk { radius: 0.01 }
@@ -425,12 +435,7 @@ impl Pusher {
         match self {
             Pusher::ThreeFinger { radius, spacing } => {
                 let (hx, hy) = (*radius, spacing + radius);
-                Convex::Polygon(vec![
-                    pose.transform_point(Vec2::new(-hx, -hy)),
-                    pose.transform_point(Vec2::new(hx, -hy)),
-                    pose.transform_point(Vec2::new(hx, hy)),
-                    pose.transform_point(Vec2::new(-hx, hy)),
-                ])
+                rectangle_at(pose, hx, hy)
             }
             Pusher::Disk { radius } => Convex::Circle {
                 center: pose.position(),
@@ -438,12 +443,7 @@ impl Pusher {
             },
             Pusher::Fence { width, thickness } => {
                 let (hx, hy) = (thickness / 2.0, width / 2.0);
-                Convex::Polygon(vec![
-                    pose.transform_point(Vec2::new(-hx, -hy)),
-                    pose.transform_point(Vec2::new(hx, -hy)),
-                    pose.transform_point(Vec2::new(hx, hy)),
-                    pose.transform_point(Vec2::new(-hx, hy)),
-                ])
+                rectangle_at(pose, hx, hy)
             }
         }
     }

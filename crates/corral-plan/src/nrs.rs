@@ -160,7 +160,7 @@ use crate::params::NrsParams;
 use crate::paths::{
     body_axes, chain_axis, chain_path, dock_offset, extent_behind, home_pose, nearest_equivalent,
     object_path, path_length, pusher_clear_of_obstacles, resample, transit_path, Blockers,
-    RrtStarParams, TransitParams,
+    RrtStarParams, TransitParams, Transits,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
@@ -664,7 +664,9 @@ impl Pusher<'_> {
         };
         let planar = self.planar();
         let tried = std::cell::Cell::new((0usize, 0usize));
-        let reach = |dock: &Pose2| -> Option<Vec<Pose2>> {
+        // every docking pose is tried from where the end-effector is, among the same objects
+        let mut transits = Transits::new(&blockers, &cfg.ee, &TransitParams::default());
+        let mut reach = |dock: &Pose2| -> Option<Vec<Pose2>> {
             let (n, free) = tried.get();
             tried.set((n + 1, free));
             if !blockers.pusher_free(dock, 0.0) {
@@ -674,7 +676,7 @@ impl Pusher<'_> {
             if !planar {
                 return Some(vec![cfg.ee, *dock]);
             }
-            transit_path(&blockers, &cfg.ee, dock, &TransitParams::default())
+            transits.path_to(dock)
         };
         let mut headings = Vec::with_capacity(self.params.max_attempts);
         for attempt in 0..self.params.max_attempts {

@@ -71,11 +71,32 @@ pub struct Blockers<'a> {
     pub objects: &'a [usize],
 }
 
+/// The footprints of a [`Blockers`]' obstacles and objects where they are ([`Blockers::parts`]).
+pub(crate) struct BlockerParts {
+    obstacles: Vec<Convex>,
+    /// Per object of the task: its world footprint if it is a blocker, else empty.
+    objects: Vec<Vec<Convex>>,
+}
+
 impl Blockers<'_> {
     /// Whether a convex part comes closer than `clearance` to an obstacle or a blocker
     /// (for `clearance <= 0`: overlaps one by more than `-clearance`).
     fn part_hits(&self, part: &Convex, clearance: f64, skip: Option<usize>) -> bool {
         self.part_hits_with(part, &|_| clearance, skip)
+    }
+
+    /// The footprints of the obstacles and blockers, for [`Self::part_hits_among`]: a path
+    /// check tests many poses against the same blockers.
+    pub(crate) fn parts(&self) -> BlockerParts {
+        let t = self.task;
+        let mut objects = vec![Vec::new(); t.len()];
+        for &j in self.objects {
+            objects[j] = t.objects[j].shape.world_parts(&self.state.poses[j]);
+        }
+        BlockerParts {
+            obstacles: t.obstacles.iter().map(|ob| ob.convex()).collect(),
+            objects,
+        }
     }
 
     /// [`Self::part_hits`] with a clearance per blocker (`usize::MAX` for obstacles).
@@ -84,6 +105,18 @@ impl Blockers<'_> {
         part: &Convex,
         clearance: &dyn Fn(usize) -> f64,
         skip: Option<usize>,
+    ) -> bool {
+        self.part_hits_among(part, clearance, skip, None)
+    }
+
+    /// [`Self::part_hits_with`], with the footprints of [`Self::parts`] where given (the
+    /// same answer, without placing each blocker's footprint again).
+    fn part_hits_among(
+        &self,
+        part: &Convex,
+        clearance: &dyn Fn(usize) -> f64,
+        skip: Option<usize>,
+        parts: Option<&BlockerParts>,
     ) -> bool {
         let t = self.task;
         // `distance` is 0 for touching and overlapping parts alike, so a clearance of zero
@@ -112,9 +145,13 @@ impl Blockers<'_> {
             }
             gap_to_box(a, b) <= c.max(0.0)
         };
-        t.obstacles.iter().any(|ob| {
+        t.obstacles.iter().enumerate().any(|(k, ob)| {
             let c = clearance(usize::MAX);
-            near_obstacle(ob, c) && hits(&ob.convex(), c)
+            near_obstacle(ob, c)
+                && match parts {
+                    Some(pp) => hits(&pp.obstacles[k], c),
+                    None => hits(&ob.convex(), c),
+                }
         }) || self.objects.iter().any(|&j| {
             Some(j) != skip && {
                 let p = &self.state.poses[j];
@@ -122,7 +159,10 @@ impl Blockers<'_> {
                 let r = t.objects[j].shape.bounding_radius();
                 let centre = p.position();
                 let far = gap_to_box(centre, centre) > r + c.max(0.0);
-                !far && t.objects[j].shape.world_parts(p).iter().any(|q| hits(q, c))
+                !far && match parts {
+                    Some(pp) => pp.objects[j].iter().any(|q| hits(q, c)),
+                    None => t.objects[j].shape.world_parts(p).iter().any(|q| hits(q, c)),
+                }
             }
         })
     }
@@ -262,12 +302,13 @@ fn segment_free(
     p: &RrtStarParams,
     with_pusher: bool,
     goal: Vec2,
+    touching: &[usize],
+    parts: &BlockerParts,
 ) -> bool {
     let d = a.position().dist(z.position());
     let n = ((d / p.resolution).ceil() as usize).max(1);
     let dir = (z.position() - a.position()).normalized();
     let origin = b.state.poses[i].position();
-    let touching = b.touching(i);
     for k in 0..=n {
         let s = k as f64 / n as f64;
         let q = Pose2::from_parts(
@@ -291,7 +332,7 @@ fn segment_free(
                 .shape
                 .world_parts(&q)
                 .iter()
-                .any(|part| b.part_hits_with(part, &clearance, Some(i)))
+                .any(|part| b.part_hits_among(part, &clearance, Some(i), Some(parts)))
         {
             return false;
         }
@@ -306,8 +347,7 @@ fn segment_free(
             // the fence faces along the push, or flush on the object's face nearest it (a
             // short correction beside a wall, where the fence turned along the push would
             // reach into the wall)
-            let fits_heading = |u: Vec2, lat: f64| {
-                let off = dock_offset(b.task, i, &q, u);
+            let fits_heading = |u: Vec2, off: f64, lat: f64| {
                 let ee = Pose2::from_parts(q.position() - u * off + u.perp() * lat, u.angle());
                 b.task.pusher_may_be_at(ee.position())
                     && !b
@@ -315,11 +355,20 @@ fn segment_free(
                         .pusher
                         .parts(&ee)
                         .iter()
-                        .any(|part| b.part_hits_with(part, &ee_clear, None))
+                        .any(|part| b.part_hits_among(part, &ee_clear, None, Some(parts)))
             };
             let face = chain_axis(&q, dir);
+            // the fence's offsets behind the object at the two headings, once per sample
+            let off_dir = dock_offset(b.task, i, &q, dir);
+            let off_face = std::cell::OnceCell::new();
             let fits = |lat: &f64| {
-                fits_heading(dir, *lat) || (face.dot(dir) < 1.0 - 1e-9 && fits_heading(face, *lat))
+                fits_heading(dir, off_dir, *lat)
+                    || (face.dot(dir) < 1.0 - 1e-9
+                        && fits_heading(
+                            face,
+                            *off_face.get_or_init(|| dock_offset(b.task, i, &q, face)),
+                            *lat,
+                        ))
             };
             // the fence may sit off-centre behind the object (the policy's contact grid
             // spans ±3 cm); on the approach to the goal it must fit wherever the policy's
@@ -363,8 +412,12 @@ pub fn object_path(
         return None;
     }
     let gp = goal.position();
-    let segment_free =
-        |b: &Blockers<'_>, i, a: &Pose2, z: &Pose2, p, w| segment_free(b, i, a, z, p, w, gp);
+    // what the object touches where it starts, for every segment's contact allowance
+    let touching = blockers.touching(i);
+    let parts = blockers.parts();
+    let segment_free = |b: &Blockers<'_>, i, a: &Pose2, z: &Pose2, p, w| {
+        segment_free(b, i, a, z, p, w, gp, &touching, &parts)
+    };
     let interp = |pts: &[Vec2]| -> Vec<Pose2> {
         let total: f64 = pts.windows(2).map(|w| w[0].dist(w[1])).sum();
         let dth = goal.theta - start.theta;
@@ -587,8 +640,14 @@ pub fn chain_path(
         *last = Pose2::from_parts(p3, theta);
     }
     let params = RrtStarParams::default();
+    let touching = blockers.touching(i);
+    let parts = blockers.parts();
     path.windows(2)
-        .all(|w| segment_free(blockers, i, &w[0], &w[1], &params, true, p3))
+        .all(|w| {
+            segment_free(
+                blockers, i, &w[0], &w[1], &params, true, p3, &touching, &parts,
+            )
+        })
         .then_some(path)
 }
 
@@ -1063,6 +1122,72 @@ const LATTICE_HEADINGS: usize = 16;
 /// than it looks in path length, so a path does not zig-zag its heading.
 const TURN_COST: f64 = 0.01;
 
+/// [`lattice_transit`]'s free-space checks, memoised per lattice pose, with the bounding-disk
+/// shortcut of [`FreeLattice`]: where the disk of the footprint's reach (plus the clearance)
+/// about a position is clear of every blocker, each pose there is free, and so is each move
+/// from or to it no longer than the disk's spare clearance, without testing the footprint.
+/// The shortcut answers only where the full test would answer "free" too (the footprint
+/// lies inside that disk, and the region the pusher may be in is a box), so the paths are
+/// the full test's; in open parts of the table it skips almost every footprint test.
+struct DiskShortcut<'b, 'a> {
+    blockers: &'b Blockers<'a>,
+    grid: LatticeGrid,
+    clearance: f64,
+    /// Per lattice pose: 0 untested, 1 free, −1 blocked.
+    free: Vec<i8>,
+    /// Per position cell: the bounding disk's clearance beyond reach + clearance (negative:
+    /// not clear, or the pusher may not be there; NaN: not computed yet).
+    spare: Vec<f64>,
+}
+
+impl<'b, 'a> DiskShortcut<'b, 'a> {
+    fn new(blockers: &'b Blockers<'a>, grid: LatticeGrid, clearance: f64) -> Self {
+        Self {
+            blockers,
+            grid,
+            clearance,
+            free: vec![0; grid.len()],
+            spare: vec![f64::NAN; grid.nx * grid.ny],
+        }
+    }
+
+    /// The spare clearance of position cell `c`.
+    fn spare(&mut self, c: usize) -> f64 {
+        if self.spare[c].is_nan() {
+            let p = self.grid.position(c);
+            let task = self.blockers.task;
+            self.spare[c] = if task.pusher_may_be_at(p) {
+                self.blockers.point_clearance(p) - task.pusher.reach() - self.clearance
+            } else {
+                f64::NEG_INFINITY
+            };
+        }
+        self.spare[c]
+    }
+
+    /// Whether lattice pose `k` is free ([`Blockers::pusher_free`]).
+    fn pose(&mut self, k: usize) -> bool {
+        if self.free[k] == 0 {
+            let free = self.spare(k / LatticeGrid::NH) >= 0.0
+                || self
+                    .blockers
+                    .pusher_free(&self.grid.pose(k), self.clearance);
+            self.free[k] = if free { 1 } else { -1 };
+        }
+        self.free[k] == 1
+    }
+
+    /// Whether the move from lattice pose `a` (at `here`) to lattice pose `b`, both free, is
+    /// free ([`move_free`]).
+    fn step(&mut self, here: &Pose2, a: usize, b: usize) -> bool {
+        let (ca, cb) = (a / LatticeGrid::NH, b / LatticeGrid::NH);
+        let len = self.grid.position(ca).dist(self.grid.position(cb));
+        self.spare(ca) >= len
+            || self.spare(cb) >= len
+            || move_free(self.blockers, here, &self.grid.pose(b), self.clearance)
+    }
+}
+
 /// A* over the lattice of `params.cell` positions × 16 headings of the reachable table:
 /// moves to the 8 neighbouring cells at the same heading and turns in place by one bin, every
 /// pose and the poses between checked with the real footprint. The start and the goal join
@@ -1075,25 +1200,40 @@ pub fn lattice_transit(
     to: &Pose2,
     params: &TransitParams,
 ) -> Option<Vec<Pose2>> {
-    let task = blockers.task;
-    let move_free = |a: &Pose2, b: &Pose2, c: f64| move_free(blockers, a, b, c);
-    let grid = LatticeGrid::new(task, params.cell);
-    let (cell, nx, ny, nh) = (grid.cell, grid.nx, grid.ny, LatticeGrid::NH);
-    let pose_of = |k: usize| grid.pose(k);
-    let n = grid.len();
-    let mut free = vec![0i8; n]; // 0 unknown, 1 free, -1 blocked
-    let mut is_free = |k: usize| {
-        if free[k] == 0 {
-            free[k] = if blockers.pusher_free(&pose_of(k), params.clearance) {
-                1
-            } else {
-                -1
-            };
+    LatticeSearch::new(blockers, from, params).path_to(to)
+}
+
+/// [`lattice_transit`]s from one pose among the same blockers: the lattice's free-space
+/// checks are kept from search to search, and once a search has failed — A* then has
+/// closed every lattice pose reachable from the start — a later goal that joins none of
+/// those poses fails at once. The paths are those of separate [`lattice_transit`] calls.
+struct LatticeSearch<'b, 'a> {
+    free: DiskShortcut<'b, 'a>,
+    from: Pose2,
+    params: TransitParams,
+    /// The lattice poses the start joins, with the cost of joining each (computed on the
+    /// first search).
+    starts: Option<Vec<(usize, f64)>>,
+    /// Every lattice pose reachable from the start, known after a failed search.
+    reachable: Option<Vec<bool>>,
+}
+
+impl<'b, 'a> LatticeSearch<'b, 'a> {
+    fn new(blockers: &'b Blockers<'a>, from: &Pose2, params: &TransitParams) -> Self {
+        let grid = LatticeGrid::new(blockers.task, params.cell);
+        Self {
+            free: DiskShortcut::new(blockers, grid, params.clearance),
+            from: *from,
+            params: *params,
+            starts: None,
+            reachable: None,
         }
-        free[k] == 1
-    };
-    // lattice poses around `p`: the 3 × 3 cells nearest it, the two headings either side
-    let around = |p: &Pose2| -> Vec<usize> {
+    }
+
+    /// Lattice poses around `p`: the 3 × 3 cells nearest it, the two headings either side.
+    fn around(&self, p: &Pose2) -> Vec<usize> {
+        let grid = &self.free.grid;
+        let (nx, ny, nh) = (grid.nx, grid.ny, LatticeGrid::NH);
         let (fx, fy, h0) = grid.locate(p);
         let mut out = Vec::new();
         for dy in -1i64..=1 {
@@ -1108,14 +1248,31 @@ pub fn lattice_transit(
             }
         }
         out
-    };
-    let mut g = vec![f64::INFINITY; n];
-    let mut parent = vec![usize::MAX; n];
-    let mut open = BinaryHeap::new();
-    let zp = to.position();
-    for k in around(from) {
-        if is_free(k) && move_free(from, &pose_of(k), SUNK) {
-            let c = from.position().dist(pose_of(k).position());
+    }
+
+    /// The lattice path from the start to `to`, shortened, or `None`.
+    fn path_to(&mut self, to: &Pose2) -> Option<Vec<Pose2>> {
+        let blockers = self.free.blockers;
+        let from = self.from;
+        let clearance = self.params.clearance;
+        let grid = self.free.grid;
+        let (cell, nx, ny, nh) = (grid.cell, grid.nx, grid.ny, LatticeGrid::NH);
+        let pose_of = |k: usize| grid.pose(k);
+        let n = grid.len();
+        if self.starts.is_none() {
+            let mut starts = Vec::new();
+            for k in self.around(&from) {
+                if self.free.pose(k) && move_free(blockers, &from, &pose_of(k), SUNK) {
+                    starts.push((k, from.position().dist(pose_of(k).position())));
+                }
+            }
+            self.starts = Some(starts);
+        }
+        let mut g = vec![f64::INFINITY; n];
+        let mut parent = vec![usize::MAX; n];
+        let mut open = BinaryHeap::new();
+        let zp = to.position();
+        for &(k, c) in self.starts.iter().flatten() {
             if c < g[k] {
                 g[k] = c;
                 open.push(Open {
@@ -1124,70 +1281,113 @@ pub fn lattice_transit(
                 });
             }
         }
-    }
-    let goals: Vec<usize> = around(to)
-        .into_iter()
-        .filter(|&k| is_free(k) && move_free(&pose_of(k), to, SUNK))
-        .collect();
-    if goals.is_empty() {
-        return None;
-    }
-    let mut closed = vec![false; n];
-    let mut reached = None;
-    while let Some(Open { cell: k, .. }) = open.pop() {
-        if closed[k] {
-            continue;
+        let goals: Vec<usize> = self
+            .around(to)
+            .into_iter()
+            .filter(|&k| self.free.pose(k) && move_free(blockers, &pose_of(k), to, SUNK))
+            .collect();
+        if goals.is_empty() {
+            return None;
         }
-        closed[k] = true;
-        if goals.contains(&k) {
-            reached = Some(k);
-            break;
+        if let Some(reachable) = &self.reachable {
+            if !goals.iter().any(|&k| reachable[k]) {
+                return None;
+            }
         }
-        let (c, h) = (k / nh, k % nh);
-        let mut next: Vec<(usize, f64)> = vec![
-            (c * nh + (h + 1) % nh, TURN_COST),
-            (c * nh + (h + nh - 1) % nh, TURN_COST),
-        ];
-        next.extend(grid_neighbours(c, nx, ny, cell).map(|(nb, len)| (nb * nh + h, len)));
-        let here = pose_of(k);
-        for (nb, step) in next {
-            if closed[nb] || !is_free(nb) {
+        let mut closed = vec![false; n];
+        let mut reached = None;
+        while let Some(Open { cell: k, .. }) = open.pop() {
+            if closed[k] {
                 continue;
             }
-            let cand = g[k] + step;
-            if cand < g[nb] && move_free(&here, &pose_of(nb), params.clearance) {
-                g[nb] = cand;
-                parent[nb] = k;
-                open.push(Open {
-                    f: cand + pose_of(nb).position().dist(zp),
-                    cell: nb,
-                });
+            closed[k] = true;
+            if goals.contains(&k) {
+                reached = Some(k);
+                break;
+            }
+            let (c, h) = (k / nh, k % nh);
+            let mut next: Vec<(usize, f64)> = vec![
+                (c * nh + (h + 1) % nh, TURN_COST),
+                (c * nh + (h + nh - 1) % nh, TURN_COST),
+            ];
+            next.extend(grid_neighbours(c, nx, ny, cell).map(|(nb, len)| (nb * nh + h, len)));
+            let here = pose_of(k);
+            for (nb, step) in next {
+                if closed[nb] || !self.free.pose(nb) {
+                    continue;
+                }
+                let cand = g[k] + step;
+                if cand < g[nb] && self.free.step(&here, k, nb) {
+                    g[nb] = cand;
+                    parent[nb] = k;
+                    open.push(Open {
+                        f: cand + pose_of(nb).position().dist(zp),
+                        cell: nb,
+                    });
+                }
             }
         }
-    }
-    let mut k = reached?;
-    let mut poses = vec![*to];
-    while k != usize::MAX {
-        poses.push(pose_of(k));
-        k = parent[k];
-    }
-    poses.push(*from);
-    poses.reverse();
-    // shortcut: from each pose, the farthest later one a direct move reaches
-    let mut out = vec![poses[0]];
-    let mut a = 0;
-    while a + 1 < poses.len() {
-        let mut b = poses.len() - 1;
-        let last = poses.len() - 1;
-        while b > a + 1 && !move_free(&poses[a], &poses[b], params.clearance) {
-            b -= 1;
+        let Some(mut k) = reached else {
+            // the open set ran dry: `closed` holds every pose the start reaches
+            self.reachable = Some(closed);
+            return None;
+        };
+        let mut poses = vec![*to];
+        while k != usize::MAX {
+            poses.push(pose_of(k));
+            k = parent[k];
         }
-        // the joining moves were checked allowing the sunk contact
-        debug_assert!(b > a + 1 || a == 0 || b == last || b == a + 1);
-        out.push(poses[b]);
-        a = b;
+        poses.push(from);
+        poses.reverse();
+        // shortcut: from each pose, the farthest later one a direct move reaches
+        let mut out = vec![poses[0]];
+        let mut a = 0;
+        while a + 1 < poses.len() {
+            let mut b = poses.len() - 1;
+            let last = poses.len() - 1;
+            while b > a + 1 && !move_free(blockers, &poses[a], &poses[b], clearance) {
+                b -= 1;
+            }
+            // the joining moves were checked allowing the sunk contact
+            debug_assert!(b > a + 1 || a == 0 || b == last || b == a + 1);
+            out.push(poses[b]);
+            a = b;
+        }
+        Some(out)
     }
-    Some(out)
+}
+
+/// Planar transits of the end-effector from one pose among the same blockers to several
+/// goals ([`transit_path`] to each): a docking search tries pose after pose from where the
+/// end-effector is. The lattice search's free-space checks are shared between the goals, and
+/// once it has failed for one goal, a goal its start cannot reach fails at once. Each path
+/// is the one [`transit_path`] returns.
+pub struct Transits<'b, 'a> {
+    blockers: &'b Blockers<'a>,
+    from: Pose2,
+    params: TransitParams,
+    lattice: Option<LatticeSearch<'b, 'a>>,
+}
+
+impl<'b, 'a> Transits<'b, 'a> {
+    /// Transits from `from` among `blockers`.
+    pub fn new(blockers: &'b Blockers<'a>, from: &Pose2, params: &TransitParams) -> Self {
+        Self {
+            blockers,
+            from: *from,
+            params: *params,
+            lattice: None,
+        }
+    }
+
+    /// [`transit_path`] from the start to `to`.
+    pub fn path_to(&mut self, to: &Pose2) -> Option<Vec<Pose2>> {
+        grid_transit(self.blockers, &self.from, to, &self.params).or_else(|| {
+            self.lattice
+                .get_or_insert_with(|| LatticeSearch::new(self.blockers, &self.from, &self.params))
+                .path_to(to)
+        })
+    }
 }
 
 /// [`transit_path`]'s first search: back out, A* on positions at the docking heading, and
@@ -1609,6 +1809,69 @@ mod tests {
             }
         }
         assert!(lattice_only > 0, "grid {grid}, lattice only {lattice_only}");
+    }
+
+    #[test]
+    fn transits_from_one_pose_are_the_separate_searches_and_what_a_failed_search_cannot_reach_fails_at_once(
+    ) {
+        // from home inside a bin: docking poses inside it, and fence poses in the band
+        // outside its walls, which no planar transit reaches
+        let task = Task::load("nrs/inside-box-5", Some(2)).unwrap();
+        let all: Vec<usize> = (0..task.len()).collect();
+        let b = Blockers {
+            task: &task,
+            state: &task.initial,
+            objects: &all,
+        };
+        let home = home_pose(&task);
+        let params = TransitParams::default();
+        let mut goals: Vec<Pose2> = Vec::new();
+        for i in 0..task.len() {
+            let p = task.initial.poses[i];
+            for k in 0..4 {
+                let d = Vec2::from_angle(p.theta + k as f64 * FRAC_PI_2);
+                goals.push(Pose2::from_parts(
+                    p.position() - d * dock_offset(&task, i, &p, d),
+                    d.angle(),
+                ));
+            }
+        }
+        let outside = [
+            Pose2::new(0.0, 0.2, FRAC_PI_2),
+            Pose2::new(0.05, 0.2, FRAC_PI_2),
+            Pose2::new(-0.05, -0.2, FRAC_PI_2),
+        ];
+        for q in outside {
+            assert!(b.pusher_free(&q, params.clearance), "{q:?} is free");
+        }
+        goals.splice(3..3, outside);
+        let mut transits = Transits::new(&b, &home, &params);
+        let mut lattice = LatticeSearch::new(&b, &home, &params);
+        let (mut found, mut failed) = (0, 0);
+        for g in &goals {
+            let path = transits.path_to(g);
+            assert_eq!(path, transit_path(&b, &home, g, &params), "to {g:?}");
+            assert_eq!(
+                lattice.path_to(g),
+                lattice_transit(&b, &home, g, &params),
+                "lattice to {g:?}"
+            );
+            if path.is_some() {
+                found += 1;
+            } else {
+                failed += 1;
+            }
+        }
+        assert!(
+            found > 0 && failed >= outside.len(),
+            "{found} found, {failed} failed"
+        );
+        // the first pose outside failed the whole search: the start's reach is known, and it
+        // holds none of the poses outside
+        let reachable = lattice.reachable.as_ref().expect("a search failed");
+        for q in outside {
+            assert!(lattice.around(&q).iter().all(|&k| !reachable[k]), "{q:?}");
+        }
     }
 
     #[test]
