@@ -332,7 +332,15 @@ impl Goal {
     /// raised. Nothing shrinks below half its size. A robot that can only estimate poses plans
     /// and checks against the tightened goal so that the true arrangement meets the real one.
     pub fn tightened(&self, margin: f64) -> Goal {
+        self.tightened_by(margin, 0.0)
+    }
+
+    /// [`Self::tightened`], with the rotation tolerances of pose targets also reduced, by
+    /// `rotation_margin` (rad; not below half): a look at an object turned just inside its
+    /// tolerance does not show the real one within it.
+    pub fn tightened_by(&self, margin: f64, rotation_margin: f64) -> Goal {
         let m = margin.max(0.0);
+        let mr = rotation_margin.max(0.0);
         let terms = self
             .terms
             .iter()
@@ -367,6 +375,8 @@ impl Goal {
                         .map(|t| PoseTarget {
                             position_tolerance: (t.position_tolerance - m)
                                 .max(t.position_tolerance / 2.0),
+                            rotation_tolerance: (t.rotation_tolerance - mr)
+                                .max(t.rotation_tolerance / 2.0),
                             ..t.clone()
                         })
                         .collect(),

@@ -18,14 +18,14 @@
 #![warn(missing_docs)]
 
 use corral_arm::{default_base_for, ArmParams, ArmTracker, EventCounts};
-use corral_core::math::{symmetric_angle_diff, Pose2};
+use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
 use corral_core::plan::{
     MotionMode, ObjectMotion, PlanStep, PlannedStep, PolicyPush, RobotPush, Transit,
 };
 use corral_core::planner::{Budget, PlanOutcome, PlanStatus, Planner, Problem};
 use corral_core::scene::{ObjectId, State, TransitMode};
 use corral_core::task::Task;
-use corral_mdp::{follow_path_guarded, FollowEnd, FollowParams, Policy};
+use corral_mdp::{follow_path_watched, FollowEnd, FollowParams, Policy};
 use corral_plan::paths::{home_pose, transit_path, Blockers, TransitParams};
 use corral_push::{ClosedLoopPusher, PushCommand, PushParams, StrategyParams};
 use corral_sim::{
@@ -83,6 +83,37 @@ pub struct ExecParams {
     /// a transit) as the noise flips the decision.
     #[serde(default = "default_policy_final_share")]
     pub policy_final_share: f64,
+    /// A policy push stops when an object that was at its goal as it began (and is not in
+    /// the chain) is observed this far from where it was (m; 0: never): the chain, pushed
+    /// off the model's prediction, has started to shove a placed neighbour, and the loop
+    /// replans from where the objects are instead of pushing on. Where they were is a
+    /// longer look (`observation_frames`) as the push begins; they are checked on the single
+    /// observations the policy decides each action on, and one must be seen moved on two in
+    /// a row.
+    #[serde(default = "default_placed_watch")]
+    pub placed_watch: f64,
+    /// The rotation margin of the goal the loop plans for and checks (rad): pose targets'
+    /// rotation tolerances are tightened by it as `goal_margin` tightens their position
+    /// tolerances, so that a look that shows an object just inside its rotation tolerance
+    /// does not end the run with the real one just outside.
+    #[serde(default = "default_goal_margin_angle")]
+    pub goal_margin_angle: f64,
+}
+
+fn default_goal_margin_angle() -> f64 {
+    1f64.to_radians()
+}
+
+impl ExecParams {
+    /// The goal the loop plans for and checks: `goal` tightened by `goal_margin` and
+    /// `goal_margin_angle` ([`corral_core::goal::Goal::tightened_by`]).
+    pub fn strict_goal(&self, goal: &corral_core::goal::Goal) -> corral_core::goal::Goal {
+        goal.tightened_by(self.goal_margin, self.goal_margin_angle)
+    }
+}
+
+fn default_placed_watch() -> f64 {
+    0.008
 }
 
 /// A policy push whose front object starts this close to the push's end is a correction (m).
@@ -111,6 +142,8 @@ impl Default for ExecParams {
             observation_frames: 4,
             goal_margin: 0.002,
             policy_final_share: default_policy_final_share(),
+            placed_watch: default_placed_watch(),
+            goal_margin_angle: default_goal_margin_angle(),
         }
     }
 }
@@ -402,6 +435,10 @@ pub struct RobotPushRecord {
     /// within the final tolerances (a failed placement makes the loop replan).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub placed: Option<bool>,
+    /// For a policy push that the placed-object watch stopped ([`ExecParams::placed_watch`]):
+    /// the placed object seen moved.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbed: Option<ObjectId>,
 }
 
 /// `[position error, rotation error]` of every object with an explicit goal pose, in `s`.
@@ -809,6 +846,7 @@ impl<'a> Executor<'a> {
                       blocked,
                       placed,
                       ee_path: Vec<Pose2>,
+                      disturbed: Option<usize>,
                       obs: &mut State| {
             let actual = ex.world.true_state();
             *obs = ex.world.observe();
@@ -829,22 +867,23 @@ impl<'a> Executor<'a> {
                 objects_at_goal: ex.task.goal.report(ex.task, obs).objects_at_goal(),
                 chain: push.chain.clone(),
                 placed: Some(placed),
+                disturbed: disturbed.map(|j| ex.task.objects[j].id),
             }
         };
         let (Some(handle), Some(&rear)) = (self.pushing.clone(), chain.first()) else {
-            return record(self, false, None, false, Vec::new(), obs);
+            return record(self, false, None, false, Vec::new(), None, obs);
         };
         if chain.len() != push.chain.len() {
-            return record(self, false, None, false, Vec::new(), obs);
+            return record(self, false, None, false, Vec::new(), None, obs);
         }
         // a push that ends at the front object's goal pose must get there within the goal the
         // loop checks (the task's, tightened by `goal_margin`), or the loop would plan it
         // again and again
         let mut follow = handle.follow.clone();
         let (Some(&f), Some(end)) = (chain.last(), push.path.last()) else {
-            return record(self, false, None, false, Vec::new(), obs);
+            return record(self, false, None, false, Vec::new(), None, obs);
         };
-        let strict = self.task.goal.tightened(self.params.goal_margin);
+        let strict = self.params.strict_goal(&self.task.goal);
         let mut ends_at_goal = false;
         for g in strict.pose_targets().filter(|g| g.object == f) {
             if g.pose.position().dist(end.position()) < 1e-6 {
@@ -862,7 +901,7 @@ impl<'a> Executor<'a> {
         if p.position().dist(end.position()) <= follow.final_position_tolerance
             && symmetric_angle_diff(p.theta, end.theta, sym).abs() <= follow.final_angle_tolerance
         {
-            return record(self, false, None, true, Vec::new(), obs);
+            return record(self, false, None, true, Vec::new(), None, obs);
         }
         // a correction (the front object starts near its goal pose) it was decided to make
         // goes well inside the goal, not just to its edge
@@ -878,21 +917,50 @@ impl<'a> Executor<'a> {
             .policy
             .slid_dock_pose(&obs.poses[rear], push.dock.theta, push.lateral);
         if let Err(e) = self.move_to(obs, dock) {
-            return record(self, false, Some(e), false, Vec::new(), obs);
+            return record(self, false, Some(e), false, Vec::new(), None, obs);
         }
         self.world.count_push();
         let task = self.task;
-        let out = follow_path_guarded(
+        // the objects at their goals as the push begins (the chain's aside), where a longer
+        // look sees them: the watch stops the push when one of them is seen moved on two
+        // observations in a row (one noisy frame alone is not enough)
+        let watch_m = self.params.placed_watch;
+        let watched: Vec<(usize, Vec2)> = if watch_m > 0.0 {
+            let look = self.world.observe_filtered(self.params.observation_frames);
+            let at_goal = task.goal.report(task, &look).at_goal;
+            (0..task.len())
+                .filter(|j| at_goal.get(*j).copied().unwrap_or(false) && !chain.contains(j))
+                .map(|j| (j, look.poses[j].position()))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let seen_moved = std::cell::Cell::new(None);
+        let watch = |seen: &State| {
+            let moved = watched
+                .iter()
+                .find(|(j, p)| seen.poses[*j].position().dist(*p) > watch_m)
+                .map(|(j, _)| *j);
+            let twice = moved.filter(|j| seen_moved.get() == Some(*j));
+            seen_moved.set(moved);
+            twice
+        };
+        let out = follow_path_watched(
             &mut self.world,
             &handle.policy,
             &chain,
             &push.path,
             &follow,
             &|p| corral_plan::paths::pusher_clear_of_obstacles(task, p),
+            &watch,
         );
         let stop = self.world.arm_stop().map(LowerError::Arm);
         let placed = out.end == FollowEnd::Reached && stop.is_none();
-        record(self, true, stop, placed, out.ee_path, obs)
+        let disturbed = match out.end {
+            FollowEnd::Disturbed { object, .. } => Some(object),
+            _ => None,
+        };
+        record(self, true, stop, placed, out.ee_path, disturbed, obs)
     }
 
     fn reached(&self, pose: &Pose2, wp: &Pose2, last: bool, symmetry: u32) -> bool {
@@ -1072,6 +1140,7 @@ impl<'a> Executor<'a> {
             time_s: self.world.totals().time_s,
             objects_at_goal: self.task.goal.report(self.task, obs).objects_at_goal(),
             chain: Vec::new(),
+            disturbed: None,
             placed: None,
         }
     }
@@ -1273,7 +1342,7 @@ pub fn run_closed_loop_recorded(
     let started = Instant::now();
     // the loop plans for and checks a slightly stricter goal than the task's (see goal_margin)
     let mut strict = task.clone();
-    strict.goal = task.goal.tightened(params.exec.goal_margin);
+    strict.goal = params.exec.strict_goal(&task.goal);
     let planning_task = &strict;
     let mut ex = Executor::new(task, params, seed);
     ex.world.record_every = record_every;

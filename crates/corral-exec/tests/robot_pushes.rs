@@ -358,3 +358,43 @@ fn a_policy_push_docked_with_the_fence_slid_along_the_face_is_executed_slid() {
         "object 2 went toward its slot: {before} → {after}"
     );
 }
+
+/// Regression (nrs-paper tabletop sweep with the placed-object watch, tabletop-10 trial 1,
+/// seed 1309264575293061, and tabletop-8 trial 5 at `6e00f7a`): the run stopped "at the
+/// goal" with an object turned 10.0° from its slot, just outside the task's 10°. The loop's
+/// goal was tightened by 2 mm in position only, so a look that showed the object at 9.9°
+/// ended the run. Now its rotation tolerance is tightened too (`goal_margin_angle`, 1°), and
+/// the loop turns such an object further in before it stops.
+#[test]
+fn the_loop_does_not_stop_at_the_goal_on_a_look_that_shows_an_object_just_inside_its_rotation_tolerance(
+) {
+    let task = Task::load("test/nrs-2", Some(0)).unwrap();
+    let mut s = task.initial.clone();
+    for g in task.goal.pose_targets() {
+        s.poses[g.object] = g.pose;
+    }
+    let looks = |deg: f64| {
+        let mut s = s.clone();
+        s.poses[0].theta += deg.to_radians();
+        s
+    };
+    let params = RunParams::default().exec;
+    let strict = params.strict_goal(&task.goal);
+    let position_only = corral_exec::ExecParams {
+        goal_margin_angle: 0.0,
+        ..params.clone()
+    }
+    .strict_goal(&task.goal);
+    // seen at 9.9°: the task's goal holds, and held for the loop's before; not now
+    assert!(task.goal.satisfied(&task, &looks(9.9)));
+    assert!(position_only.satisfied(&task, &looks(9.9)));
+    assert!(!strict.satisfied(&task, &looks(9.9)));
+    // 1° inside, the loop's goal holds
+    assert!(strict.satisfied(&task, &looks(8.9)));
+    // the position margin is as it was: 2 mm
+    let mut off = looks(0.0);
+    off.poses[0].y += 0.0085;
+    assert!(!strict.satisfied(&task, &off));
+    off.poses[0].y -= 0.001;
+    assert!(strict.satisfied(&task, &off));
+}

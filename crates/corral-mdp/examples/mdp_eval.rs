@@ -219,6 +219,7 @@ fn main() {
                         FollowEnd::Blocked { .. } => "blocked",
                         FollowEnd::NotLowered => "notlowered",
                         FollowEnd::Stopped { .. } => "stopped",
+                        FollowEnd::Disturbed { .. } => "disturbed",
                     };
                     *ends.entry(key).or_insert(0) += 1;
                 }

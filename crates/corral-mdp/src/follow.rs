@@ -84,6 +84,15 @@ pub enum FollowEnd {
         /// Index into the path.
         waypoint: usize,
     },
+    /// The watch of [`follow_path_watched`] saw an object it guards moved (a placed object
+    /// the chain ran into); following stopped before the next action, heading for
+    /// `waypoint`.
+    Disturbed {
+        /// Index into the path.
+        waypoint: usize,
+        /// The object seen moved (its index in the state).
+        object: usize,
+    },
 }
 
 /// The outcome of [`follow_path`].
@@ -217,6 +226,24 @@ pub fn follow_path_guarded(
     params: &FollowParams,
     allowed: &dyn Fn(&Pose2) -> bool,
 ) -> FollowOutcome {
+    follow_path_watched(world, policy, chain, path, params, allowed, &|_| None)
+}
+
+/// [`follow_path_guarded`] with a watch on the arrangement: the observation the policy
+/// decides each action on is shown to `watch` first, and following stops with
+/// [`FollowEnd::Disturbed`] where it names an object (in execution: a placed object that
+/// the chain, pushed off the model's prediction, has started to shove). The watch sees the
+/// observations the policy takes anyway, so a watch that names nothing leaves the run as
+/// [`follow_path_guarded`]'s.
+pub fn follow_path_watched(
+    world: &mut ExecutionWorld,
+    policy: &Policy,
+    chain: &[usize],
+    path: &[Pose2],
+    params: &FollowParams,
+    allowed: &dyn Fn(&Pose2) -> bool,
+    watch: &dyn Fn(&corral_core::State) -> Option<usize>,
+) -> FollowOutcome {
     let sym = policy.grid().symmetry;
     let mut out = FollowOutcome {
         end: FollowEnd::Reached,
@@ -293,6 +320,18 @@ pub fn follow_path_guarded(
             let mut obs = world.observe();
             let ee = world.pusher_pose();
             let (mut pe, mut ae) = errors(poses_of(&obs).last().expect("non-empty chain"), w, sym);
+            if let Some(object) = watch(&obs) {
+                if trace {
+                    eprintln!("  wp {i} step {steps}: object {object} moved, stopping");
+                }
+                out.final_position_error_m = pe;
+                out.final_angle_error_rad = ae;
+                out.end = FollowEnd::Disturbed {
+                    waypoint: i,
+                    object,
+                };
+                return out;
+            }
             if last && pe <= NEAR_FACTOR * tol.0 {
                 // near the end every decision counts: look longer
                 obs = world.observe_filtered(CHECK_FRAMES);

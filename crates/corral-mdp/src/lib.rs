@@ -104,7 +104,8 @@ mod vi;
 pub use actions::{default_actions, execute_action, EeAction};
 pub use fit::FittedParams;
 pub use follow::{
-    follow_path, follow_path_guarded, model_world_params, FollowEnd, FollowOutcome, FollowParams,
+    follow_path, follow_path_guarded, follow_path_watched, model_world_params, FollowEnd,
+    FollowOutcome, FollowParams,
 };
 pub use grid::{Cell, GridParams, GridSpec, OffGrid};
 pub use policy::{ChainStats, Policy, PolicyHeader, SetupSummary, FORMAT_VERSION, MAGIC};

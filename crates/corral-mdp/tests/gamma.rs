@@ -266,3 +266,62 @@ fn a_long_chain_push_keeps_the_rear_object_on_the_fence() {
         "{n}/12 chains reached the final pose along the curve"
     );
 }
+
+#[test]
+fn a_watch_that_sees_a_placed_neighbour_moved_stops_the_follow_before_it_is_shoved_on() {
+    // a cuboid pushed 25 cm along +x into a second one standing 15 cm ahead on its way
+    let policy = bundled().unwrap();
+    let p = Pose2::new(-0.1, 0.0, 0.0);
+    let placed = Pose2::new(0.07, 0.0, 0.0);
+    let task = common::cuboid_task(&[p, placed]);
+    let path = vec![Pose2::new(0.15, 0.0, 0.0)];
+    let dock = policy.dock_pose(&p, 0.0);
+    let world = || {
+        let mut w =
+            corral_sim::ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 3);
+        w.transit_to(dock);
+        w.lower().unwrap();
+        w
+    };
+    let shift =
+        |w: &corral_sim::ExecutionWorld| w.true_state().poses[1].position().dist(placed.position());
+    // unwatched, the chain shoves the second cuboid far along
+    let mut w = world();
+    let free = corral_mdp::follow_path(&mut w, &policy, &[0], &path, &Default::default());
+    let shoved = shift(&w);
+    assert!(shoved > 0.05, "shoved {shoved} m ({:?})", free.end);
+    // a watch that names nothing leaves the follow as it was, action for action
+    let mut w = world();
+    let same = corral_mdp::follow_path_watched(
+        &mut w,
+        &policy,
+        &[0],
+        &path,
+        &Default::default(),
+        &|_| true,
+        &|_| None,
+    );
+    assert_eq!(same, free);
+    // watched, it stops once the second cuboid is seen 8 mm from where it stood
+    let mut w = world();
+    let watched = corral_mdp::follow_path_watched(
+        &mut w,
+        &policy,
+        &[0],
+        &path,
+        &Default::default(),
+        &|_| true,
+        &|s| (s.poses[1].position().dist(placed.position()) > 0.008).then_some(1),
+    );
+    assert!(
+        matches!(watched.end, FollowEnd::Disturbed { object: 1, .. }),
+        "{:?}",
+        watched.end
+    );
+    let stopped = shift(&w);
+    assert!(
+        stopped > 0.005 && stopped < 0.025,
+        "stopped with the cuboid {stopped} m off (unwatched {shoved} m)"
+    );
+    assert!(watched.actions < free.actions);
+}

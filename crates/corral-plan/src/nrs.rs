@@ -43,6 +43,11 @@
 //!     out that way, the object is clear of the walls and the fence behind it within the
 //!     reachable region). A tabletop grid's far column cannot be entered from beyond it,
 //!     so its middle slot is enclosed by its two column neighbours and the slot in front.
+//!     A side is closed too where a placed object stands in the way of the fence on the
+//!     last centimetres of a push in (4 cm out, at the fence's lateral offsets that the
+//!     object paths ask for there): the 12 cm fence is wider than the grid's 7.5 cm slot
+//!     pitch, so a far slot cannot be filled from the front once a near slot diagonal to
+//!     it is.
 //! * **Restarts with cutoffs** (corral's): the search starts over with fresh random draws
 //!   (docking headings, RRT* paths) when its tree fails, up to `max_restarts` times, and
 //!   also when `restart_cutoff` · 2^run candidates failed in a run; the last run has
@@ -160,7 +165,7 @@ use crate::params::NrsParams;
 use crate::paths::{
     body_axes, chain_axis, chain_path, dock_offset, extent_behind, home_pose, nearest_equivalent,
     object_path, path_length, pusher_clear_of_obstacles, resample, transit_path, Blockers,
-    RrtStarParams, TransitParams, Transits,
+    RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
@@ -2018,7 +2023,7 @@ pub(crate) struct Search<'a> {
     pub(crate) neighbours: Vec<Vec<usize>>,
     /// Each object's goal slot's open sides ([`goal_sides`]): a packed layout's slots are
     /// never closed on all of them ([`enclosed`]).
-    pub(crate) sides: Vec<Vec<Vec2>>,
+    pub(crate) sides: Vec<Vec<Side>>,
     /// Only single pushes, whatever the variant (the second search of `compare_singles`).
     pub(crate) singles_only: bool,
     /// Objects at their goals that the first push of the next top-level [`Search::search`]
@@ -2161,19 +2166,43 @@ pub(crate) fn walled_in(
     opposite(&closed)
 }
 
+/// An open side of a goal slot ([`goal_sides`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Side {
+    /// The side's direction (one of the goal pose's body axes, pointing out of the slot).
+    pub dir: Vec2,
+    /// The goal slots whose objects, placed, stand where the fence must pass on the last
+    /// centimetres of a push in from this side ([`APPROACH_OUT`] out, at each of the
+    /// fence's lateral offsets that the object paths ask for on the approach).
+    pub fence_blockers: Vec<usize>,
+}
+
+/// How far out of its goal slot an object being pushed in is where [`goal_sides`] checks
+/// the fence behind it (m): inside the approach on which the object paths need room for
+/// the fence wherever the policy's corrections may put it.
+const APPROACH_OUT: f64 = 0.04;
+
 /// For each object's goal slot, the sides (its goal pose's body axes, pointing out) from
 /// which an object can be pushed into it at all, whatever is placed: one slot width out that
 /// way the object's footprint is inside the workspace and clear of the static obstacles,
 /// and the fence behind it, for the push back in, has its centre where the end-effector may
 /// be (the task's reachable region). A tabletop grid's far column cannot be entered from
-/// beyond it, a bin's slot from its wall.
-pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<Vec2>> {
+/// beyond it, a bin's slot from its wall. Each side also lists the goal slots whose objects
+/// would stand in the fence's way as it pushes the last centimetres in ([`Side`]): the
+/// fence is wider than a slot, so a tabletop grid's far slot cannot be filled from the
+/// front once a near slot diagonal to it is.
+pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<Side>> {
     // the static obstacles only (no object is checked, so any arrangement serves)
     let statics = Blockers {
         task,
         state: &task.initial,
         objects: &[],
     };
+    // every object at its goal pose, for the fence's way in
+    let mut at_goals = task.initial.clone();
+    for (k, g) in goals.iter().enumerate() {
+        at_goals.poses[k] = g.pose;
+    }
     goals
         .iter()
         .enumerate()
@@ -2189,26 +2218,56 @@ pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<Vec2>> {
                     let fence = out.position() + d * dock_offset(task, k, &out, -d);
                     statics.object_free(k, &out, 0.0) && task.pusher_may_be_at(fence)
                 })
+                .map(|d| {
+                    let q = Pose2::from_parts(g.pose.position() + d * APPROACH_OUT, g.pose.theta);
+                    let u = -d;
+                    let off = dock_offset(task, k, &q, u);
+                    let fence_blockers = (0..goals.len())
+                        .filter(|&j| {
+                            let slot = Blockers {
+                                task,
+                                state: &at_goals,
+                                objects: &[j],
+                            };
+                            j != k
+                                && APPROACH_LATERAL.iter().any(|lat| {
+                                    let ee = Pose2::from_parts(
+                                        q.position() - u * off + u.perp() * *lat,
+                                        u.angle(),
+                                    );
+                                    task.pusher_may_be_at(ee.position())
+                                        && !slot.pusher_free(&ee, 0.0)
+                                })
+                        })
+                        .collect();
+                    Side {
+                        dir: d,
+                        fence_blockers,
+                    }
+                })
                 .collect()
         })
         .collect()
 }
 
 /// Whether object `k`'s empty goal slot is closed on every open side ([`goal_sides`]): a
-/// goal neighbour that `filled` says is placed lies that way. No push can bring an object
-/// into it then; the search does not place an object that encloses another's slot.
+/// goal neighbour that `filled` says is placed lies that way, or stands in the fence's way
+/// in. No push can bring an object into it then; the search does not place an object that
+/// encloses another's slot.
 pub(crate) fn enclosed(
     goals: &[PoseGoal],
     neighbours: &[Vec<usize>],
-    sides: &[Vec<Vec2>],
+    sides: &[Vec<Side>],
     k: usize,
     filled: &dyn Fn(usize) -> bool,
 ) -> bool {
     let g = goals[k].pose.position();
-    sides[k].iter().all(|d| {
-        neighbours[k].iter().any(|&j| {
-            filled(j) && (goals[j].pose.position() - g).normalized().dot(*d) > SAME_WAY_COS
-        })
+    sides[k].iter().all(|side| {
+        side.fence_blockers.iter().any(|&j| filled(j))
+            || neighbours[k].iter().any(|&j| {
+                filled(j)
+                    && (goals[j].pose.position() - g).normalized().dot(side.dir) > SAME_WAY_COS
+            })
     })
 }
 
@@ -3287,7 +3346,7 @@ mod tests {
         // open toward the front and along its column, not from beyond the reach
         let sides = &search.sides[far];
         assert_eq!(sides.len(), 3, "{sides:?}");
-        assert!(sides.iter().all(|d| d.x < 0.5), "{sides:?}");
+        assert!(sides.iter().all(|d| d.dir.x < 0.5), "{sides:?}");
         let of = |filled: Vec<usize>| move |j: usize| filled.contains(&j);
         let n = &search.neighbours;
         assert!(!enclosed(
@@ -3324,6 +3383,74 @@ mod tests {
         let corner = slots_at(&bin_goals, -0.1275, &[-0.15])[0];
         let bin_sides = goal_sides(&bin, &bin_goals);
         assert_eq!(bin_sides[corner].len(), 2, "{:?}", bin_sides[corner]);
+        // the fence is wider than a bin's slot, but it pushes the last centimetres in
+        // beyond its row: no slot of the row stands in its way
+        assert!(bin_sides
+            .iter()
+            .flatten()
+            .all(|side| side.fence_blockers.is_empty()));
+    }
+
+    #[test]
+    fn a_tabletop_far_slot_is_enclosed_once_a_near_slot_diagonal_to_it_is_filled() {
+        // `corral run --task nrs/tabletop-10 --seed 416803478966969` with the placed-object
+        // watch: the far column's slot below the middle stayed empty with the near column's
+        // middle slot filled; the 12 cm fence behind an object going in from the front
+        // overlaps that near slot's object (slots are 7.5 cm apart), no object path into it
+        // was found, and every cycle of the run planned nothing ("stuck" at 7 of 10)
+        let task = Task::load("nrs/tabletop-10", Some(416803478966969)).unwrap();
+        let planner = mono_nrs();
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let search = test_search(&task, &planner, &budget, goals.clone());
+        let far = slots_at(&goals, -0.075, &[0.3025])[0];
+        let [up, down] = [
+            slots_at(&goals, 0.0, &[0.3025])[0],
+            slots_at(&goals, -0.15, &[0.3025])[0],
+        ];
+        let [front, near_up, near_down] = [
+            slots_at(&goals, -0.075, &[0.1975])[0],
+            slots_at(&goals, 0.0, &[0.1975])[0],
+            slots_at(&goals, -0.15, &[0.1975])[0],
+        ];
+        // from the front, the fence passes over the near slot in front of it and both near
+        // slots diagonal to it
+        let front_side = search.sides[far]
+            .iter()
+            .find(|s| s.dir.x < -0.5)
+            .expect("open from the front");
+        let mut blockers = front_side.fence_blockers.clone();
+        blockers.sort_unstable();
+        let mut near = vec![front, near_up, near_down];
+        near.sort_unstable();
+        assert_eq!(blockers, near);
+        let of = |filled: Vec<usize>| move |j: usize| filled.contains(&j);
+        let n = &search.neighbours;
+        assert!(!enclosed(
+            &goals,
+            n,
+            &search.sides,
+            far,
+            &of(vec![up, down])
+        ));
+        assert!(enclosed(
+            &goals,
+            n,
+            &search.sides,
+            far,
+            &of(vec![up, down, near_up])
+        ));
+        // the slot in front of it is entered from the front, past nothing
+        let front_open = search.sides[front]
+            .iter()
+            .find(|s| s.dir.x < -0.5)
+            .expect("open from the front");
+        assert!(front_open.fence_blockers.is_empty(), "{front_open:?}");
+        // so with the far slot's column neighbours placed, the near slot diagonal to it is
+        // not a candidate, and the far slot's object is
+        let rem: Vec<usize> = (0..task.len()).filter(|&k| k != up && k != down).collect();
+        assert!(search.encloses_a_slot(&rem, &[near_up]));
+        assert!(!search.encloses_a_slot(&rem, &[far]));
     }
 
     #[test]

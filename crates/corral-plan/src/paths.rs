@@ -289,7 +289,7 @@ pub(crate) const CONTACT: f64 = -0.004;
 /// neighbours cannot be entered with the fence off to one side (m).
 const APPROACH: f64 = 0.06;
 /// The fence's lateral offsets behind the object that must all be free on the approach.
-const APPROACH_LATERAL: [f64; 3] = [0.0, -0.01, 0.01];
+pub(crate) const APPROACH_LATERAL: [f64; 3] = [0.0, -0.01, 0.01];
 /// How far before its goal a staged path turns onto the goal's own body axis (m).
 const STAGE: f64 = 0.1;
 

@@ -489,7 +489,7 @@ impl EnvCore {
                         (None, p)
                     };
                     let mut planning_task = t.clone();
-                    planning_task.goal = t.goal.tightened(run_params.exec.goal_margin);
+                    planning_task.goal = run_params.exec.strict_goal(&t.goal);
                     Ok(Inner {
                         task: Arc::new(t),
                         planning_task,
