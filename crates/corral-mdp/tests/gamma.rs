@@ -290,35 +290,30 @@ fn a_watch_that_sees_a_placed_neighbour_moved_stops_the_follow_before_it_is_shov
     let free = corral_mdp::follow_path(&mut w, &policy, &[0], &path, &Default::default());
     let shoved = shift(&w);
     assert!(shoved > 0.05, "shoved {shoved} m ({:?})", free.end);
+    let watched_follow = |watch: &dyn Fn(&corral_core::State) -> Option<usize>| {
+        let mut w = world();
+        let out = corral_mdp::follow_path_watched(
+            &mut w,
+            &policy,
+            &[0],
+            &path,
+            &Default::default(),
+            &|_| true,
+            watch,
+        );
+        (out, shift(&w))
+    };
     // a watch that names nothing leaves the follow as it was, action for action
-    let mut w = world();
-    let same = corral_mdp::follow_path_watched(
-        &mut w,
-        &policy,
-        &[0],
-        &path,
-        &Default::default(),
-        &|_| true,
-        &|_| None,
-    );
+    let (same, _) = watched_follow(&|_| None);
     assert_eq!(same, free);
     // watched, it stops once the second cuboid is seen 8 mm from where it stood
-    let mut w = world();
-    let watched = corral_mdp::follow_path_watched(
-        &mut w,
-        &policy,
-        &[0],
-        &path,
-        &Default::default(),
-        &|_| true,
-        &|s| (s.poses[1].position().dist(placed.position()) > 0.008).then_some(1),
-    );
+    let (watched, stopped) =
+        watched_follow(&|s| (s.poses[1].position().dist(placed.position()) > 0.008).then_some(1));
     assert!(
         matches!(watched.end, FollowEnd::Disturbed { object: 1, .. }),
         "{:?}",
         watched.end
     );
-    let stopped = shift(&w);
     assert!(
         stopped > 0.005 && stopped < 0.025,
         "stopped with the cuboid {stopped} m off (unwatched {shoved} m)"
