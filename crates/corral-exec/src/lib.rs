@@ -877,8 +877,8 @@ impl<'a> Executor<'a> {
             return record(self, false, None, false, Vec::new(), None, obs);
         }
         // a push that ends at the front object's goal pose must get there within the goal the
-        // loop checks (the task's, tightened by `goal_margin`), or the loop would plan it
-        // again and again
+        // loop checks (the task's, tightened by `goal_margin` and `goal_margin_angle`), or
+        // the loop would plan it again and again
         let mut follow = handle.follow.clone();
         let (Some(&f), Some(end)) = (chain.last(), push.path.last()) else {
             return record(self, false, None, false, Vec::new(), None, obs);

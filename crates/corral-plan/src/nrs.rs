@@ -168,6 +168,7 @@ use crate::paths::{
     RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
+use corral_core::geometry::Convex;
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
 use corral_core::plan::{Plan, PlanStep, PlannedStep, PolicyPush, RobotPush, Transit};
 use corral_core::planner::{
@@ -2198,11 +2199,12 @@ pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<Side>> {
         state: &task.initial,
         objects: &[],
     };
-    // every object at its goal pose, for the fence's way in
-    let mut at_goals = task.initial.clone();
-    for (k, g) in goals.iter().enumerate() {
-        at_goals.poses[k] = g.pose;
-    }
+    // each object's footprint at its goal pose, for the fence's way in
+    let at_goal: Vec<Vec<Convex>> = goals
+        .iter()
+        .enumerate()
+        .map(|(k, g)| task.objects[k].shape.world_parts(&g.pose))
+        .collect();
     goals
         .iter()
         .enumerate()
@@ -2222,21 +2224,23 @@ pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<Side>> {
                     let q = Pose2::from_parts(g.pose.position() + d * APPROACH_OUT, g.pose.theta);
                     let u = -d;
                     let off = dock_offset(task, k, &q, u);
+                    // the fence's footprints at the lateral offsets (only the objects
+                    // count: a wall the fence would meet closes no side that is open)
+                    let fences: Vec<Vec<Convex>> = APPROACH_LATERAL
+                        .iter()
+                        .map(|lat| {
+                            Pose2::from_parts(q.position() - u * off + u.perp() * *lat, u.angle())
+                        })
+                        .filter(|ee| task.pusher_may_be_at(ee.position()))
+                        .map(|ee| task.pusher.parts(&ee))
+                        .collect();
                     let fence_blockers = (0..goals.len())
                         .filter(|&j| {
-                            let slot = Blockers {
-                                task,
-                                state: &at_goals,
-                                objects: &[j],
-                            };
                             j != k
-                                && APPROACH_LATERAL.iter().any(|lat| {
-                                    let ee = Pose2::from_parts(
-                                        q.position() - u * off + u.perp() * *lat,
-                                        u.angle(),
-                                    );
-                                    task.pusher_may_be_at(ee.position())
-                                        && !slot.pusher_free(&ee, 0.0)
+                                && fences.iter().any(|fence| {
+                                    fence.iter().any(|f| {
+                                        at_goal[j].iter().any(|o| o.overlaps(f, 0.0))
+                                    })
                                 })
                         })
                         .collect();
@@ -3383,12 +3387,22 @@ mod tests {
         let corner = slots_at(&bin_goals, -0.1275, &[-0.15])[0];
         let bin_sides = goal_sides(&bin, &bin_goals);
         assert_eq!(bin_sides[corner].len(), 2, "{:?}", bin_sides[corner]);
-        // the fence is wider than a bin's slot, but it pushes the last centimetres in
-        // beyond its row: no slot of the row stands in its way
-        assert!(bin_sides
-            .iter()
-            .flatten()
-            .all(|side| side.fence_blockers.is_empty()));
+        // the fence is wider than a bin's slot, but it pushes the last centimetres in from
+        // the bin's inside beyond the row, and along the row only the neighbour that way
+        // stands in its way (which closes that side already): the fence's way closes no
+        // side of a bin's slot that was open
+        let mut along = 0;
+        for (k, sides) in bin_sides.iter().enumerate() {
+            for side in sides {
+                for &j in &side.fence_blockers {
+                    let to = (bin_goals[j].pose.position() - bin_goals[k].pose.position())
+                        .normalized();
+                    assert!(to.dot(side.dir) > SAME_WAY_COS, "slot {k} side {side:?}");
+                    along += 1;
+                }
+            }
+        }
+        assert!(along > 0);
     }
 
     #[test]
