@@ -2238,9 +2238,9 @@ pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<Side>> {
                         .filter(|&j| {
                             j != k
                                 && fences.iter().any(|fence| {
-                                    fence.iter().any(|f| {
-                                        at_goal[j].iter().any(|o| o.overlaps(f, 0.0))
-                                    })
+                                    fence
+                                        .iter()
+                                        .any(|f| at_goal[j].iter().any(|o| o.overlaps(f, 0.0)))
                                 })
                         })
                         .collect();
@@ -3395,8 +3395,8 @@ mod tests {
         for (k, sides) in bin_sides.iter().enumerate() {
             for side in sides {
                 for &j in &side.fence_blockers {
-                    let to = (bin_goals[j].pose.position() - bin_goals[k].pose.position())
-                        .normalized();
+                    let to =
+                        (bin_goals[j].pose.position() - bin_goals[k].pose.position()).normalized();
                     assert!(to.dot(side.dir) > SAME_WAY_COS, "slot {k} side {side:?}");
                     along += 1;
                 }
