@@ -866,38 +866,16 @@ impl<'a> FreeLattice<'a> {
     pub fn new(blockers: &Blockers<'a>, cell: f64, clearance: f64) -> Self {
         let task = blockers.task;
         let grid = LatticeGrid::new(task, cell);
-        let (nx, ny, nh, dth) = (grid.nx, grid.ny, LatticeGrid::NH, LatticeGrid::DTH);
-        let position = |c: usize| grid.position(c);
-        let pose_of = |k: usize| grid.pose(k);
-        let r = task.pusher.reach() + clearance;
-        // each position's bounding-disk clearance beyond `r` (negative: the disk is not
-        // clear); clearance changes by at most the distance moved
-        let mut spare = vec![f64::NEG_INFINITY; nx * ny];
-        let mut free = vec![false; nx * ny * nh];
-        for c in 0..nx * ny {
-            let p = position(c);
-            if !task.pusher_may_be_at(p) {
-                continue;
-            }
-            spare[c] = blockers.point_clearance(p) - r;
-            for h in 0..nh {
-                free[c * nh + h] = spare[c] >= 0.0
-                    || blockers.pusher_free(&Pose2::from_parts(p, h as f64 * dth), clearance);
-            }
-        }
-        // the moves as lattice_transit checks them, unless the disk stays clear on the way
-        let edge_free = |a: usize, b: usize| {
-            let (ca, cb) = (a / nh, b / nh);
-            let len = position(ca).dist(position(cb));
-            spare[ca] >= len
-                || spare[cb] >= len
-                || move_free(blockers, &pose_of(a), &pose_of(b), clearance)
-        };
-        let mut part = vec![usize::MAX; free.len()];
+        let (nx, ny, nh) = (grid.nx, grid.ny, LatticeGrid::NH);
+        // the poses and moves as lattice_transit checks them, with the same bounding-disk
+        // shortcut
+        let mut free = DiskShortcut::new(blockers, grid, clearance);
+        let n = grid.len();
+        let mut part = vec![usize::MAX; n];
         let mut sizes = Vec::new();
         let mut stack = Vec::new();
-        for k0 in 0..free.len() {
-            if !free[k0] || part[k0] != usize::MAX {
+        for k0 in 0..n {
+            if part[k0] != usize::MAX || !free.pose(k0) {
                 continue;
             }
             let id = sizes.len();
@@ -910,7 +888,7 @@ impl<'a> FreeLattice<'a> {
                 let turns = [c * nh + (h + 1) % nh, c * nh + (h + nh - 1) % nh];
                 let moves = grid_neighbours(c, nx, ny, cell).map(|(nb, _)| nb * nh + h);
                 for nb in turns.into_iter().chain(moves) {
-                    if free[nb] && part[nb] == usize::MAX && edge_free(k, nb) {
+                    if part[nb] == usize::MAX && free.pose(nb) && free.step(k, nb) {
                         part[nb] = id;
                         stack.push(nb);
                     }
@@ -1122,8 +1100,8 @@ const LATTICE_HEADINGS: usize = 16;
 /// than it looks in path length, so a path does not zig-zag its heading.
 const TURN_COST: f64 = 0.01;
 
-/// [`lattice_transit`]'s free-space checks, memoised per lattice pose, with the bounding-disk
-/// shortcut of [`FreeLattice`]: where the disk of the footprint's reach (plus the clearance)
+/// The free-space checks of [`lattice_transit`] and [`FreeLattice`], memoised per lattice
+/// pose, with a bounding-disk shortcut: where the disk of the footprint's reach (plus the clearance)
 /// about a position is clear of every blocker, each pose there is free, and so is each move
 /// from or to it no longer than the disk's spare clearance, without testing the footprint.
 /// The shortcut answers only where the full test would answer "free" too (the footprint
@@ -1177,14 +1155,19 @@ impl<'b, 'a> DiskShortcut<'b, 'a> {
         self.free[k] == 1
     }
 
-    /// Whether the move from lattice pose `a` (at `here`) to lattice pose `b`, both free, is
-    /// free ([`move_free`]).
-    fn step(&mut self, here: &Pose2, a: usize, b: usize) -> bool {
+    /// Whether the move from lattice pose `a` to lattice pose `b`, both free, is free
+    /// ([`move_free`]).
+    fn step(&mut self, a: usize, b: usize) -> bool {
         let (ca, cb) = (a / LatticeGrid::NH, b / LatticeGrid::NH);
         let len = self.grid.position(ca).dist(self.grid.position(cb));
         self.spare(ca) >= len
             || self.spare(cb) >= len
-            || move_free(self.blockers, here, &self.grid.pose(b), self.clearance)
+            || move_free(
+                self.blockers,
+                &self.grid.pose(a),
+                &self.grid.pose(b),
+                self.clearance,
+            )
     }
 }
 
@@ -1311,13 +1294,12 @@ impl<'b, 'a> LatticeSearch<'b, 'a> {
                 (c * nh + (h + nh - 1) % nh, TURN_COST),
             ];
             next.extend(grid_neighbours(c, nx, ny, cell).map(|(nb, len)| (nb * nh + h, len)));
-            let here = pose_of(k);
             for (nb, step) in next {
                 if closed[nb] || !self.free.pose(nb) {
                     continue;
                 }
                 let cand = g[k] + step;
-                if cand < g[nb] && self.free.step(&here, k, nb) {
+                if cand < g[nb] && self.free.step(k, nb) {
                     g[nb] = cand;
                     parent[nb] = k;
                     open.push(Open {
