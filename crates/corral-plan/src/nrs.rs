@@ -163,9 +163,9 @@
 
 use crate::params::NrsParams;
 use crate::paths::{
-    body_axes, chain_axis, chain_path, dock_offset, extent_behind, home_pose, nearest_equivalent,
-    object_path, path_length, pusher_clear_of_obstacles, resample, transit_path, Blockers,
-    RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
+    body_axes, chain_axis, chain_path, dock_offset, extent_behind, fence_behind, home_pose,
+    nearest_equivalent, object_path, path_length, pusher_clear_of_obstacles, resample,
+    transit_path, Blockers, RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
 use corral_core::geometry::Convex;
@@ -2228,9 +2228,7 @@ pub(crate) fn goal_sides(task: &Task, goals: &[PoseGoal]) -> Vec<Vec<Side>> {
                     // count: a wall the fence would meet closes no side that is open)
                     let fences: Vec<Vec<Convex>> = APPROACH_LATERAL
                         .iter()
-                        .map(|lat| {
-                            Pose2::from_parts(q.position() - u * off + u.perp() * *lat, u.angle())
-                        })
+                        .map(|lat| fence_behind(&q, u, off, *lat))
                         .filter(|ee| task.pusher_may_be_at(ee.position()))
                         .map(|ee| task.pusher.parts(&ee))
                         .collect();

@@ -272,6 +272,12 @@ pub fn extent_behind(task: &Task, i: usize, pose: &Pose2, dir: Vec2) -> f64 {
         .fold(0.0f64, f64::max)
 }
 
+/// The fence pose behind an object at `q` for a push along `u`: `off` behind its centre
+/// ([`dock_offset`]), slid `lateral` along the fence, facing `u`.
+pub(crate) fn fence_behind(q: &Pose2, u: Vec2, off: f64, lateral: f64) -> Pose2 {
+    Pose2::from_parts(q.position() - u * off + u.perp() * lateral, u.angle())
+}
+
 /// The heading of `theta` closest to `reference` among the shape's symmetric equivalents.
 pub fn nearest_equivalent(theta: f64, reference: f64, symmetry: u32) -> f64 {
     // symmetric_angle_diff(a, b) is b − a reduced by the symmetry
@@ -348,7 +354,7 @@ fn segment_free(
             // short correction beside a wall, where the fence turned along the push would
             // reach into the wall)
             let fits_heading = |u: Vec2, off: f64, lat: f64| {
-                let ee = Pose2::from_parts(q.position() - u * off + u.perp() * lat, u.angle());
+                let ee = fence_behind(&q, u, off, lat);
                 b.task.pusher_may_be_at(ee.position())
                     && !b
                         .task
