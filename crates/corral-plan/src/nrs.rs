@@ -3349,22 +3349,13 @@ mod tests {
         let sides = &search.sides[far];
         assert_eq!(sides.len(), 3, "{sides:?}");
         assert!(sides.iter().all(|d| d.dir.x < 0.5), "{sides:?}");
-        let of = |filled: Vec<usize>| move |j: usize| filled.contains(&j);
-        let n = &search.neighbours;
-        assert!(!enclosed(
-            &goals,
-            n,
-            &search.sides,
-            far,
-            &of(vec![up, down])
-        ));
-        assert!(enclosed(
-            &goals,
-            n,
-            &search.sides,
-            far,
-            &of(vec![up, down, front])
-        ));
+        let far_enclosed = |filled: &[usize]| {
+            enclosed(&goals, &search.neighbours, &search.sides, far, &|j| {
+                filled.contains(&j)
+            })
+        };
+        assert!(!far_enclosed(&[up, down]));
+        assert!(far_enclosed(&[up, down, front]));
         // the front slot is not a candidate while the far one is empty between its two
         // placed neighbours; the others are
         let rem: Vec<usize> = (0..task.len()).filter(|&k| k != up && k != down).collect();
@@ -3436,22 +3427,13 @@ mod tests {
         let mut near = vec![front, near_up, near_down];
         near.sort_unstable();
         assert_eq!(blockers, near);
-        let of = |filled: Vec<usize>| move |j: usize| filled.contains(&j);
-        let n = &search.neighbours;
-        assert!(!enclosed(
-            &goals,
-            n,
-            &search.sides,
-            far,
-            &of(vec![up, down])
-        ));
-        assert!(enclosed(
-            &goals,
-            n,
-            &search.sides,
-            far,
-            &of(vec![up, down, near_up])
-        ));
+        let far_enclosed = |filled: &[usize]| {
+            enclosed(&goals, &search.neighbours, &search.sides, far, &|j| {
+                filled.contains(&j)
+            })
+        };
+        assert!(!far_enclosed(&[up, down]));
+        assert!(far_enclosed(&[up, down, near_up]));
         // the slot in front of it is entered from the front, past nothing
         let front_open = search.sides[front]
             .iter()
