@@ -1237,7 +1237,8 @@ pub fn execute_guard(
 
 /// Executes the steps of one planning cycle's plan in Γ as the closed loop does: object
 /// motions with the closed-loop strategy, robot pushes and policy pushes (the rest of the
-/// plan is dropped when a policy push fails to place its object), transits, and the boundary
+/// plan is dropped when a policy push fails to place its object; [`run_closed_loop`] still
+/// drives its final transit home if the run then ends at the goal), transits, and the boundary
 /// guard after every motion or push. Stops early at the execution time limit or at
 /// `deadline`. `obs` is the observation, updated as execution goes; returns whether anything
 /// was pushed.
@@ -1314,6 +1315,33 @@ pub fn execute_steps(
     changed
 }
 
+/// A plan's final transit (Alg. 1's move to the home pose q_F) where [`execute_steps`]
+/// dropped it: the plan's last push was recorded in `cycle` as a failed placement, and only
+/// transits follow it. A policy push can leave its object within the goal but short of the
+/// policy's end tolerances; the loop then stops at the goal, and without this the run ended
+/// with the end-effector beside the last object and its travel left out the way home that
+/// every other run's includes.
+fn dropped_way_home(steps: &[PlannedStep], records: &RunRecords, cycle: u64) -> Option<Transit> {
+    let is_push = |s: &PlannedStep| matches!(s.step, PlanStep::Push(_) | PlanStep::PolicyPush(_));
+    let PlanStep::Transit(home) = &steps.last()?.step else {
+        return None;
+    };
+    let last_push = steps.iter().rposition(is_push)?;
+    if !steps[last_push + 1..]
+        .iter()
+        .all(|s| matches!(s.step, PlanStep::Transit(_)))
+    {
+        return None;
+    }
+    let pushes = steps.iter().filter(|s| is_push(s)).count();
+    let ran: Vec<&RobotPushRecord> = records
+        .robot_pushes
+        .iter()
+        .filter(|r| r.cycle == cycle)
+        .collect();
+    (ran.len() == pushes && ran.last()?.placed == Some(false)).then(|| home.clone())
+}
+
 /// Runs Alg. 1 closed loop: plan from the observation, execute every planned motion in Γ,
 /// observe, replan, until the goal holds on the observation or a budget ends.
 /// `planning_budget_s` limits the planner's total wall time; `record_every` > 0 records
@@ -1361,6 +1389,8 @@ pub fn run_closed_loop_recorded(
     let mut planning = 0.0f64;
     let mut idle = 0u32;
     let mut cycle = 0u64;
+    // the last plan's final transit home, while a failed placement has left it undriven
+    let mut way_home: Option<Transit> = None;
     let stop;
     loop {
         if planning_task.goal.satisfied(planning_task, &obs) {
@@ -1450,9 +1480,16 @@ pub fn run_closed_loop_recorded(
             &mut records,
             deadline,
         );
+        way_home = dropped_way_home(&out.plan.steps, &records, cycle);
         idle = if changed { 0 } else { idle + 1 };
         cycle += 1;
         obs = ex.world.observe_filtered(frames_per_look);
+    }
+    // the run ends at the goal where its plan does: with the end-effector home
+    if stop == StopReason::Goal {
+        if let Some(t) = way_home {
+            ex.execute_transit(&t, &obs);
+        }
     }
     let RunRecords {
         motions,

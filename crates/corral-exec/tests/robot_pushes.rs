@@ -404,3 +404,105 @@ fn the_loop_does_not_stop_at_the_goal_on_a_look_that_shows_an_object_just_inside
     off.poses[0].y -= 0.001;
     assert!(strict.satisfied(&task, &off));
 }
+
+/// Cycle 0 (where the goal is not reached yet): the plan NRS makes when one push places
+/// object 0 — the push, then a policy push that fails at once (its chain names no object
+/// of the task), then the transit home. Later cycles plan nothing.
+struct LastPlacementFails {
+    model: RapierPushModel,
+}
+
+impl Planner for LastPlacementFails {
+    fn name(&self) -> &'static str {
+        "last-placement-fails"
+    }
+    fn solve(&mut self, p: &Problem<'_>, _b: &Budget, _o: &mut dyn PlanObserver) -> PlanOutcome {
+        use corral_core::plan::{PolicyPush, Transit};
+        let mut plan = Plan::default();
+        if p.cycle == 0 {
+            let o = p.start.poses[0];
+            let back = p.task.objects[0].shape.bounding_radius() + p.task.pusher.depth() + 0.003;
+            let start = Pose2::new(o.x - back, o.y, 0.0);
+            let push = RobotPush {
+                object: Some(p.task.objects[0].id),
+                start,
+                path: vec![Pose2::new(start.x + 0.08, start.y, 0.0)],
+            };
+            let predicted = self.model.simulate_push(p.start, &push, None).state;
+            let end = push.path[0];
+            let home = corral_plan::paths::home_pose(p.task);
+            plan.steps = vec![
+                PlannedStep {
+                    step: PlanStep::Push(push),
+                    predicted: Some(predicted.clone()),
+                },
+                PlannedStep {
+                    step: PlanStep::PolicyPush(PolicyPush {
+                        chain: vec![corral_core::scene::ObjectId(99)],
+                        transit: vec![end],
+                        dock: end,
+                        lateral: 0.0,
+                        path: vec![Pose2::new(end.x + 0.05, end.y, 0.0)],
+                        ee_path: Vec::new(),
+                    }),
+                    predicted: Some(predicted.clone()),
+                },
+                PlannedStep {
+                    step: PlanStep::Transit(Transit {
+                        path: vec![end, home],
+                        lifted: false,
+                    }),
+                    predicted: Some(predicted),
+                },
+            ];
+        }
+        PlanOutcome {
+            status: PlanStatus::Approximate,
+            plan,
+            heuristic: p.task.goal.heuristic(p.task, p.start),
+            counters: Counters::default(),
+            planning_time_s: 0.0,
+            message: None,
+        }
+    }
+}
+
+#[test]
+fn a_run_whose_last_placement_fails_inside_the_goal_still_ends_with_its_transit_home() {
+    // regression: a policy push that left its object within the goal but short of the
+    // policy's end tolerances counted as a failed placement, which dropped the rest of the
+    // plan, the final transit home (Alg. 1's q_F) with it; the loop then stopped at the goal
+    // with the fence beside the object, and the run's travel left out the way home
+    let text = corral_core::catalog::source("test/nrs-2").unwrap();
+    // object 0's goal 6 cm ahead of it (3 cm, 30°), object 1 at its goal already
+    let text = text
+        .replace(
+            "pose = [0.15, -0.1, 0.0]",
+            "pose = [-0.09, -0.1, 0.0]\nposition_tolerance = 0.03\nrotation_tolerance = 0.5",
+        )
+        .replace("pose = [0.15, 0.12, 0.0]", "pose = [-0.15, 0.1, 0.3]");
+    let spec = corral_core::task::TaskSpec::from_toml(&text, "test/nrs-2").unwrap();
+    let task = spec.validate(Some(0)).unwrap();
+    let setup = corral_exec::RunSetup::new("nrs", &task, &[]).unwrap();
+    let mut planner = LastPlacementFails {
+        model: RapierPushModel::new(&task, PhysicsParams::default()),
+    };
+    let run = run_closed_loop(&mut planner, &task, 3, 5.0, &setup.params, &mut ());
+    assert_eq!(run.report.stop, StopReason::Goal, "{:?}", run.report);
+    assert_eq!(run.report.cycles, 1);
+    assert_eq!(run.robot_pushes.len(), 2);
+    assert_eq!(run.robot_pushes[1].placed, Some(false));
+    // the fence went to the push's start and came back from its end
+    let home = corral_plan::paths::home_pose(&task);
+    let o = task.initial.poses[0];
+    let back = task.objects[0].shape.bounding_radius() + task.pusher.depth() + 0.003;
+    let start = Pose2::new(o.x - back, o.y, 0.0);
+    let end = Pose2::new(start.x + 0.08, start.y, 0.0);
+    let there_and_back =
+        start.position().dist(home.position()) + end.position().dist(home.position());
+    assert!(
+        run.report.transit_m > there_and_back - 0.01,
+        "{} m of transit against {there_and_back:.3} m there and back",
+        run.report.transit_m
+    );
+}
