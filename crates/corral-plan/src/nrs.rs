@@ -457,6 +457,9 @@ pub(crate) struct Pusher<'a> {
     /// How often the search started over (0 on the first pass): later passes draw docking
     /// directions at random and, every other pass, sample RRT* paths from the start.
     pub(crate) restart: usize,
+    /// How often this planning call's search may start over: `max_restarts` for the first
+    /// call of a loop, `replan_restarts` for its replans.
+    pub(crate) max_restarts: usize,
     /// Per object, how many pushes were rejected because they disturbed it while it was
     /// placed: the placements that a failed search may release ([`Search::release`]).
     pub(crate) disturbed: Vec<u32>,
@@ -2415,7 +2418,7 @@ impl Search<'_> {
         self.start_run();
         let mut full = self.search(cfg, all, &[]);
         while full.is_none()
-            && self.pusher.restart < self.pusher.params.max_restarts
+            && self.pusher.restart < self.pusher.max_restarts
             && !self.pusher.budget.exhausted(&self.pusher.counters)
         {
             self.pusher.restart += 1;
@@ -2431,8 +2434,8 @@ impl Search<'_> {
     /// The failures after which this run of the search gives up, so that
     /// [`Self::search_restarting`] starts over with fresh random draws; `None`: no cutoff.
     fn cutoff(&self) -> Option<usize> {
-        let p = &self.pusher.params;
-        restart_cutoff(p.restart_cutoff, self.pusher.restart, p.max_restarts)
+        let p = &self.pusher;
+        restart_cutoff(p.params.restart_cutoff, p.restart, p.max_restarts)
     }
 
     /// Resets the failures of a new run of the search.
@@ -2842,6 +2845,13 @@ impl Planner for NrsPlanner {
                 counters,
                 seed: problem.seed,
                 restart: 0,
+                // a replan starts from where a plan's execution left the objects, most of
+                // them placed: one that finds no full plan should not hold the loop back
+                max_restarts: if problem.cycle == 0 {
+                    self.params.max_restarts
+                } else {
+                    self.params.replan_restarts
+                },
                 disturbed: vec![0; task.len()],
                 released: Vec::new(),
                 memo: RolloutMemo::default(),
@@ -3129,6 +3139,7 @@ mod tests {
                 counters: Counters::default(),
                 seed: 0,
                 restart: 0,
+                max_restarts: NrsParams::default().max_restarts,
                 disturbed: vec![0; task.len()],
                 released: Vec::new(),
                 memo: RolloutMemo::default(),
