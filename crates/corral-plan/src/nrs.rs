@@ -53,7 +53,10 @@
 //!   also when `restart_cutoff` · 2^run candidates failed in a run; the last run has
 //!   no cutoff. Without cutoffs one object whose push fails from every
 //!   docking pose of a draw makes the search try every order of the objects placed before
-//!   it.
+//!   it. A replanning call (a loop's cycle after the first) restarts at most
+//!   `replan_restarts` times: with the first call's count, a replan that finds no full
+//!   plan keeps drawing for the rest of the budget while the loop could act on its partial
+//!   plan and plan again from there.
 //! * **NESTED-PUSH** (Alg. 3):
 //!   1. The front object's path π_main is found by PUSH alone (line 5).
 //!   2. Each further object joins the back of the chain by the cheaper of two options,
