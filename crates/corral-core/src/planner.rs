@@ -206,6 +206,10 @@ pub struct Counters {
     /// simulating them again (NRS's `memo_rollouts`); not counted in `rollouts`.
     #[serde(default)]
     pub reused_rollouts: u64,
+    /// Fresh starts of a randomised search after it failed or reached its cutoff (NRS's
+    /// restarts, `max_restarts` and `replan_restarts`).
+    #[serde(default)]
+    pub restarts: u64,
 }
 
 impl Counters {
@@ -223,6 +227,7 @@ impl Counters {
         self.invalid_rollouts += o.invalid_rollouts;
         self.cycles += o.cycles;
         self.reused_rollouts += o.reused_rollouts;
+        self.restarts += o.restarts;
     }
 }
 

@@ -2425,6 +2425,7 @@ impl Search<'_> {
             && !self.pusher.budget.exhausted(&self.pusher.counters)
         {
             self.pusher.restart += 1;
+            self.pusher.counters.restarts += 1;
             self.prefix = Segment::default();
             self.release.clone_from(&release);
             self.start_run();

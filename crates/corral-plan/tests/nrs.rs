@@ -440,3 +440,73 @@ fn a_fence_boxed_in_by_the_objects_pushes_one_aside_before_it_places_any() {
     let end = opened.plan.final_prediction().unwrap();
     assert!(task.goal.satisfied(&task, end));
 }
+
+#[test]
+fn a_replan_restarts_at_most_replan_restarts_times_and_the_first_plan_max_restarts() {
+    // regression: with the first plan's 24 restarts in every cycle, a replan that found no
+    // full plan kept drawing (its cutoffs doubling) for the rest of the budget — open-space
+    // 8 and 10 lost three runs to the 120 s budget that 8 restarts had solved. Object 0
+    // stands beyond the reachable region, so that no fence gets behind it for a push to its
+    // goal: every run of the search fails at once.
+    let toml = r#"
+        name = "out-of-reach"
+        transit = "planar"
+        reachable = [[-0.55, -0.45], [0.0, 0.45]]
+        [workspace]
+        size = [1.2, 1.0]
+        out_of_bounds = 0.1
+        [[classes]]
+        name = "c"
+        [[objects]]
+        id = 0
+        class = "c"
+        shape = { type = "box", size = [0.095, 0.065] }
+        pose = [0.35, 0.0, 0.0]
+        mass = 0.2
+        friction = 0.5
+        [[goal.poses]]
+        object = 0
+        pose = [-0.3, 0.0, 0.0]
+        [pusher]
+        type = "fence"
+        width = 0.12
+        thickness = 0.01
+    "#;
+    let task = TaskSpec::from_toml(toml, "out-of-reach")
+        .unwrap()
+        .validate(None)
+        .unwrap();
+    // the searches' restarts alone: no releases, preparatory or turning pushes, no singles
+    // search beside the nested one
+    let overrides: Vec<String> = [
+        "max_restarts=5",
+        "replan_restarts=2",
+        "max_releases=0",
+        "max_opening_pushes=0",
+        "turning_pushes=false",
+        "compare_singles=false",
+    ]
+    .map(String::from)
+    .to_vec();
+    for planner in ["nrs", "mono-nrs"] {
+        let restarts = |cycle| {
+            let mut p = registry::create(planner, &task, &overrides).unwrap();
+            let out = p.solve(
+                &Problem {
+                    task: &task,
+                    start: &task.initial,
+                    seed: 1,
+                    cycle,
+                    pusher: None,
+                },
+                &Budget::seconds(60.0),
+                &mut (),
+            );
+            assert_ne!(out.status, PlanStatus::Exact, "{planner}");
+            out.counters.restarts
+        };
+        assert_eq!(restarts(0), 5, "{planner}: the first plan");
+        assert_eq!(restarts(1), 2, "{planner}: a replan");
+        assert_eq!(restarts(3), 2, "{planner}: a later replan");
+    }
+}
