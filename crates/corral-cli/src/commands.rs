@@ -383,6 +383,12 @@ pub fn plan(a: PlanArgs) -> Result<()> {
                 run.counters.reused_rollouts
             );
         }
+        if run.counters.restarts > 0 {
+            println!(
+                "  the search started over {} times with fresh draws",
+                run.counters.restarts
+            );
+        }
         if let Some(m) = &run.message {
             println!("  note: {m}");
         }
