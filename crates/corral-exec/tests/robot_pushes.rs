@@ -7,6 +7,7 @@ use corral_core::plan::{Plan, PlanStep, PlannedStep, RobotPush};
 use corral_core::planner::{
     Budget, Counters, PlanObserver, PlanOutcome, PlanStatus, Planner, Problem,
 };
+use corral_core::scene::State;
 use corral_core::task::Task;
 use corral_exec::{run_closed_loop, RunParams, StopReason};
 use corral_sim::{PhysicsParams, RapierPushModel, RobotCentricModel};
@@ -23,28 +24,38 @@ impl Planner for OnePush {
     fn solve(&mut self, p: &Problem<'_>, _b: &Budget, _o: &mut dyn PlanObserver) -> PlanOutcome {
         let mut plan = Plan::default();
         if p.cycle == 0 {
-            let o = p.start.poses[0];
-            // behind the object whatever its rotation: its bounding radius, the pusher's, 3 mm
-            let back = p.task.objects[0].shape.bounding_radius() + p.task.pusher.depth() + 0.003;
-            let push = RobotPush {
-                object: Some(p.task.objects[0].id),
-                start: Pose2::new(o.x - back, o.y, 0.0),
-                path: vec![Pose2::new(o.x - back + 0.08, o.y, 0.0)],
-            };
+            let push = push_ahead(p.task, p.start);
             let predicted = self.model.simulate_push(p.start, &push, None).state;
             plan.steps.push(PlannedStep {
                 step: PlanStep::Push(push),
                 predicted: Some(predicted),
             });
         }
-        PlanOutcome {
-            status: PlanStatus::Approximate,
-            plan,
-            heuristic: p.task.goal.heuristic(p.task, p.start),
-            counters: Counters::default(),
-            planning_time_s: 0.0,
-            message: None,
-        }
+        approximate(plan, p)
+    }
+}
+
+/// A robot push of object 0 along +x, 8 cm from behind it whatever its rotation (its
+/// bounding radius, the pusher's depth and 3 mm behind its centre).
+fn push_ahead(task: &Task, s: &State) -> RobotPush {
+    let o = s.poses[0];
+    let back = task.objects[0].shape.bounding_radius() + task.pusher.depth() + 0.003;
+    RobotPush {
+        object: Some(task.objects[0].id),
+        start: Pose2::new(o.x - back, o.y, 0.0),
+        path: vec![Pose2::new(o.x - back + 0.08, o.y, 0.0)],
+    }
+}
+
+/// `plan` as an approximate outcome for `p` (the heuristic of its start).
+fn approximate(plan: Plan, p: &Problem<'_>) -> PlanOutcome {
+    PlanOutcome {
+        status: PlanStatus::Approximate,
+        plan,
+        heuristic: p.task.goal.heuristic(p.task, p.start),
+        counters: Counters::default(),
+        planning_time_s: 0.0,
+        message: None,
     }
 }
 
@@ -420,14 +431,7 @@ impl Planner for LastPlacementFails {
         use corral_core::plan::{PolicyPush, Transit};
         let mut plan = Plan::default();
         if p.cycle == 0 {
-            let o = p.start.poses[0];
-            let back = p.task.objects[0].shape.bounding_radius() + p.task.pusher.depth() + 0.003;
-            let start = Pose2::new(o.x - back, o.y, 0.0);
-            let push = RobotPush {
-                object: Some(p.task.objects[0].id),
-                start,
-                path: vec![Pose2::new(start.x + 0.08, start.y, 0.0)],
-            };
+            let push = push_ahead(p.task, p.start);
             let predicted = self.model.simulate_push(p.start, &push, None).state;
             let end = push.path[0];
             let home = corral_plan::paths::home_pose(p.task);
@@ -456,14 +460,7 @@ impl Planner for LastPlacementFails {
                 },
             ];
         }
-        PlanOutcome {
-            status: PlanStatus::Approximate,
-            plan,
-            heuristic: p.task.goal.heuristic(p.task, p.start),
-            counters: Counters::default(),
-            planning_time_s: 0.0,
-            message: None,
-        }
+        approximate(plan, p)
     }
 }
 
@@ -493,13 +490,9 @@ fn a_run_whose_last_placement_fails_inside_the_goal_still_ends_with_its_transit_
     assert_eq!(run.robot_pushes.len(), 2);
     assert_eq!(run.robot_pushes[1].placed, Some(false));
     // the fence went to the push's start and came back from its end
-    let home = corral_plan::paths::home_pose(&task);
-    let o = task.initial.poses[0];
-    let back = task.objects[0].shape.bounding_radius() + task.pusher.depth() + 0.003;
-    let start = Pose2::new(o.x - back, o.y, 0.0);
-    let end = Pose2::new(start.x + 0.08, start.y, 0.0);
-    let there_and_back =
-        start.position().dist(home.position()) + end.position().dist(home.position());
+    let home = corral_plan::paths::home_pose(&task).position();
+    let push = push_ahead(&task, &task.initial);
+    let there_and_back = push.start.position().dist(home) + push.path[0].position().dist(home);
     assert!(
         run.report.transit_m > there_and_back - 0.01,
         "{} m of transit against {there_and_back:.3} m there and back",
