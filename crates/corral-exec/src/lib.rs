@@ -785,8 +785,12 @@ impl<'a> Executor<'a> {
             self.world.transit_to(target);
             return self.world.lower();
         }
-        if self.world.is_lifted() {
-            self.world.place_lowered(self.world.pusher_pose())?;
+        if self.world.is_lifted() && self.world.place_lowered(self.world.pusher_pose()).is_err() {
+            // lifted above an object or off the table (a monitor event's return, an object
+            // that moved under it): a planar path cannot start there, so the pusher is put
+            // down at the target, a straight move above the table
+            self.world.transit_to(target);
+            return self.world.lower();
         }
         let all: Vec<usize> = (0..self.task.len()).collect();
         let blockers = Blockers {
@@ -978,15 +982,25 @@ impl<'a> Executor<'a> {
         }
     }
 
-    fn do_push(&mut self, cmd: &PushCommand) -> Option<PushRecord> {
+    fn do_push(&mut self, cmd: &PushCommand, obs: &State) -> Option<PushRecord> {
         let here = self.world.pusher_pose();
         let cont = !self.world.is_lifted()
             && here.position().dist(cmd.start.position()) <= self.params.continuation_tolerance
             && corral_core::math::wrap_angle(here.theta - cmd.start.theta).abs() < 0.2;
         if !cont {
-            self.world.transit_to(cmd.start);
-            if self.world.lower().is_err() {
-                return None;
+            if self.task.transit == TransitMode::Planar {
+                // the end-effector stays on the table (paper 000's tasks), for the boundary
+                // guard's pushes too: lifted there, a guard that could not lower left it
+                // hovering over an object, where no later push could start
+                if !self.task.pusher_may_be_at(cmd.start.position()) {
+                    return None;
+                }
+                self.move_to(obs, cmd.start).ok()?;
+            } else {
+                self.world.transit_to(cmd.start);
+                if self.world.lower().is_err() {
+                    return None;
+                }
             }
         }
         self.world.push(cmd.direction, cmd.distance);
@@ -1050,7 +1064,7 @@ impl<'a> Executor<'a> {
                             }
                         },
                     };
-                    let Some(rec) = self.do_push(&cmd) else {
+                    let Some(rec) = self.do_push(&cmd, obs) else {
                         end = if self.world.arm_stop().is_some() {
                             MotionEnd::ArmStopped
                         } else {

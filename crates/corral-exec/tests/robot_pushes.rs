@@ -9,7 +9,8 @@ use corral_core::planner::{
 };
 use corral_core::scene::State;
 use corral_core::task::Task;
-use corral_exec::{run_closed_loop, RunParams, StopReason};
+use corral_exec::{execute_guard, run_closed_loop, Executor, RunParams, RunRecords, StopReason};
+use corral_sim::LowerError;
 use corral_sim::{PhysicsParams, RapierPushModel, RobotCentricModel};
 
 /// Pushes object 0 of the task 6 cm along +x in its first cycle, then plans nothing.
@@ -497,5 +498,51 @@ fn a_run_whose_last_placement_fails_inside_the_goal_still_ends_with_its_transit_
         run.report.transit_m > there_and_back - 0.01,
         "{} m of transit against {there_and_back:.3} m there and back",
         run.report.transit_m
+    );
+}
+
+#[test]
+fn a_pusher_left_lifted_over_an_object_in_a_planar_task_is_put_down_for_its_next_push() {
+    // regression (nrs/open-space-8, seed 3700694205768727): the boundary guard left the
+    // fence lifted above an object; a planar transit lowered it where it hovered, which the
+    // object refused, so every later push was blocked ("Occupied") until the run was stuck
+    let task = Task::load("test/nrs-2", Some(0)).unwrap();
+    let mut ex = Executor::new(&task, &RunParams::default(), 1);
+    ex.world.transit_to(task.initial.poses[1]);
+    assert_eq!(ex.world.lower(), Err(LowerError::Occupied(1)));
+    let mut obs = ex.world.observe();
+    let push = push_ahead(&task, &obs);
+    let rec = ex.execute_push(0, &push, None, &mut obs);
+    assert!(rec.executed, "{:?}", rec.blocked);
+    assert!(!ex.world.is_lifted());
+    assert!(
+        obs.poses[0].x > task.initial.poses[0].x + 0.02,
+        "object 0 pushed: {:?}",
+        obs.poses[0]
+    );
+}
+
+#[test]
+fn the_boundary_guard_of_a_planar_task_slides_to_its_pushes_without_lifting_the_pusher() {
+    // regression (the same run): the guard's pushes transited lifted in a task whose
+    // end-effector stays on the table; one whose start it could not lower at left the fence
+    // hovering there. Object 0's centre 1 cm past the inner square's edge (0.4 m)
+    let task = Task::load("test/nrs-2", Some(0)).unwrap();
+    let mut start = task.initial.clone();
+    start.poses[0] = Pose2::new(0.41, -0.1, 0.0);
+    let mut ex = Executor::new_from(&task, &start, &RunParams::default(), 1);
+    let mut obs = ex.world.observe();
+    let mut records = RunRecords::default();
+    assert!(execute_guard(&mut ex, 0, &mut obs, &mut (), &mut records));
+    assert_eq!(ex.world.totals().lifts, 0, "the fence never left the table");
+    assert!(!ex.world.is_lifted());
+    assert!(
+        ex.world.totals().transit_travel_m > 0.3,
+        "it slid from home"
+    );
+    assert!(
+        obs.poses[0].x < 0.39,
+        "object 0 back inside: {:?}",
+        obs.poses[0]
     );
 }

@@ -188,6 +188,10 @@ pub struct WorldTotals {
     /// ([`WorldParams::jam_depth`]).
     #[serde(default)]
     pub jams: u64,
+    /// Times the pusher was lifted off the table (a lifted transit from a lowered pusher, or
+    /// a monitor event's return); each costs [`WorldParams::lift_time`].
+    #[serde(default)]
+    pub lifts: u64,
 }
 
 /// Which total a driven path length counts toward.
@@ -324,6 +328,7 @@ impl ExecutionWorld {
                 c.set_enabled(false);
             }
             self.totals.time_s += self.params.lift_time;
+            self.totals.lifts += 1;
         }
         if let Some(back) = self.actuator.pose() {
             let d = self.pusher_pose.position().dist(back.position());
@@ -537,6 +542,7 @@ impl ExecutionWorld {
                 c.set_enabled(false);
             }
             self.totals.time_s += self.params.lift_time;
+            self.totals.lifts += 1;
         }
         if let Err(e) = arm {
             self.arm_stop = Some(e);
