@@ -1031,7 +1031,8 @@ const SUNK: f64 = -0.003;
 /// Γ's contacts and its sensing noise can leave the face deeper than [`SUNK`].
 const BACK_OUT: f64 = 0.015;
 
-/// Whether the straight move from `a` back to `b` (along `a`'s −x, no turn) leaves contact:
+/// Whether the straight move from `a` to `b` (no turn: back along `a`'s −x from what it
+/// pushed, or any way out of a wall) leaves contact:
 /// poses within [`BACK_OUT`] of `a` may overlap (the face separating from what it pushed),
 /// and once the footprint is clear (by [`SUNK`]) it stays clear to `b`.
 fn backs_out_of_contact(blockers: &Blockers<'_>, a: &Pose2, b: &Pose2) -> bool {
@@ -1419,25 +1420,24 @@ fn grid_transit(
     // thin fence slides sideways into a gap narrower than its width), else diagonally
     let back = |p: &Pose2, turn: bool| -> Option<Pose2> {
         let x = Vec2::from_angle(p.theta);
-        for (k, dir) in [
+        for dir in [
             -x,
             x.perp(),
             -x.perp(),
             (x.perp() - x).normalized(),
             (-x.perp() - x).normalized(),
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        ] {
             let mut d = 0.0;
             while d <= params.max_backoff + 1e-9 {
                 let q = Pose2::from_parts(p.position() + dir * d, p.theta);
                 if spare(q.position()) && (!turn || turn_free(q.position(), p.theta)) {
-                    // straight back from the start (k = 0) only separates the face from
-                    // what it pushed, however deep the physics let it sink
+                    // a move from the start that separates the footprint from what it
+                    // touches within a few millimetres: straight back (k = 0) from what it
+                    // pushed, however deep the physics let it sink; or out of a wall that
+                    // a policy action pressed it into (the guard allows resting contact)
                     let ok = d == 0.0
                         || sweep_free(p, &q)
-                        || (turn && k == 0 && backs_out_of_contact(blockers, p, &q));
+                        || (turn && backs_out_of_contact(blockers, p, &q));
                     if ok {
                         return Some(q);
                     }
@@ -1754,6 +1754,39 @@ mod tests {
         let path = transit_path(&b, &from, &to, &TransitParams::default()).expect("a transit");
         assert_eq!((path[0], *path.last().unwrap()), (from, to));
         for w in path.windows(2) {
+            assert!(move_free(&b, &w[0], &w[1], SUNK), "{w:?} of {path:?}");
+        }
+    }
+
+    #[test]
+    fn a_fence_that_a_policy_action_pressed_into_a_bins_wall_still_transits_out() {
+        // regression (`corral run --task nrs/inside-box-4 --planner nrs --seed
+        // 7441653272740139`): the policy's last action left the fence 4 mm deep in the bin's
+        // wall (its guard allows resting contact), beside the object it had pushed; no
+        // transit left that pose, so no docking pose was reachable and the run ended stuck
+        // after one push with nothing at its goal
+        let task = Task::load("nrs/inside-box-4", Some(7441653272740139)).unwrap();
+        let mut s = task.initial.clone();
+        s.poses[3] = Pose2::new(-0.0643, -0.1325, -std::f64::consts::PI);
+        let all: Vec<usize> = (0..task.len()).collect();
+        let b = Blockers {
+            task: &task,
+            state: &s,
+            objects: &all,
+        };
+        let from = Pose2::new(-0.1180, -0.1085, -0.111);
+        assert!(
+            pusher_clear_of_obstacles(&task, &from),
+            "within the guard's contact"
+        );
+        assert!(
+            !b.pusher_free(&from, SUNK),
+            "deeper than a transit's start may be"
+        );
+        let to = home_pose(&task);
+        let path = transit_path(&b, &from, &to, &TransitParams::default()).expect("a transit");
+        assert_eq!((path[0], *path.last().unwrap()), (from, to));
+        for w in path.windows(2).skip(1) {
             assert!(move_free(&b, &w[0], &w[1], SUNK), "{w:?} of {path:?}");
         }
     }
