@@ -792,6 +792,14 @@ impl<'a> Executor<'a> {
             self.world.transit_to(target);
             return self.world.lower();
         }
+        let here = self.world.pusher_pose();
+        if !self.world.is_lifted()
+            && here.position().dist(target.position()) < 1e-6
+            && corral_core::math::wrap_angle(here.theta - target.theta).abs() < 1e-6
+        {
+            // already there (a push planned from where the pusher stands)
+            return Ok(());
+        }
         let all: Vec<usize> = (0..self.task.len()).collect();
         let blockers = Blockers {
             task: self.task,
@@ -800,7 +808,6 @@ impl<'a> Executor<'a> {
         };
         // planned on a noisy observation: where the planned clearance finds no way in a
         // tight spot, a millimetre of it does
-        let here = self.world.pusher_pose();
         let path = transit_path(&blockers, &here, &target, &TransitParams::default())
             .or_else(|| {
                 let tight = TransitParams {

@@ -1631,6 +1631,87 @@ impl Pusher<'_> {
 }
 
 impl Pusher<'_> {
+    /// An escape push (corral's, the last of the preparatory pushes): the fence stands where
+    /// no transit leaves — boxed into a bin's corner by loose objects and the walls — so
+    /// that it docks for none of the objects in `rem`, and the preparatory and turning
+    /// pushes, which start with a transit, cannot start. It slides straight from where it
+    /// stands, its heading kept, [`ESCAPE_STEPS`] in one of [`ESCAPE_HEADINGS`] directions,
+    /// shoving the loose objects in its way, clear of the walls (as the policy's guard
+    /// keeps it) and with every placed object kept at its goal. The first slide, shortest
+    /// first, after which it docks for an object is returned. `None` when it docks for one
+    /// already, or no slide frees it.
+    fn escape_push(
+        &mut self,
+        cfg: &Config,
+        rem: &[usize],
+        placed: &[usize],
+    ) -> Option<(Segment, Config)> {
+        if rem.iter().any(|&j| self.dockable(cfg, j)) {
+            return None;
+        }
+        let mut tried = 0usize;
+        for d in ESCAPE_STEPS {
+            for h in 0..ESCAPE_HEADINGS {
+                if self.budget.exhausted(&self.counters) {
+                    return None;
+                }
+                let u = Vec2::from_angle(std::f64::consts::TAU * h as f64 / ESCAPE_HEADINGS as f64);
+                if !slide_clear(self.task, &cfg.ee, u, d) {
+                    continue;
+                }
+                let mut w =
+                    ExecutionWorld::new(self.task, &cfg.state, self.world.clone(), self.seed);
+                if !place_down(&mut w, cfg.ee) {
+                    return None;
+                }
+                let end = Pose2::from_parts(cfg.ee.position() + u * d, cfg.ee.theta);
+                w.push_path(&[end]);
+                tried += 1;
+                self.counters.rollouts += 1;
+                self.counters.sim_steps += w.totals().steps;
+                let s = w.true_state();
+                if !self.task.valid(&s)
+                    || !placed.iter().all(|&j| self.stays_placed(j, &cfg.state, &s))
+                {
+                    continue;
+                }
+                let next = Config {
+                    ee: w.pusher_pose(),
+                    state: s,
+                };
+                let Some(j) = rem.iter().copied().find(|&j| self.dockable(&next, j)) else {
+                    continue;
+                };
+                self.counters.nodes += 1;
+                let travel = w.totals().push_travel_m;
+                trace(format_args!(
+                    "escape push ({travel:.2} m, {:.0} deg): the boxed-in fence docks for {j} after it, of {tried} slides tried",
+                    u.angle().to_degrees()
+                ));
+                let seg = Segment {
+                    steps: vec![PlannedStep {
+                        step: PlanStep::Push(RobotPush {
+                            object: None,
+                            start: cfg.ee,
+                            path: vec![end],
+                        }),
+                        predicted: Some(next.state.clone()),
+                    }],
+                    cost: travel,
+                    nested: 0,
+                    placements: Vec::new(),
+                };
+                return Some((seg, next));
+            }
+        }
+        trace(format_args!(
+            "escape push: none of {tried} slides of the boxed-in fence lets it dock"
+        ));
+        None
+    }
+}
+
+impl Pusher<'_> {
     /// Object `k`'s heading error at `s`: how far (rad, up to its symmetry) it is turned
     /// from its goal.
     fn heading_error(&self, k: usize, s: &State) -> f64 {
@@ -1687,6 +1768,10 @@ impl Pusher<'_> {
                         for d in TURN_STEPS {
                             if self.budget.exhausted(&self.counters) {
                                 return None;
+                            }
+                            // the kinematic fence would pass through a wall in the physics
+                            if !slide_clear(self.task, &start, dir, d) {
+                                continue;
                             }
                             let Some(mut w) = self.docked_world(cfg, &start) else {
                                 continue;
@@ -1849,6 +1934,27 @@ const TURN_COVER: [f64; 3] = [0.75, 0.5, 0.25];
 
 /// Lengths of a turning push (m).
 const TURN_STEPS: [f64; 3] = [0.02, 0.04, 0.06];
+
+/// Whether the end-effector sliding `d` (m) from `from` along `u`, its heading kept, stays
+/// clear of the static obstacles at every 5 mm ([`pusher_clear_of_obstacles`], the policy's
+/// guard): in the physics the kinematic pusher passes through walls, and an arm does not.
+fn slide_clear(task: &Task, from: &Pose2, u: Vec2, d: f64) -> bool {
+    let n = (d / 0.005).ceil().max(1.0) as usize;
+    (1..=n).all(|k| {
+        let t = d * k as f64 / n as f64;
+        pusher_clear_of_obstacles(
+            task,
+            &Pose2::from_parts(from.position() + u * t, from.theta),
+        )
+    })
+}
+
+/// Directions of an escape push's slide ([`Pusher::escape_push`]): every 22.5°.
+const ESCAPE_HEADINGS: usize = 16;
+
+/// Lengths of an escape push's slide (m), shortest first: a few centimetres free a fence
+/// wedged beside an object, 10 cm one boxed in by several.
+const ESCAPE_STEPS: [f64; 3] = [0.03, 0.06, 0.1];
 
 /// Directions of the preparatory pushes tried when the fence is boxed in (see
 /// [`Pusher::opening_push`]): every 22.5°.
@@ -2534,13 +2640,16 @@ impl Search<'_> {
                 .pusher
                 .opening_push(&cur, &rem, &placed)
                 .map(|(seg, next, _)| (seg, next));
-            let Some((seg, next)) = opening.or_else(|| {
-                self.pusher
-                    .params
-                    .turning_pushes
-                    .then(|| self.pusher.turning_push(&cur, &rem, &placed))
-                    .flatten()
-            }) else {
+            let Some((seg, next)) = opening
+                .or_else(|| {
+                    self.pusher
+                        .params
+                        .turning_pushes
+                        .then(|| self.pusher.turning_push(&cur, &rem, &placed))
+                        .flatten()
+                })
+                .or_else(|| self.pusher.escape_push(&cur, &rem, &placed))
+            else {
                 break;
             };
             opened = opened.then(seg);
