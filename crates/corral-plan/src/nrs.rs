@@ -145,6 +145,15 @@
 //!   search runs again; such pushes count toward `max_opening_pushes`. They are robot
 //!   pushes (the pusher's path as planned): a pivot has no object path for the policy to
 //!   follow.
+//! * **Escape pushes** (corral's): a push can leave the fence boxed into a bin's corner by
+//!   loose objects and the walls, where no planar transit leaves — not even home — so that
+//!   the preparatory and turning pushes, which start with a transit, cannot start either.
+//!   Then the fence slides straight from where it stands, its heading kept, 3, 6 or 10 cm
+//!   in one of 16 directions (shortest first), shoving the loose objects in its way, clear
+//!   of the walls and with the placed objects kept at their goals, until a transit leads
+//!   home from where it ends; it counts toward `max_opening_pushes`. Turning pushes and
+//!   escape pushes keep the fence clear of the walls along their slide as the policy's
+//!   guard does: in the physics the kinematic fence passes through walls.
 //! * **mono-nrs** tries singletons only (the powerset of line 4 replaced by the singletons).
 //! * **krrt** replaces PUSH's policy with a kinodynamic RRT over random end-effector
 //!   controls simulated through physics (King et al., \[25\] in paper 000), from the same
@@ -1632,21 +1641,29 @@ impl Pusher<'_> {
 
 impl Pusher<'_> {
     /// An escape push (corral's, the last of the preparatory pushes): the fence stands where
-    /// no transit leaves — boxed into a bin's corner by loose objects and the walls — so
-    /// that it docks for none of the objects in `rem`, and the preparatory and turning
-    /// pushes, which start with a transit, cannot start. It slides straight from where it
-    /// stands, its heading kept, [`ESCAPE_STEPS`] in one of [`ESCAPE_HEADINGS`] directions,
-    /// shoving the loose objects in its way, clear of the walls (as the policy's guard
-    /// keeps it) and with every placed object kept at its goal. The first slide, shortest
-    /// first, after which it docks for an object is returned. `None` when it docks for one
-    /// already, or no slide frees it.
+    /// no transit leaves — boxed into a bin's corner by loose objects and the walls, no
+    /// planar path home — so the preparatory and turning pushes, which start with a transit,
+    /// cannot start. It slides straight from where it stands, its heading kept,
+    /// [`ESCAPE_STEPS`] in one of [`ESCAPE_HEADINGS`] directions, shoving the loose objects
+    /// in its way, clear of the walls (as the policy's guard keeps it) and with every
+    /// placed object kept at its goal. The first slide, shortest first, after which a
+    /// transit leads home is returned. `None` when one does already, or no slide frees it.
     fn escape_push(
         &mut self,
         cfg: &Config,
-        rem: &[usize],
+        home: &Pose2,
         placed: &[usize],
     ) -> Option<(Segment, Config)> {
-        if rem.iter().any(|&j| self.dockable(cfg, j)) {
+        let all: Vec<usize> = (0..self.task.len()).collect();
+        let boxed_in = |c: &Config| {
+            let blockers = Blockers {
+                task: self.task,
+                state: &c.state,
+                objects: &all,
+            };
+            transit_path(&blockers, &c.ee, home, &TransitParams::default()).is_none()
+        };
+        if !self.planar() || !boxed_in(cfg) {
             return None;
         }
         let mut tried = 0usize;
@@ -1679,13 +1696,13 @@ impl Pusher<'_> {
                     ee: w.pusher_pose(),
                     state: s,
                 };
-                let Some(j) = rem.iter().copied().find(|&j| self.dockable(&next, j)) else {
+                if boxed_in(&next) {
                     continue;
-                };
+                }
                 self.counters.nodes += 1;
                 let travel = w.totals().push_travel_m;
                 trace(format_args!(
-                    "escape push ({travel:.2} m, {:.0} deg): the boxed-in fence docks for {j} after it, of {tried} slides tried",
+                    "escape push ({travel:.2} m, {:.0} deg): the boxed-in fence has a way home after it, of {tried} slides tried",
                     u.angle().to_degrees()
                 ));
                 let seg = Segment {
@@ -1705,7 +1722,7 @@ impl Pusher<'_> {
             }
         }
         trace(format_args!(
-            "escape push: none of {tried} slides of the boxed-in fence lets it dock"
+            "escape push: none of {tried} slides of the boxed-in fence gives it a way home"
         ));
         None
     }
@@ -2648,7 +2665,7 @@ impl Search<'_> {
                         .then(|| self.pusher.turning_push(&cur, &rem, &placed))
                         .flatten()
                 })
-                .or_else(|| self.pusher.escape_push(&cur, &rem, &placed))
+                .or_else(|| self.pusher.escape_push(&cur, &self.home, &placed))
             else {
                 break;
             };
@@ -3230,6 +3247,56 @@ mod tests {
     }
 
     /// A mono-NRS search of `task` from its start, for the tests of its candidate order.
+    #[test]
+    fn a_turning_push_never_slides_the_fence_through_a_bins_wall() {
+        // regression (`corral run --task nrs/inside-box-7 --planner nrs --seed
+        // 2964602967131240`): the turning push of object 0, standing on end in the bin's
+        // left corner, slid the fence 6 cm straight into the left wall, which the kinematic
+        // fence passes through in the physics; it ended with its centre inside the wall,
+        // where no later transit or slide could start
+        let task = Task::load("nrs/inside-box-7", Some(2964602967131240)).unwrap();
+        let mut s = task.initial.clone();
+        s.poses = [
+            (-0.191277, -0.060937, -0.966981),
+            (0.15114, -0.132497, -0.0),
+            (0.051471, -0.12875, -0.081309),
+            (-0.099641, 0.125781, -0.018194),
+            (0.09583, 0.127189, 3.072953),
+            (-0.094922, -0.111018, -1.325471),
+            (-0.001688, 0.130189, -0.046878),
+        ]
+        .iter()
+        .map(|&(x, y, th)| Pose2::new(x, y, th))
+        .collect();
+        let planner = NrsPlanner::new(
+            NrsVariant::Nrs,
+            NrsParams::default(),
+            Arc::new(corral_mdp::bundled().unwrap()),
+        );
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let mut search = test_search(&task, &planner, &budget, goals);
+        let p = &mut search.pusher;
+        let cfg = Config {
+            ee: Pose2::new(0.015123, -0.085698, -1.375244),
+            state: s,
+        };
+        let (placed, rem): (Vec<usize>, Vec<usize>) =
+            (0..7).partition(|&j| p.at_goal(j, &cfg.state));
+        assert_eq!(rem, vec![0, 5], "the scene is the run's");
+        let (seg, _) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
+        let Some(PlanStep::Push(push)) = seg.steps.last().map(|s| &s.step) else {
+            panic!("a robot push");
+        };
+        let end = push.path[0];
+        let d = end.position() - push.start.position();
+        assert!(
+            slide_clear(&task, &push.start, d.normalized(), d.norm()),
+            "{:?} -> {end:?}",
+            push.start
+        );
+    }
+
     fn test_search<'a>(
         task: &'a Task,
         planner: &'a NrsPlanner,

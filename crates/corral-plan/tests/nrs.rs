@@ -510,3 +510,64 @@ fn a_replan_restarts_at_most_replan_restarts_times_and_the_first_plan_max_restar
         assert_eq!(restarts(3), 2, "{planner}: a later replan");
     }
 }
+
+#[test]
+fn a_fence_boxed_into_a_bins_corner_slides_out_before_it_pushes_anything_else() {
+    // `corral run --task nrs/inside-box-7 --planner nrs --seed 2964602967131240` ended
+    // "stuck" with 1 of 7 placed: a push left the fence in the bin's top-left corner, between
+    // the walls and objects 0 and 3, where no planar transit leaves; every docking pose was
+    // out of reach, and the preparatory and turning pushes, which start with a transit,
+    // could not start. The escape push slides the fence out from where it stands.
+    use corral_core::math::Pose2;
+    use corral_core::planner::Problem;
+    let seed = 2964602967131240;
+    let task = Task::load("nrs/inside-box-7", Some(seed)).unwrap();
+    let mut s = task.initial.clone();
+    s.poses = [
+        (-0.160202, 0.009947, -0.269331),
+        (0.144417, -0.127397, 0.1156),
+        (-0.04199, 0.032395, -0.595214),
+        (-0.134419, 0.095288, 0.885107),
+        (0.16776, 0.081309, 2.002948),
+        (-0.021052, -0.104244, 0.050835),
+        (0.064854, 0.069262, -1.139121),
+    ]
+    .iter()
+    .map(|&(x, y, th)| Pose2::new(x, y, th))
+    .collect();
+    let fence = Pose2::new(-0.201736, 0.115953, -0.818954);
+    let solve = |overrides: &[&str]| {
+        let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+        let mut p = registry::create("nrs", &task, &overrides).unwrap();
+        let problem = Problem {
+            task: &task,
+            start: &s,
+            seed,
+            cycle: 2,
+            pusher: Some(fence),
+        };
+        p.solve(&problem, &Budget::seconds(60.0), &mut ())
+    };
+    let quick = [
+        "replan_restarts=1",
+        "max_releases=0",
+        "turning_pushes=false",
+    ];
+    let held = solve(&[&quick[..], &["max_opening_pushes=0"]].concat());
+    assert!(held.plan.is_empty(), "{:?}", held.status);
+    let out = solve(&quick);
+    let Some(PlanStep::Push(first)) = out.plan.steps.first().map(|s| &s.step) else {
+        panic!("a robot push first: {:?}", out.plan.steps.first());
+    };
+    assert_eq!(first.start, fence, "it starts where the fence stands");
+    assert!(first.object.is_none());
+    // then it gets somewhere: a policy push follows
+    assert!(
+        out.plan
+            .steps
+            .iter()
+            .any(|s| matches!(s.step, PlanStep::PolicyPush(_))),
+        "{:?}",
+        out.status
+    );
+}
