@@ -139,7 +139,9 @@
 //!   the fence is put against it in 16 directions, slid toward either end so that it covers
 //!   a quarter, half or three quarters of the object from one end, and pushed 2, 4 or 6 cm
 //!   straight ahead, each push simulated in the model. The push that turns the object most
-//!   toward its goal heading is taken (at least 10°). Placed objects must
+//!   toward its goal heading is taken (at least 10°), unless it leaves the object more
+//!   than 1.5 cm farther from its goal where the fence cannot dock for its push back
+//!   (shoved past its slot against a wall). Placed objects must
 //!   stay at their goals. Failing that, they may be nudged by up to 3 cm and within their
 //!   rotation tolerance, provided each has a path back to its goal and a dock. Then the
 //!   search runs again; such pushes count toward `max_opening_pushes`. They are robot
@@ -1848,6 +1850,14 @@ impl Pusher<'_> {
         });
         let candidates = found.len();
         let chosen = found.into_iter().take(TURN_CHECKS).find_map(|t| {
+            // the turned object itself not carried away from its goal where the fence
+            // cannot get behind it to push it back (shoved against a wall past its slot)
+            let k = t.object;
+            let goal = self.goals[k].pose.position();
+            let drift = t.end.state.position(k).dist(goal) - cfg.state.position(k).dist(goal);
+            if drift > TURN_MAX_DRIFT && !self.dockable(&t.end, k) {
+                return None;
+            }
             // a nudged placement must be one that can be pushed back: a path to its goal
             // clear of the other placements, and a docking pose for the fence (not shoved
             // into a corner it cannot get behind)
@@ -1937,6 +1947,10 @@ const TURN_CHECKS: usize = 8;
 /// Heading error from which an object is a candidate for a turning push
 /// ([`Pusher::turning_push`]) (rad): 20°, twice the goal tolerance.
 const TURN_MIN_ERROR: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
+/// How much farther from its goal a turning push may leave the object it turns (m)
+/// without the fence docking for its push back ([`Pusher::turning_push`]).
+const TURN_MAX_DRIFT: f64 = 0.015;
 
 /// Least turn toward its goal heading that a turning push must give (rad): 10°.
 const TURN_MIN_GAIN: f64 = 10.0 * std::f64::consts::PI / 180.0;
@@ -3294,6 +3308,53 @@ mod tests {
             slide_clear(&task, &push.start, d.normalized(), d.norm()),
             "{:?} -> {end:?}",
             push.start
+        );
+    }
+
+    #[test]
+    fn a_turning_push_does_not_shove_its_object_past_its_slot_against_a_wall() {
+        // regression (`corral run --task nrs/inside-box-6 --planner nrs --seed
+        // 4606579465978459`): object 4, standing on end beside its slot, was turned by the
+        // push that turned it most, which also shoved it 3.5 cm right of its slot, 1.3 cm
+        // from the bin's wall; no fence gets between them to push it back, and the run
+        // ended "stuck" at 5 of 6
+        let task = Task::load("nrs/inside-box-6", Some(4606579465978459)).unwrap();
+        let mut s = task.initial.clone();
+        s.poses = [
+            (-0.053686, -0.130039, 0.047571),
+            (0.046923, -0.132144, 0.00693),
+            (-0.10258, 0.129035, 0.001079),
+            (-0.152018, -0.125782, 0.14581),
+            (0.154614, -0.117022, 1.585495),
+            (-0.002552, 0.1325, 3.141592),
+        ]
+        .iter()
+        .map(|&(x, y, th)| Pose2::new(x, y, th))
+        .collect();
+        let planner = NrsPlanner::new(
+            NrsVariant::Nrs,
+            NrsParams::default(),
+            Arc::new(corral_mdp::bundled().unwrap()),
+        );
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let mut search = test_search(&task, &planner, &budget, goals);
+        let p = &mut search.pusher;
+        let cfg = Config {
+            ee: home_pose(&task),
+            state: s,
+        };
+        let (placed, rem): (Vec<usize>, Vec<usize>) =
+            (0..6).partition(|&j| p.at_goal(j, &cfg.state));
+        assert_eq!(rem, vec![4], "the scene is the run's");
+        let (_, next) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
+        let goal = p.goals[4].pose.position();
+        let drift = next.state.position(4).dist(goal) - cfg.state.position(4).dist(goal);
+        assert!(
+            drift <= TURN_MAX_DRIFT || p.dockable(&next, 4),
+            "{:.1} cm farther from its slot, where the fence cannot dock: {:?}",
+            drift * 100.0,
+            next.state.poses[4]
         );
     }
 
