@@ -1754,33 +1754,6 @@ impl Pusher<'_> {
         rem: &[usize],
         placed: &[usize],
     ) -> Option<(Segment, Config)> {
-        self.pivoting_push(cfg, rem, placed, Pivot::Turn)
-    }
-
-    /// A sliding push (corral's, see the module docs): [`Self::turning_push`]'s pushes for
-    /// an object in `rem` turned within its goal tolerance but up to [`SLIDE_MAX_ERROR`] off
-    /// its goal position — shoved past its slot, against a wall or a placed neighbour, where
-    /// no docking pose for its push back is free. Slanted onto one end of a face, a push
-    /// slides it along the wall; the one that brings it nearest its goal, at least
-    /// [`SLIDE_MIN_GAIN`] nearer and turned no farther than its tolerance (or than it was),
-    /// is returned.
-    fn sliding_push(
-        &mut self,
-        cfg: &Config,
-        rem: &[usize],
-        placed: &[usize],
-    ) -> Option<(Segment, Config)> {
-        self.pivoting_push(cfg, rem, placed, Pivot::Slide)
-    }
-
-    /// The pushes of [`Self::turning_push`] and [`Self::sliding_push`], by `aim`.
-    fn pivoting_push(
-        &mut self,
-        cfg: &Config,
-        rem: &[usize],
-        placed: &[usize],
-        aim: Pivot,
-    ) -> Option<(Segment, Config)> {
         let all: Vec<usize> = (0..self.task.len()).collect();
         let blockers = Blockers {
             task: self.task,
@@ -1795,17 +1768,7 @@ impl Pusher<'_> {
         let mut tried = 0usize;
         for &k in rem {
             let e0 = self.heading_error(k, &cfg.state);
-            let goal = self.goals[k];
-            let d0 = cfg.state.position(k).dist(goal.pose.position());
-            let eligible = match aim {
-                Pivot::Turn => e0 >= TURN_MIN_ERROR,
-                Pivot::Slide => {
-                    e0 <= goal.rotation_tolerance
-                        && d0 > goal.position_tolerance
-                        && d0 <= SLIDE_MAX_ERROR
-                }
-            };
-            if !eligible {
+            if e0 < TURN_MIN_ERROR {
                 continue;
             }
             let p = cfg.state.poses[k];
@@ -1837,16 +1800,8 @@ impl Pusher<'_> {
                             self.counters.rollouts += 1;
                             self.counters.sim_steps += w.totals().steps;
                             let s = w.true_state();
-                            let e1 = self.heading_error(k, &s);
-                            let gain = match aim {
-                                Pivot::Turn => e0 - e1,
-                                // nearer its goal, and turned no farther than its tolerance
-                                Pivot::Slide if e1 <= e0.max(goal.rotation_tolerance) => {
-                                    d0 - s.position(k).dist(goal.pose.position())
-                                }
-                                Pivot::Slide => f64::NEG_INFINITY,
-                            };
-                            if gain < aim.min_gain() || !self.task.valid(&s) {
+                            let gain = e0 - self.heading_error(k, &s);
+                            if gain < TURN_MIN_GAIN || !self.task.valid(&s) {
                                 continue;
                             }
                             // every placed object kept at its goal, or nudged by at most
@@ -1900,7 +1855,7 @@ impl Pusher<'_> {
             let k = t.object;
             let goal = self.goals[k].pose.position();
             let drift = t.end.state.position(k).dist(goal) - cfg.state.position(k).dist(goal);
-            if aim == Pivot::Turn && drift > TURN_MAX_DRIFT && !self.dockable(&t.end, k) {
+            if drift > TURN_MAX_DRIFT && !self.dockable(&t.end, k) {
                 return None;
             }
             // a nudged placement must be one that can be pushed back: a path to its goal
@@ -1937,24 +1892,18 @@ impl Pusher<'_> {
         });
         let Some((turn, transit, transit_m)) = chosen else {
             trace(format_args!(
-                "{} push: none of {tried} pushes tried ({candidates} bringing an object {} nearer its goal) is taken",
-                aim.name(),
-                aim.show(aim.min_gain()),
+                "turning push: none of {tried} pushes tried ({candidates} turning an object {:.0} deg or more toward its goal heading) is taken",
+                TURN_MIN_GAIN.to_degrees()
             ));
             return None;
         };
         self.counters.nodes += 1;
         let k = turn.object;
         trace(format_args!(
-            "{} push of {k} ({:.2} m): {} nearer its goal, of {tried} pushes tried{}",
-            aim.name(),
+            "turning push of {k} ({:.2} m): {:.0} deg nearer its goal heading, of {tried} pushes tried{}",
             transit_m + turn.travel,
-            aim.show(turn.gain),
-            if turn.nudges {
-                ", nudging a placed object"
-            } else {
-                ""
-            }
+            turn.gain.to_degrees(),
+            if turn.nudges { ", nudging a placed object" } else { "" }
         ));
         let steps = self.robot_push_steps(
             transit,
@@ -1975,52 +1924,11 @@ impl Pusher<'_> {
     }
 }
 
-/// What a pivoting push ([`Pusher::pivoting_push`]) brings nearer an object's goal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Pivot {
-    /// Its heading ([`Pusher::turning_push`]).
-    Turn,
-    /// Its position ([`Pusher::sliding_push`]).
-    Slide,
-}
-
-impl Pivot {
-    fn name(self) -> &'static str {
-        match self {
-            Pivot::Turn => "turning",
-            Pivot::Slide => "sliding",
-        }
-    }
-
-    /// The least gain a push must give (rad or m).
-    fn min_gain(self) -> f64 {
-        match self {
-            Pivot::Turn => TURN_MIN_GAIN,
-            Pivot::Slide => SLIDE_MIN_GAIN,
-        }
-    }
-
-    /// A gain in its units.
-    fn show(self, gain: f64) -> String {
-        match self {
-            Pivot::Turn => format!("{:.0} deg", gain.to_degrees()),
-            Pivot::Slide => format!("{:.1} cm", gain * 100.0),
-        }
-    }
-}
-
-/// Farthest from its goal position that an object is a candidate for a sliding push
-/// ([`Pusher::sliding_push`]) (m): shoved past its slot by a push, not lost elsewhere.
-const SLIDE_MAX_ERROR: f64 = 0.06;
-
-/// Least a sliding push must bring its object nearer its goal position (m).
-const SLIDE_MIN_GAIN: f64 = 0.005;
-
-/// A pivoting push simulated in the model ([`Pusher::pivoting_push`]).
+/// A turning push simulated in the model ([`Pusher::turning_push`]).
 struct TurnTry {
     /// Whether it nudges a placed object off its goal (by at most [`RELEASE_NUDGE`]).
     nudges: bool,
-    /// How much nearer its goal heading (rad) or position (m) it brings the object.
+    /// How much nearer its goal heading it turns the object (rad).
     gain: f64,
     /// The push's travel (m).
     travel: f64,
@@ -2769,13 +2677,6 @@ impl Search<'_> {
                         .params
                         .turning_pushes
                         .then(|| self.pusher.turning_push(&cur, &rem, &placed))
-                        .flatten()
-                })
-                .or_else(|| {
-                    self.pusher
-                        .params
-                        .turning_pushes
-                        .then(|| self.pusher.sliding_push(&cur, &rem, &placed))
                         .flatten()
                 })
                 .or_else(|| self.pusher.escape_push(&cur, &self.home, &placed))
