@@ -3270,7 +3270,7 @@ mod tests {
         // where no later transit or slide could start
         let task = Task::load("nrs/inside-box-7", Some(2964602967131240)).unwrap();
         let mut s = task.initial.clone();
-        s.poses = [
+        s.poses = poses(&[
             (-0.191277, -0.060937, -0.966981),
             (0.15114, -0.132497, -0.0),
             (0.051471, -0.12875, -0.081309),
@@ -3278,15 +3278,8 @@ mod tests {
             (0.09583, 0.127189, 3.072953),
             (-0.094922, -0.111018, -1.325471),
             (-0.001688, 0.130189, -0.046878),
-        ]
-        .iter()
-        .map(|&(x, y, th)| Pose2::new(x, y, th))
-        .collect();
-        let planner = NrsPlanner::new(
-            NrsVariant::Nrs,
-            NrsParams::default(),
-            Arc::new(corral_mdp::bundled().unwrap()),
-        );
+        ]);
+        let planner = nrs_planner();
         let goals = pose_goals(&task).unwrap();
         let budget = Budget::unlimited();
         let mut search = test_search(&task, &planner, &budget, goals);
@@ -3320,22 +3313,15 @@ mod tests {
         // ended "stuck" at 5 of 6
         let task = Task::load("nrs/inside-box-6", Some(4606579465978459)).unwrap();
         let mut s = task.initial.clone();
-        s.poses = [
+        s.poses = poses(&[
             (-0.053686, -0.130039, 0.047571),
             (0.046923, -0.132144, 0.00693),
             (-0.10258, 0.129035, 0.001079),
             (-0.152018, -0.125782, 0.14581),
             (0.154614, -0.117022, 1.585495),
             (-0.002552, 0.1325, 3.141592),
-        ]
-        .iter()
-        .map(|&(x, y, th)| Pose2::new(x, y, th))
-        .collect();
-        let planner = NrsPlanner::new(
-            NrsVariant::Nrs,
-            NrsParams::default(),
-            Arc::new(corral_mdp::bundled().unwrap()),
-        );
+        ]);
+        let planner = nrs_planner();
         let goals = pose_goals(&task).unwrap();
         let budget = Budget::unlimited();
         let mut search = test_search(&task, &planner, &budget, goals);
@@ -3356,6 +3342,22 @@ mod tests {
             drift * 100.0,
             next.state.poses[4]
         );
+    }
+
+    /// NRS with its defaults and the bundled policy.
+    fn nrs_planner() -> NrsPlanner {
+        NrsPlanner::new(
+            NrsVariant::Nrs,
+            NrsParams::default(),
+            Arc::new(corral_mdp::bundled().unwrap()),
+        )
+    }
+
+    /// Poses from (x, y, θ) triples.
+    fn poses(list: &[(f64, f64, f64)]) -> Vec<Pose2> {
+        list.iter()
+            .map(|&(x, y, th)| Pose2::new(x, y, th))
+            .collect()
     }
 
     fn test_search<'a>(
@@ -3421,11 +3423,7 @@ mod tests {
             Pose2::new(0.101526, 0.124618, 0.003053),
             Pose2::new(0.006457, 0.132478, -3.141132),
         ];
-        let planner = NrsPlanner::new(
-            NrsVariant::Nrs,
-            NrsParams::default(),
-            Arc::new(corral_mdp::bundled().unwrap()),
-        );
+        let planner = nrs_planner();
         let goals = pose_goals(&task).unwrap();
         let budget = Budget::unlimited();
         let mut search = test_search(&task, &planner, &budget, goals);
