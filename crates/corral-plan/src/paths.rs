@@ -1432,9 +1432,10 @@ fn grid_transit(
                 let q = Pose2::from_parts(p.position() + dir * d, p.theta);
                 if spare(q.position()) && (!turn || turn_free(q.position(), p.theta)) {
                     // a move from the start that separates the footprint from what it
-                    // touches within a few millimetres: straight back (k = 0) from what it
-                    // pushed, however deep the physics let it sink; or out of a wall that
-                    // a policy action pressed it into (the guard allows resting contact)
+                    // touches within a few millimetres: straight back (the first way) from
+                    // what it pushed, however deep the physics let it sink; or out of a
+                    // wall that a policy action pressed it into (the guard allows resting
+                    // contact)
                     let ok = d == 0.0
                         || sweep_free(p, &q)
                         || (turn && backs_out_of_contact(blockers, p, &q));
