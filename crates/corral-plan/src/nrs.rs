@@ -3279,29 +3279,26 @@ mod tests {
             (-0.094922, -0.111018, -1.325471),
             (-0.001688, 0.130189, -0.046878),
         ]);
-        let planner = nrs_planner();
-        let goals = pose_goals(&task).unwrap();
-        let budget = Budget::unlimited();
-        let mut search = test_search(&task, &planner, &budget, goals);
-        let p = &mut search.pusher;
-        let cfg = Config {
-            ee: Pose2::new(0.015123, -0.085698, -1.375244),
-            state: s,
-        };
-        let (placed, rem): (Vec<usize>, Vec<usize>) =
-            (0..7).partition(|&j| p.at_goal(j, &cfg.state));
-        assert_eq!(rem, vec![0, 5], "the scene is the run's");
-        let (seg, _) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
-        let Some(PlanStep::Push(push)) = seg.steps.last().map(|s| &s.step) else {
-            panic!("a robot push");
-        };
-        let end = push.path[0];
-        let d = end.position() - push.start.position();
-        assert!(
-            slide_clear(&task, &push.start, d.normalized(), d.norm()),
-            "{:?} -> {end:?}",
-            push.start
-        );
+        with_pusher(&task, |p| {
+            let cfg = Config {
+                ee: Pose2::new(0.015123, -0.085698, -1.375244),
+                state: s,
+            };
+            let (placed, rem): (Vec<usize>, Vec<usize>) =
+                (0..7).partition(|&j| p.at_goal(j, &cfg.state));
+            assert_eq!(rem, vec![0, 5], "the scene is the run's");
+            let (seg, _) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
+            let Some(PlanStep::Push(push)) = seg.steps.last().map(|s| &s.step) else {
+                panic!("a robot push");
+            };
+            let end = push.path[0];
+            let d = end.position() - push.start.position();
+            assert!(
+                slide_clear(&task, &push.start, d.normalized(), d.norm()),
+                "{:?} -> {end:?}",
+                push.start
+            );
+        });
     }
 
     #[test]
@@ -3321,36 +3318,38 @@ mod tests {
             (0.154614, -0.117022, 1.585495),
             (-0.002552, 0.1325, PI),
         ]);
-        let planner = nrs_planner();
-        let goals = pose_goals(&task).unwrap();
-        let budget = Budget::unlimited();
-        let mut search = test_search(&task, &planner, &budget, goals);
-        let p = &mut search.pusher;
-        let cfg = Config {
-            ee: home_pose(&task),
-            state: s,
-        };
-        let (placed, rem): (Vec<usize>, Vec<usize>) =
-            (0..6).partition(|&j| p.at_goal(j, &cfg.state));
-        assert_eq!(rem, vec![4], "the scene is the run's");
-        let (_, next) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
-        let goal = p.goals[4].pose.position();
-        let drift = next.state.position(4).dist(goal) - cfg.state.position(4).dist(goal);
-        assert!(
-            drift <= TURN_MAX_DRIFT || p.dockable(&next, 4),
-            "{:.1} cm farther from its slot, where the fence cannot dock: {:?}",
-            drift * 100.0,
-            next.state.poses[4]
-        );
+        with_pusher(&task, |p| {
+            let cfg = Config {
+                ee: home_pose(&task),
+                state: s,
+            };
+            let (placed, rem): (Vec<usize>, Vec<usize>) =
+                (0..6).partition(|&j| p.at_goal(j, &cfg.state));
+            assert_eq!(rem, vec![4], "the scene is the run's");
+            let (_, next) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
+            let goal = p.goals[4].pose.position();
+            let drift = next.state.position(4).dist(goal) - cfg.state.position(4).dist(goal);
+            assert!(
+                drift <= TURN_MAX_DRIFT || p.dockable(&next, 4),
+                "{:.1} cm farther from its slot, where the fence cannot dock: {:?}",
+                drift * 100.0,
+                next.state.poses[4]
+            );
+        });
     }
 
-    /// NRS with its defaults and the bundled policy.
-    fn nrs_planner() -> NrsPlanner {
-        NrsPlanner::new(
+    /// `f` on the pusher of a [`test_search`] of `task` by NRS with its defaults and the
+    /// bundled policy, without a time limit.
+    fn with_pusher<R>(task: &Task, f: impl FnOnce(&mut Pusher<'_>) -> R) -> R {
+        let planner = NrsPlanner::new(
             NrsVariant::Nrs,
             NrsParams::default(),
             Arc::new(corral_mdp::bundled().unwrap()),
-        )
+        );
+        let goals = pose_goals(task).unwrap();
+        let budget = Budget::unlimited();
+        let mut search = test_search(task, &planner, &budget, goals);
+        f(&mut search.pusher)
     }
 
     /// Poses from (x, y, θ) triples.
@@ -3423,38 +3422,35 @@ mod tests {
             Pose2::new(0.101526, 0.124618, 0.003053),
             Pose2::new(0.006457, 0.132478, -3.141132),
         ];
-        let planner = nrs_planner();
-        let goals = pose_goals(&task).unwrap();
-        let budget = Budget::unlimited();
-        let mut search = test_search(&task, &planner, &budget, goals);
-        let p = &mut search.pusher;
-        let cfg = Config {
-            ee: home_pose(&task),
-            state: stuck,
-        };
-        let placed: Vec<usize> = (1..7).collect();
-        assert!(placed.iter().all(|&j| p.at_goal(j, &cfg.state)));
-        // the premise: no push gets it into its slot from there
-        let goal = p.goals[0].pose;
-        assert!(p.push(&cfg, &[0], &goal, &placed).is_none());
-        let before = p.heading_error(0, &cfg.state);
-        let (seg, next) = p.turning_push(&cfg, &[0], &placed).expect("a turning push");
-        let after = p.heading_error(0, &next.state);
-        assert!(
-            after <= before - TURN_MIN_GAIN,
-            "{:.1}° -> {:.1}°",
-            before.to_degrees(),
-            after.to_degrees()
-        );
-        assert!(placed.iter().all(|&j| p.at_goal(j, &next.state)));
-        assert!(matches!(
-            seg.steps.last().map(|s| &s.step),
-            Some(PlanStep::Push(RobotPush {
-                object: Some(_),
-                ..
-            }))
-        ));
-        assert!(seg.cost > 0.0);
+        with_pusher(&task, |p| {
+            let cfg = Config {
+                ee: home_pose(&task),
+                state: stuck,
+            };
+            let placed: Vec<usize> = (1..7).collect();
+            assert!(placed.iter().all(|&j| p.at_goal(j, &cfg.state)));
+            // the premise: no push gets it into its slot from there
+            let goal = p.goals[0].pose;
+            assert!(p.push(&cfg, &[0], &goal, &placed).is_none());
+            let before = p.heading_error(0, &cfg.state);
+            let (seg, next) = p.turning_push(&cfg, &[0], &placed).expect("a turning push");
+            let after = p.heading_error(0, &next.state);
+            assert!(
+                after <= before - TURN_MIN_GAIN,
+                "{:.1}° -> {:.1}°",
+                before.to_degrees(),
+                after.to_degrees()
+            );
+            assert!(placed.iter().all(|&j| p.at_goal(j, &next.state)));
+            assert!(matches!(
+                seg.steps.last().map(|s| &s.step),
+                Some(PlanStep::Push(RobotPush {
+                    object: Some(_),
+                    ..
+                }))
+            ));
+            assert!(seg.cost > 0.0);
+        });
     }
 
     /// krrt's tree, too small to reach a target half a metre away, ends the push at its node
