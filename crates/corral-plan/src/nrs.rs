@@ -140,8 +140,9 @@
 //!   a quarter, half or three quarters of the object from one end, and pushed 2, 4 or 6 cm
 //!   straight ahead, each push simulated in the model. The push that turns the object most
 //!   toward its goal heading is taken (at least 10°), unless it leaves the object more
-//!   than 1.5 cm farther from its goal where the fence cannot dock for its push back
-//!   (shoved past its slot against a wall). Placed objects must
+//!   than 2 cm from its goal where no push moves it 3 cm toward its goal in the model
+//!   (shoved past its slot against a wall, or into a bin's corner: a docking pose may be
+//!   free there for a slanted push into the wall, which does not move it). Placed objects must
 //!   stay at their goals. Failing that, they may be nudged by up to 3 cm and within their
 //!   rotation tolerance, provided each has a path back to its goal and a dock. Then the
 //!   search runs again; such pushes count toward `max_opening_pushes`. They are robot
@@ -1589,6 +1590,25 @@ impl Pusher<'_> {
         waypoints.is_empty() || self.dock(cfg, &[j], &waypoints).is_some()
     }
 
+    /// Whether object `j` can be worked back toward its goal from `cfg`: within
+    /// [`WORK_NEAR`] of its goal position it is at its slot (what is left is turning it);
+    /// farther, PUSH moves it [`WORK_BACK`] along the straight line to its goal (short of
+    /// the goal by its position tolerance when that is nearer), its heading kept, with
+    /// `placed` kept where they are. Stricter than [`Self::dockable`]: against a wall a
+    /// docking pose may be free for a push at a slant into the wall, which does not move
+    /// the object.
+    fn workable(&mut self, cfg: &Config, j: usize, placed: &[usize]) -> bool {
+        let p = cfg.state.poses[j];
+        let to = self.goals[j].pose.position() - p.position();
+        let d = to.norm();
+        if d <= WORK_NEAR {
+            return true;
+        }
+        let step = WORK_BACK.min(d - self.goals[j].position_tolerance);
+        let target = Pose2::from_parts(p.position() + to * (step / d), p.theta);
+        self.push(cfg, &[j], &target, placed).is_some()
+    }
+
     /// A preparatory push (corral's, see the module docs): the fence boxed in by the loose
     /// objects, so that it docks for the goal pushes of only some of the objects in `rem`,
     /// or none, pushes one of them [`OPENING_STEPS`] in one of [`OPENING_HEADINGS`]
@@ -1850,12 +1870,10 @@ impl Pusher<'_> {
         });
         let candidates = found.len();
         let chosen = found.into_iter().take(TURN_CHECKS).find_map(|t| {
-            // the turned object itself not carried away from its goal where the fence
-            // cannot get behind it to push it back (shoved against a wall past its slot)
+            // the turned object left where a push still moves it toward its goal: not
+            // shoved past its slot against a wall, or into a bin's corner
             let k = t.object;
-            let goal = self.goals[k].pose.position();
-            let drift = t.end.state.position(k).dist(goal) - cfg.state.position(k).dist(goal);
-            if drift > TURN_MAX_DRIFT && !self.dockable(&t.end, k) {
+            if !self.workable(&t.end, k, placed) {
                 return None;
             }
             // a nudged placement must be one that can be pushed back: a path to its goal
@@ -1940,17 +1958,20 @@ struct TurnTry {
     end: Config,
 }
 
-/// Turning pushes, best first, whose transit (and, for a nudge, the docking for pushing the
-/// nudged object back) is checked before none is taken.
+/// Turning pushes, best first, that are checked (a push still moves the turned object
+/// toward its goal, the transit, and for a nudge the docking for pushing the nudged object
+/// back) before none is taken.
 const TURN_CHECKS: usize = 8;
 
 /// Heading error from which an object is a candidate for a turning push
 /// ([`Pusher::turning_push`]) (rad): 20°, twice the goal tolerance.
 const TURN_MIN_ERROR: f64 = 20.0 * std::f64::consts::PI / 180.0;
 
-/// How much farther from its goal a turning push may leave the object it turns (m)
-/// without the fence docking for its push back ([`Pusher::turning_push`]).
-const TURN_MAX_DRIFT: f64 = 0.015;
+/// How far [`Pusher::workable`] pushes an object toward its goal (m).
+const WORK_BACK: f64 = 0.03;
+/// How near its goal position an object is at its slot for [`Pusher::workable`] (m): twice
+/// the tasks' 1 cm position tolerance.
+const WORK_NEAR: f64 = 0.02;
 
 /// Least turn toward its goal heading that a turning push must give (rad): 10°.
 const TURN_MIN_GAIN: f64 = 10.0 * std::f64::consts::PI / 180.0;
@@ -3327,14 +3348,48 @@ mod tests {
                 (0..6).partition(|&j| p.at_goal(j, &cfg.state));
             assert_eq!(rem, vec![4], "the scene is the run's");
             let (_, next) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
-            let goal = p.goals[4].pose.position();
-            let drift = next.state.position(4).dist(goal) - cfg.state.position(4).dist(goal);
             assert!(
-                drift <= TURN_MAX_DRIFT || p.dockable(&next, 4),
-                "{:.1} cm farther from its slot, where the fence cannot dock: {:?}",
-                drift * 100.0,
+                p.workable(&next, 4, &placed),
+                "no push moves object 4 toward its slot after the turning push: {:?}",
                 next.state.poses[4]
             );
+        });
+    }
+
+    #[test]
+    fn a_turning_push_does_not_turn_its_object_into_a_corner_it_cannot_be_pushed_out_of() {
+        // regression (`corral run --task nrs/inside-box-7 --planner nrs --seed
+        // 2072141870805148`): object 6, 2.9 cm from its slot and turned 26 deg, was turned
+        // square by a push that also carried it 1.6 cm farther, into the corner of the
+        // bin's bottom and right walls. A docking pose was free there (a slanted push into
+        // the bottom wall), but no push moves the object out of the corner, and the run
+        // ended "stuck" at 6 of 7
+        let task = Task::load("nrs/inside-box-7", Some(2072141870805148)).unwrap();
+        let mut s = task.initial.clone();
+        s.poses = poses(&[
+            (-0.142397, -0.126163, 0.062819),
+            (0.050278, -0.126611, 3.137391),
+            (-0.045034, -0.125926, 3.128843),
+            (0.099385, 0.123556, -3.094570),
+            (-0.094824, 0.127483, -3.050750),
+            (0.001527, 0.130264, -3.093795),
+            (0.176150, -0.114893, 0.456378),
+        ]);
+        with_pusher(&task, |p| {
+            let cfg = Config {
+                ee: Pose2::new(0.210271, -0.060601, -2.731053),
+                state: s,
+            };
+            let (placed, rem): (Vec<usize>, Vec<usize>) =
+                (0..7).partition(|&j| p.at_goal(j, &cfg.state));
+            assert_eq!(rem, vec![6], "the scene is the run's");
+            if let Some((_, next)) = p.turning_push(&cfg, &rem, &placed) {
+                assert!(
+                    p.workable(&next, 6, &placed),
+                    "no push moves object 6 toward its slot after the turning push: {:?}",
+                    next.state.poses[6]
+                );
+            }
         });
     }
 
