@@ -140,9 +140,13 @@
 //!   a quarter, half or three quarters of the object from one end, and pushed 2, 4 or 6 cm
 //!   straight ahead, each push simulated in the model. The push that turns the object most
 //!   toward its goal heading is taken (at least 10°), unless it leaves the object more
-//!   than 2 cm from its goal where no push moves it 3 cm toward its goal in the model
-//!   (shoved past its slot against a wall, or into a bin's corner: a docking pose may be
-//!   free there for a slanted push into the wall, which does not move it). Placed objects must
+//!   than 1.5 cm farther from its goal where the fence cannot dock for its push back
+//!   (shoved past its slot against a wall), or square to its goal (turned less than 20°
+//!   from it, so that no turning push works it any more) more than 2 cm off it where the
+//!   fence cannot push it back: no docking pose within 45° of the way to its goal is free
+//!   with the object clear of the walls 2 cm along it (pressed into a bin's corner, where a
+//!   docking pose may be free for a slanted push into the wall, which does not move the
+//!   object). Placed objects must
 //!   stay at their goals. Failing that, they may be nudged by up to 3 cm and within their
 //!   rotation tolerance, provided each has a path back to its goal and a dock. Then the
 //!   search runs again; such pushes count toward `max_opening_pushes`. They are robot
@@ -1591,22 +1595,42 @@ impl Pusher<'_> {
     }
 
     /// Whether object `j` can be worked back toward its goal from `cfg`: within
-    /// [`WORK_NEAR`] of its goal position it is at its slot (what is left is turning it);
-    /// farther, PUSH moves it [`WORK_BACK`] along the straight line to its goal (short of
-    /// the goal by its position tolerance when that is nearer), its heading kept, with
-    /// `placed` kept where they are. Stricter than [`Self::dockable`]: against a wall a
-    /// docking pose may be free for a push at a slant into the wall, which does not move
-    /// the object.
-    fn workable(&mut self, cfg: &Config, j: usize, placed: &[usize]) -> bool {
+    /// [`WORK_NEAR`] of its goal position it is at its slot; farther, the fence reaches a
+    /// docking pose for its straight push to the goal ([`Self::dockable`]) and, for some
+    /// push heading within 45° of that way, the fence docked behind the object (centred or
+    /// slid along the face) is clear and the object moved [`WORK_SHIFT`] that way stays
+    /// clear of the static obstacles. A docking pose alone is not enough: against a wall
+    /// one may be free for a push at a slant into the wall, which does not move the object.
+    fn workable(&mut self, cfg: &Config, j: usize) -> bool {
         let p = cfg.state.poses[j];
         let to = self.goals[j].pose.position() - p.position();
-        let d = to.norm();
-        if d <= WORK_NEAR {
+        if to.norm() <= WORK_NEAR {
             return true;
         }
-        let step = WORK_BACK.min(d - self.goals[j].position_tolerance);
-        let target = Pose2::from_parts(p.position() + to * (step / d), p.theta);
-        self.push(cfg, &[j], &target, placed).is_some()
+        let all: Vec<usize> = (0..self.task.len()).collect();
+        let objects = Blockers {
+            task: self.task,
+            state: &cfg.state,
+            objects: &all,
+        };
+        let statics = Blockers {
+            task: self.task,
+            state: &cfg.state,
+            objects: &[],
+        };
+        let base = to.angle();
+        let moves = (-3..=3).any(|k| {
+            let heading = base + f64::from(k) * std::f64::consts::PI / 12.0;
+            let u = Vec2::from_angle(heading);
+            let shifted = Pose2::from_parts(p.position() + u * WORK_SHIFT, p.theta);
+            statics.object_free(j, &shifted, crate::paths::CONTACT)
+                && self
+                    .policy
+                    .slid_dock_poses(&p, heading, 1)
+                    .iter()
+                    .any(|dock| objects.pusher_free(dock, 0.0))
+        });
+        moves && self.dockable(cfg, j)
     }
 
     /// A preparatory push (corral's, see the module docs): the fence boxed in by the loose
@@ -1870,10 +1894,17 @@ impl Pusher<'_> {
         });
         let candidates = found.len();
         let chosen = found.into_iter().take(TURN_CHECKS).find_map(|t| {
-            // the turned object left where a push still moves it toward its goal: not
-            // shoved past its slot against a wall, or into a bin's corner
+            // the turned object not carried away from its goal where the fence cannot get
+            // behind it to push it back (shoved against a wall past its slot), nor left
+            // square to its goal (so that no turning push works it any more) where no push
+            // moves it back (pressed into a bin's corner)
             let k = t.object;
-            if !self.workable(&t.end, k, placed) {
+            let goal = self.goals[k].pose.position();
+            let drift = t.end.state.position(k).dist(goal) - cfg.state.position(k).dist(goal);
+            if drift > TURN_MAX_DRIFT && !self.dockable(&t.end, k) {
+                return None;
+            }
+            if self.heading_error(k, &t.end.state) < TURN_MIN_ERROR && !self.workable(&t.end, k) {
                 return None;
             }
             // a nudged placement must be one that can be pushed back: a path to its goal
@@ -1967,8 +1998,11 @@ const TURN_CHECKS: usize = 8;
 /// ([`Pusher::turning_push`]) (rad): 20°, twice the goal tolerance.
 const TURN_MIN_ERROR: f64 = 20.0 * std::f64::consts::PI / 180.0;
 
-/// How far [`Pusher::workable`] pushes an object toward its goal (m).
-const WORK_BACK: f64 = 0.03;
+/// How much farther from its goal a turning push may leave the object it turns (m)
+/// without the fence docking for its push back ([`Pusher::turning_push`]).
+const TURN_MAX_DRIFT: f64 = 0.015;
+/// How far [`Pusher::workable`] moves an object toward its goal for its clearance test (m).
+const WORK_SHIFT: f64 = 0.02;
 /// How near its goal position an object is at its slot for [`Pusher::workable`] (m): twice
 /// the tasks' 1 cm position tolerance.
 const WORK_NEAR: f64 = 0.02;
@@ -3348,9 +3382,12 @@ mod tests {
                 (0..6).partition(|&j| p.at_goal(j, &cfg.state));
             assert_eq!(rem, vec![4], "the scene is the run's");
             let (_, next) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
+            let goal = p.goals[4].pose.position();
+            let drift = next.state.position(4).dist(goal) - cfg.state.position(4).dist(goal);
             assert!(
-                p.workable(&next, 4, &placed),
-                "no push moves object 4 toward its slot after the turning push: {:?}",
+                drift <= TURN_MAX_DRIFT || p.dockable(&next, 4),
+                "{:.1} cm farther from its slot, where the fence cannot dock: {:?}",
+                drift * 100.0,
                 next.state.poses[4]
             );
         });
@@ -3385,7 +3422,7 @@ mod tests {
             assert_eq!(rem, vec![6], "the scene is the run's");
             if let Some((_, next)) = p.turning_push(&cfg, &rem, &placed) {
                 assert!(
-                    p.workable(&next, 6, &placed),
+                    p.heading_error(6, &next.state) >= TURN_MIN_ERROR || p.workable(&next, 6),
                     "no push moves object 6 toward its slot after the turning push: {:?}",
                     next.state.poses[6]
                 );
