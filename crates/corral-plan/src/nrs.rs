@@ -3315,7 +3315,6 @@ mod tests {
         }
     }
 
-    /// A mono-NRS search of `task` from its start, for the tests of its candidate order.
     #[test]
     fn a_turning_push_never_slides_the_fence_through_a_bins_wall() {
         // regression (`corral run --task nrs/inside-box-7 --planner nrs --seed
@@ -3323,9 +3322,7 @@ mod tests {
         // left corner, slid the fence 6 cm straight into the left wall, which the kinematic
         // fence passes through in the physics; it ended with its centre inside the wall,
         // where no later transit or slide could start
-        let task = Task::load("nrs/inside-box-7", Some(2964602967131240)).unwrap();
-        let mut s = task.initial.clone();
-        s.poses = poses(&[
+        let scene = [
             (-0.191277, -0.060937, -0.966981),
             (0.15114, -0.132497, -0.0),
             (0.051471, -0.12875, -0.081309),
@@ -3333,27 +3330,28 @@ mod tests {
             (0.09583, 0.127189, 3.072953),
             (-0.094922, -0.111018, -1.325471),
             (-0.001688, 0.130189, -0.046878),
-        ]);
-        with_pusher(&task, |p| {
-            let cfg = Config {
-                ee: Pose2::new(0.015123, -0.085698, -1.375244),
-                state: s,
-            };
-            let (placed, rem): (Vec<usize>, Vec<usize>) =
-                (0..7).partition(|&j| p.at_goal(j, &cfg.state));
-            assert_eq!(rem, vec![0, 5], "the scene is the run's");
-            let (seg, _) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
-            let Some(PlanStep::Push(push)) = seg.steps.last().map(|s| &s.step) else {
-                panic!("a robot push");
-            };
-            let end = push.path[0];
-            let d = end.position() - push.start.position();
-            assert!(
-                slide_clear(&task, &push.start, d.normalized(), d.norm()),
-                "{:?} -> {end:?}",
-                push.start
-            );
-        });
+        ];
+        let ee = Pose2::new(0.015123, -0.085698, -1.375244);
+        with_scene(
+            "nrs/inside-box-7",
+            2964602967131240,
+            &scene,
+            Some(ee),
+            |p, cfg, placed, rem| {
+                assert_eq!(rem, [0, 5], "the scene is the run's");
+                let (seg, _) = p.turning_push(cfg, rem, placed).expect("a turning push");
+                let Some(PlanStep::Push(push)) = seg.steps.last().map(|s| &s.step) else {
+                    panic!("a robot push");
+                };
+                let end = push.path[0];
+                let d = end.position() - push.start.position();
+                assert!(
+                    slide_clear(p.task, &push.start, d.normalized(), d.norm()),
+                    "{:?} -> {end:?}",
+                    push.start
+                );
+            },
+        );
     }
 
     #[test]
@@ -3363,34 +3361,32 @@ mod tests {
         // push that turned it most, which also shoved it 3.5 cm right of its slot, 1.3 cm
         // from the bin's wall; no fence gets between them to push it back, and the run
         // ended "stuck" at 5 of 6
-        let task = Task::load("nrs/inside-box-6", Some(4606579465978459)).unwrap();
-        let mut s = task.initial.clone();
-        s.poses = poses(&[
+        let scene = [
             (-0.053686, -0.130039, 0.047571),
             (0.046923, -0.132144, 0.00693),
             (-0.10258, 0.129035, 0.001079),
             (-0.152018, -0.125782, 0.14581),
             (0.154614, -0.117022, 1.585495),
             (-0.002552, 0.1325, PI),
-        ]);
-        with_pusher(&task, |p| {
-            let cfg = Config {
-                ee: home_pose(&task),
-                state: s,
-            };
-            let (placed, rem): (Vec<usize>, Vec<usize>) =
-                (0..6).partition(|&j| p.at_goal(j, &cfg.state));
-            assert_eq!(rem, vec![4], "the scene is the run's");
-            let (_, next) = p.turning_push(&cfg, &rem, &placed).expect("a turning push");
-            let goal = p.goals[4].pose.position();
-            let drift = next.state.position(4).dist(goal) - cfg.state.position(4).dist(goal);
-            assert!(
-                drift <= TURN_MAX_DRIFT || p.dockable(&next, 4),
-                "{:.1} cm farther from its slot, where the fence cannot dock: {:?}",
-                drift * 100.0,
-                next.state.poses[4]
-            );
-        });
+        ];
+        with_scene(
+            "nrs/inside-box-6",
+            4606579465978459,
+            &scene,
+            None,
+            |p, cfg, placed, rem| {
+                assert_eq!(rem, [4], "the scene is the run's");
+                let (_, next) = p.turning_push(cfg, rem, placed).expect("a turning push");
+                let goal = p.goals[4].pose.position();
+                let drift = next.state.position(4).dist(goal) - cfg.state.position(4).dist(goal);
+                assert!(
+                    drift <= TURN_MAX_DRIFT || p.dockable(&next, 4),
+                    "{:.1} cm farther from its slot, where the fence cannot dock: {:?}",
+                    drift * 100.0,
+                    next.state.poses[4]
+                );
+            },
+        );
     }
 
     #[test]
@@ -3401,9 +3397,7 @@ mod tests {
         // bin's bottom and right walls. A docking pose was free there (a slanted push into
         // the bottom wall), but no push moves the object out of the corner, and the run
         // ended "stuck" at 6 of 7
-        let task = Task::load("nrs/inside-box-7", Some(2072141870805148)).unwrap();
-        let mut s = task.initial.clone();
-        s.poses = poses(&[
+        let scene = [
             (-0.142397, -0.126163, 0.062819),
             (0.050278, -0.126611, 3.137391),
             (-0.045034, -0.125926, 3.128843),
@@ -3411,23 +3405,24 @@ mod tests {
             (-0.094824, 0.127483, -3.050750),
             (0.001527, 0.130264, -3.093795),
             (0.176150, -0.114893, 0.456378),
-        ]);
-        with_pusher(&task, |p| {
-            let cfg = Config {
-                ee: Pose2::new(0.210271, -0.060601, -2.731053),
-                state: s,
-            };
-            let (placed, rem): (Vec<usize>, Vec<usize>) =
-                (0..7).partition(|&j| p.at_goal(j, &cfg.state));
-            assert_eq!(rem, vec![6], "the scene is the run's");
-            if let Some((_, next)) = p.turning_push(&cfg, &rem, &placed) {
-                assert!(
-                    p.heading_error(6, &next.state) >= TURN_MIN_ERROR || p.workable(&next, 6),
-                    "no push moves object 6 toward its slot after the turning push: {:?}",
-                    next.state.poses[6]
-                );
-            }
-        });
+        ];
+        let ee = Pose2::new(0.210271, -0.060601, -2.731053);
+        with_scene(
+            "nrs/inside-box-7",
+            2072141870805148,
+            &scene,
+            Some(ee),
+            |p, cfg, placed, rem| {
+                assert_eq!(rem, [6], "the scene is the run's");
+                if let Some((_, next)) = p.turning_push(cfg, rem, placed) {
+                    assert!(
+                        p.heading_error(6, &next.state) >= TURN_MIN_ERROR || p.workable(&next, 6),
+                        "no push moves object 6 toward its slot after the turning push: {:?}",
+                        next.state.poses[6]
+                    );
+                }
+            },
+        );
     }
 
     /// `f` on the pusher of a [`test_search`] of `task` by NRS with its defaults and the
@@ -3444,6 +3439,30 @@ mod tests {
         f(&mut search.pusher)
     }
 
+    /// `f` on the pusher of [`with_pusher`] for catalog task `name` (seed `seed`) with its
+    /// objects at the (x, y, θ) poses `scene` and the end-effector at `ee` (default: the
+    /// home pose), given that configuration, the objects at their goals and the others.
+    fn with_scene<R>(
+        name: &str,
+        seed: u64,
+        scene: &[(f64, f64, f64)],
+        ee: Option<Pose2>,
+        f: impl FnOnce(&mut Pusher<'_>, &Config, &[usize], &[usize]) -> R,
+    ) -> R {
+        let task = Task::load(name, Some(seed)).unwrap();
+        let mut state = task.initial.clone();
+        state.poses = poses(scene);
+        with_pusher(&task, |p| {
+            let cfg = Config {
+                ee: ee.unwrap_or_else(|| home_pose(&task)),
+                state,
+            };
+            let (placed, rem): (Vec<usize>, Vec<usize>) =
+                (0..task.len()).partition(|&j| p.at_goal(j, &cfg.state));
+            f(p, &cfg, &placed, &rem)
+        })
+    }
+
     /// Poses from (x, y, θ) triples.
     fn poses(list: &[(f64, f64, f64)]) -> Vec<Pose2> {
         list.iter()
@@ -3451,6 +3470,7 @@ mod tests {
             .collect()
     }
 
+    /// A mono-NRS search of `task` from its start, for the tests of its candidate order.
     fn test_search<'a>(
         task: &'a Task,
         planner: &'a NrsPlanner,
