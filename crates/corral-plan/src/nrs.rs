@@ -1989,9 +1989,9 @@ struct TurnTry {
     end: Config,
 }
 
-/// Turning pushes, best first, that are checked (a push still moves the turned object
-/// toward its goal, the transit, and for a nudge the docking for pushing the nudged object
-/// back) before none is taken.
+/// Turning pushes, best first, that are checked (the turned object left where the fence can
+/// push it back toward its goal, the transit, and for a nudge the docking for pushing the
+/// nudged object back) before none is taken.
 const TURN_CHECKS: usize = 8;
 
 /// Heading error from which an object is a candidate for a turning push
