@@ -1594,19 +1594,16 @@ impl Pusher<'_> {
         waypoints.is_empty() || self.dock(cfg, &[j], &waypoints).is_some()
     }
 
-    /// Whether object `j` can be worked back toward its goal from `cfg`: within
-    /// [`WORK_NEAR`] of its goal position it is at its slot; farther, the fence reaches a
-    /// docking pose for its straight push to the goal ([`Self::dockable`]) and, for some
-    /// push heading within 45° of that way, the fence docked behind the object (centred or
-    /// slid along the face) is clear and the object moved [`WORK_SHIFT`] that way stays
-    /// clear of the static obstacles. A docking pose alone is not enough: against a wall
-    /// one may be free for a push at a slant into the wall, which does not move the object.
-    fn workable(&mut self, cfg: &Config, j: usize) -> bool {
+    /// Whether the fence can push object `j` at `cfg` back toward its goal, as far as the
+    /// static obstacles and the other objects tell without a transit: for some push heading
+    /// within 45° of the way to its goal, the fence docked behind the object (centred or
+    /// slid along the face) is clear, and the object moved [`WORK_SHIFT`] that way stays
+    /// clear of the static obstacles. What [`Self::dockable`] misses against a wall: a
+    /// docking pose may be free there for a push at a slant into the wall, which does not
+    /// move the object.
+    fn way_back_clear(&self, cfg: &Config, j: usize) -> bool {
         let p = cfg.state.poses[j];
-        let to = self.goals[j].pose.position() - p.position();
-        if to.norm() <= WORK_NEAR {
-            return true;
-        }
+        let base = (self.goals[j].pose.position() - p.position()).angle();
         let all: Vec<usize> = (0..self.task.len()).collect();
         let objects = Blockers {
             task: self.task,
@@ -1618,8 +1615,7 @@ impl Pusher<'_> {
             state: &cfg.state,
             objects: &[],
         };
-        let base = to.angle();
-        let moves = (-3..=3).any(|k| {
+        (-3..=3).any(|k| {
             let heading = base + f64::from(k) * std::f64::consts::PI / 12.0;
             let u = Vec2::from_angle(heading);
             let shifted = Pose2::from_parts(p.position() + u * WORK_SHIFT, p.theta);
@@ -1629,8 +1625,7 @@ impl Pusher<'_> {
                     .slid_dock_poses(&p, heading, 1)
                     .iter()
                     .any(|dock| objects.pusher_free(dock, 0.0))
-        });
-        moves && self.dockable(cfg, j)
+        })
     }
 
     /// A preparatory push (corral's, see the module docs): the fence boxed in by the loose
@@ -1900,11 +1895,14 @@ impl Pusher<'_> {
             // moves it back (pressed into a bin's corner)
             let k = t.object;
             let goal = self.goals[k].pose.position();
-            let drift = t.end.state.position(k).dist(goal) - cfg.state.position(k).dist(goal);
-            if drift > TURN_MAX_DRIFT && !self.dockable(&t.end, k) {
+            let off = t.end.state.position(k).dist(goal);
+            let drift = off - cfg.state.position(k).dist(goal);
+            let square_off =
+                self.heading_error(k, &t.end.state) < TURN_MIN_ERROR && off > WORK_NEAR;
+            if square_off && !self.way_back_clear(&t.end, k) {
                 return None;
             }
-            if self.heading_error(k, &t.end.state) < TURN_MIN_ERROR && !self.workable(&t.end, k) {
+            if (drift > TURN_MAX_DRIFT || square_off) && !self.dockable(&t.end, k) {
                 return None;
             }
             // a nudged placement must be one that can be pushed back: a path to its goal
@@ -2001,10 +1999,12 @@ const TURN_MIN_ERROR: f64 = 20.0 * std::f64::consts::PI / 180.0;
 /// How much farther from its goal a turning push may leave the object it turns (m)
 /// without the fence docking for its push back ([`Pusher::turning_push`]).
 const TURN_MAX_DRIFT: f64 = 0.015;
-/// How far [`Pusher::workable`] moves an object toward its goal for its clearance test (m).
+/// How far [`Pusher::way_back_clear`] moves an object toward its goal for its clearance
+/// test (m).
 const WORK_SHIFT: f64 = 0.02;
-/// How near its goal position an object is at its slot for [`Pusher::workable`] (m): twice
-/// the tasks' 1 cm position tolerance.
+/// How near its goal position an object left square to its goal by a turning push is at its
+/// slot, so that the fence need not push it back (m): twice the tasks' 1 cm position
+/// tolerance.
 const WORK_NEAR: f64 = 0.02;
 
 /// Least turn toward its goal heading that a turning push must give (rad): 10°.
@@ -3415,8 +3415,11 @@ mod tests {
             |p, cfg, placed, rem| {
                 assert_eq!(rem, [6], "the scene is the run's");
                 if let Some((_, next)) = p.turning_push(cfg, rem, placed) {
+                    let off = next.state.position(6).dist(p.goals[6].pose.position());
                     assert!(
-                        p.heading_error(6, &next.state) >= TURN_MIN_ERROR || p.workable(&next, 6),
+                        p.heading_error(6, &next.state) >= TURN_MIN_ERROR
+                            || off <= WORK_NEAR
+                            || (p.way_back_clear(&next, 6) && p.dockable(&next, 6)),
                         "no push moves object 6 toward its slot after the turning push: {:?}",
                         next.state.poses[6]
                     );
