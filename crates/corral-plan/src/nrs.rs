@@ -169,7 +169,11 @@
 //!   that is `krrt_min_progress` nearer than the start, and PUSH docks again from there
 //!   (`max_redocks`), as it does after a policy push that strays; the tree's controls only
 //!   move the pusher forward from where it touches the object, so it cannot go round to
-//!   another face by itself.
+//!   another face by itself. Each expansion simulates `krrt_controls` controls from the
+//!   node nearest its sample: random ones and one steering control, which turns the fence
+//!   toward the sample's position while far from it and to its heading when near
+//!   (`krrt_pursuit`); a node that comes nearer the target than any before is expanded
+//!   toward the target next (`krrt_greedy`).
 //!
 //! Listing slips read through:
 //! - Alg. 3 lines 20, 22 and 27 write `.q` where the object poses `.p` are meant.
@@ -1135,11 +1139,16 @@ impl Pusher<'_> {
         let span = start_pos.dist(target.position()) * 0.5 + 0.1;
         let mid = start_pos.lerp(target.position(), 0.5);
         let mut found = None;
+        // the tree's least distance to the target, and whether the node that set it is to be
+        // expanded toward the target next (`krrt_greedy`)
+        let mut best_to_target = metric(&nodes[0].state, target);
+        let mut greedy = false;
         for _ in 0..self.params.krrt_nodes {
             if self.budget.exhausted(&self.counters) {
                 break;
             }
-            let sample = if self.rng.random::<f64>() < KRRT_GOAL_BIAS {
+            let sample = if std::mem::take(&mut greedy) || self.rng.random::<f64>() < KRRT_GOAL_BIAS
+            {
                 *target
             } else {
                 Pose2::new(
@@ -1152,14 +1161,21 @@ impl Pusher<'_> {
             let near = nearest(&nodes, &sample);
             let mut best: Option<(State, Pose2, f64)> = None;
             // the steering control (the end-effector moved so the front object heads for the
-            // sample) and random ones; the outcome nearest the sample is kept
+            // sample, see `krrt_pursuit`) and random ones; the outcome nearest the sample is kept
             let steer = {
                 let ee = nodes[near].ee;
                 let fp = nodes[near].state.poses[front];
                 let rel = (sample.position() - fp.position()).rotated(-ee.theta);
-                let turn = symmetric_angle_diff(fp.theta, sample.theta, g.symmetry);
+                let heading = symmetric_angle_diff(fp.theta, sample.theta, g.symmetry);
+                let pursuit = self.params.krrt_pursuit;
+                let (forward, turn) = if pursuit > 0.0 {
+                    let far = (rel.norm() / pursuit).min(1.0);
+                    (rel.norm(), far * rel.y.atan2(rel.x) + (1.0 - far) * heading)
+                } else {
+                    (rel.x, heading)
+                };
                 (
-                    rel.x.clamp(0.005, 0.04),
+                    forward.clamp(0.005, 0.04),
                     (0.5 * rel.y).clamp(-0.01, 0.01),
                     turn.clamp(-10f64.to_radians(), 10f64.to_radians()),
                 )
@@ -1203,6 +1219,11 @@ impl Pusher<'_> {
             }
             let Some((s, ee, _)) = best else { continue };
             let done = close(&s);
+            let to_target = metric(&s, target);
+            if to_target < best_to_target {
+                best_to_target = to_target;
+                greedy = self.params.krrt_greedy;
+            }
             nodes.push(Node {
                 state: s,
                 ee,
@@ -3612,6 +3633,58 @@ mod tests {
             let after = w.true_state().poses[0].position().dist(target.position());
             assert!(after < before - 0.04, "{before} -> {after}");
         }
+    }
+
+    /// krrt's steering control turns the fence toward a far target (pure pursuit) and the
+    /// tree runs greedily for the target while it gains: a 30 cm push that also turns its
+    /// object by 45° is reached from most seeds, where the rule before (turn by the missing
+    /// heading only, no greedy expansion) reached it from none of them.
+    #[test]
+    fn krrt_steers_by_pure_pursuit_and_runs_greedily_for_its_target() {
+        let task = Task::load("test/nrs-2", Some(0)).unwrap();
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let start = task.initial.poses[0];
+        let dir = (Vec2::new(0.0, 0.0) - start.position()).normalized();
+        let target = Pose2::from_parts(
+            start.position() + dir * 0.3,
+            start.theta + 45f64.to_radians(),
+        );
+        let dock = corral_mdp::bundled()
+            .unwrap()
+            .dock_pose(&start, dock_heading(&start, dir, 1));
+        let cfg = Config {
+            ee: dock,
+            state: task.initial.clone(),
+        };
+        let reached = |params: NrsParams| {
+            let planner = NrsPlanner::new(
+                NrsVariant::Krrt,
+                params,
+                Arc::new(corral_mdp::bundled().unwrap()),
+            );
+            (0..8)
+                .filter(|&seed| {
+                    let mut search = test_search(&task, &planner, &budget, goals.clone());
+                    search.pusher.variant = NrsVariant::Krrt;
+                    search.pusher.rng = stream_with(seed, Stream::Planner, 0);
+                    let mut w = search.pusher.docked_world(&cfg, &dock).unwrap();
+                    let out = search.pusher.krrt(&mut w, &[0], &target);
+                    out.is_some_and(|o| o.reached)
+                })
+                .count()
+        };
+        let now = reached(NrsParams::default());
+        let before = reached(NrsParams {
+            krrt_pursuit: 0.0,
+            krrt_greedy: false,
+            ..NrsParams::default()
+        });
+        eprintln!("reached {now} of 8 (before: {before})");
+        assert!(
+            now >= 4 && before <= 1,
+            "reached {now} of 8 (before: {before})"
+        );
     }
 
     #[test]
