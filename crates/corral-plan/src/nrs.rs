@@ -173,7 +173,9 @@
 //!   node nearest its sample: random ones and one steering control, which turns the fence
 //!   toward the sample's position while far from it and to its heading when near
 //!   (`krrt_pursuit`); a node that comes nearer the target than any before is expanded
-//!   toward the target next (`krrt_greedy`).
+//!   toward the target next (`krrt_greedy`). Its planning calls are slow: one whose best
+//!   partial plan places something returns it after `krrt_settle_share` of its budget
+//!   (approximate), so that a closed loop executes it and replans.
 //!
 //! Listing slips read through:
 //! - Alg. 3 lines 20, 22 and 27 write `.q` where the object poses `.p` are meant.
@@ -204,7 +206,7 @@ use corral_mdp::{follow_path_guarded, model_world_params, FollowEnd, FollowParam
 use corral_sim::{ExecutionWorld, WorldParams};
 use rand::Rng as _;
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Gap left between a joining object and the chain's rear (m), so that docking it does not
 /// shove the chain; [`close_chain`] closes it before the chain is pushed.
@@ -2253,6 +2255,11 @@ pub(crate) struct Search<'a> {
     /// Candidates that failed in this run of the search: a push that failed, or one below
     /// which the rest could not be placed. Compared with [`Search::cutoff`].
     pub(crate) failures: usize,
+    /// Objects at their goals in the planning call's start state.
+    pub(crate) at_start: usize,
+    /// When the search stops at its best partial plan, if that places more than
+    /// [`Search::at_start`] objects (`krrt_settle_share`); `None`: it never does.
+    pub(crate) settle_at: Option<Instant>,
 }
 
 /// The failed candidates (a push that failed, or one below which the rest could not be
@@ -2636,6 +2643,7 @@ impl Search<'_> {
         while full.is_none()
             && self.pusher.restart < self.pusher.max_restarts
             && !self.pusher.budget.exhausted(&self.pusher.counters)
+            && !self.settled()
         {
             self.pusher.restart += 1;
             self.pusher.counters.restarts += 1;
@@ -2653,6 +2661,14 @@ impl Search<'_> {
     fn cutoff(&self) -> Option<usize> {
         let p = &self.pusher;
         restart_cutoff(p.params.restart_cutoff, p.restart, p.max_restarts)
+    }
+
+    /// Whether the search stops here and the planning call returns its best partial plan:
+    /// past [`Search::settle_at`] with a plan that places more objects than were at their
+    /// goals at the start (`krrt_settle_share`).
+    fn settled(&self) -> bool {
+        self.settle_at.is_some_and(|t| Instant::now() >= t)
+            && self.best.as_ref().is_some_and(|b| b.0 > self.at_start)
     }
 
     /// Resets the failures of a new run of the search.
@@ -2941,6 +2957,7 @@ impl Search<'_> {
         for l in self.candidates(cfg, &rem) {
             if self.pusher.budget.exhausted(&self.pusher.counters)
                 || self.cutoff().is_some_and(|c| self.failures >= c)
+                || self.settled()
             {
                 return None;
             }
@@ -3085,7 +3102,21 @@ impl Planner for NrsPlanner {
             singles_only: false,
             release: Vec::new(),
             failures: 0,
+            at_start: 0,
+            settle_at: None,
         };
+        search.at_start = (0..task.len())
+            .filter(|&k| search.pusher.at_goal(k, &cfg.state))
+            .count();
+        // krrt's kinodynamic PUSH is slow: a call that has placed something returns it
+        // after `krrt_settle_share` of its budget, so that a closed loop acts and replans
+        if self.variant == NrsVariant::Krrt && self.params.krrt_settle_share < 1.0 {
+            search.settle_at = budget.remaining().and_then(|left| {
+                Duration::try_from_secs_f64(left * self.params.krrt_settle_share)
+                    .ok()
+                    .and_then(|d| Instant::now().checked_add(d))
+            });
+        }
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search_restarting(&cfg, &all);
         // whether `full` has gone to the observer already
@@ -3155,9 +3186,7 @@ impl Planner for NrsPlanner {
         }
         // a search that places nothing beyond what is at its goal already: release the
         // placements its pushes kept disturbing, one at a time
-        let at_start = (0..task.len())
-            .filter(|&k| search.pusher.at_goal(k, &cfg.state))
-            .count();
+        let at_start = search.at_start;
         if full.is_none() && search.placed_nothing(at_start) {
             search.singles_only = false;
             full = search.search_releasing(&cfg, &all);
@@ -3528,6 +3557,8 @@ mod tests {
             singles_only: false,
             release: Vec::new(),
             failures: 0,
+            at_start: 0,
+            settle_at: None,
         }
     }
 
@@ -3632,6 +3663,34 @@ mod tests {
             let before = start.position().dist(target.position());
             let after = w.true_state().poses[0].position().dist(target.position());
             assert!(after < before - 0.04, "{before} -> {after}");
+        }
+    }
+
+    /// A krrt search past its settling time stops at its best partial plan only when that
+    /// places more objects than were at their goals at the start.
+    #[test]
+    fn a_search_settles_past_its_time_only_with_a_plan_that_places_something() {
+        let task = Task::load("test/nrs-2", Some(0)).unwrap();
+        let planner = mono_nrs();
+        let goals = pose_goals(&task).unwrap();
+        let budget = Budget::unlimited();
+        let mut search = test_search(&task, &planner, &budget, goals);
+        search.at_start = 1;
+        let partial = |placed| Some((placed, 1.0, Segment::default()));
+        for (settle_at, best, settled) in [
+            (None, partial(2), false),
+            (Some(Instant::now()), None, false),
+            (Some(Instant::now()), partial(1), false),
+            (Some(Instant::now()), partial(2), true),
+            (
+                Instant::now().checked_add(Duration::from_secs(3600)),
+                partial(2),
+                false,
+            ),
+        ] {
+            search.settle_at = settle_at;
+            search.best = best;
+            assert_eq!(search.settled(), settled, "{settle_at:?}");
         }
     }
 
