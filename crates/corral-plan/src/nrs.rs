@@ -3620,18 +3620,21 @@ mod tests {
         });
     }
 
-    /// krrt's tree, too small to reach a target half a metre away, ends the push at its node
-    /// nearest the target (which PUSH docks again from) when that gained
-    /// `krrt_min_progress`, and fails the push when the progress asked for is more than the
-    /// table.
-    #[test]
-    fn a_krrt_tree_that_misses_its_target_ends_at_its_nearest_node_when_that_gained_enough() {
+    /// krrt's tree on test/nrs-2 (seed 0) for object 0, docked for a push toward the
+    /// origin, its random draws from `seed`: the tree's outcome for a target `dist` that
+    /// way, turned by `turn`, and the object's distance to the target before and after.
+    fn krrt_tree(
+        params: NrsParams,
+        seed: u64,
+        dist: f64,
+        turn: f64,
+    ) -> (Option<KrrtPath>, f64, f64) {
         let task = Task::load("test/nrs-2", Some(0)).unwrap();
         let goals = pose_goals(&task).unwrap();
         let budget = Budget::unlimited();
         let start = task.initial.poses[0];
         let dir = (Vec2::new(0.0, 0.0) - start.position()).normalized();
-        let target = Pose2::from_parts(start.position() + dir * 0.5, start.theta);
+        let target = Pose2::from_parts(start.position() + dir * dist, start.theta + turn);
         let dock = corral_mdp::bundled()
             .unwrap()
             .dock_pose(&start, dock_heading(&start, dir, 1));
@@ -3639,29 +3642,39 @@ mod tests {
             ee: dock,
             state: task.initial.clone(),
         };
+        let planner = NrsPlanner::new(
+            NrsVariant::Krrt,
+            params,
+            Arc::new(corral_mdp::bundled().unwrap()),
+        );
+        let mut search = test_search(&task, &planner, &budget, goals);
+        search.pusher.variant = NrsVariant::Krrt;
+        search.pusher.rng = stream_with(seed, Stream::Planner, 0);
+        let mut w = search.pusher.docked_world(&cfg, &dock).unwrap();
+        let out = search.pusher.krrt(&mut w, &[0], &target);
+        let after = w.true_state().poses[0].position().dist(target.position());
+        (out, start.position().dist(target.position()), after)
+    }
+
+    /// krrt's tree, too small to reach a target half a metre away, ends the push at its node
+    /// nearest the target (which PUSH docks again from) when that gained
+    /// `krrt_min_progress`, and fails the push when the progress asked for is more than the
+    /// table.
+    #[test]
+    fn a_krrt_tree_that_misses_its_target_ends_at_its_nearest_node_when_that_gained_enough() {
         for progress in [0.05, 100.0] {
             let params = NrsParams {
                 krrt_nodes: 40,
                 krrt_min_progress: progress,
                 ..NrsParams::default()
             };
-            let planner = NrsPlanner::new(
-                NrsVariant::Krrt,
-                params,
-                Arc::new(corral_mdp::bundled().unwrap()),
-            );
-            let mut search = test_search(&task, &planner, &budget, goals.clone());
-            search.pusher.variant = NrsVariant::Krrt;
-            let mut w = search.pusher.docked_world(&cfg, &dock).unwrap();
-            let out = search.pusher.krrt(&mut w, &[0], &target);
+            let (out, before, after) = krrt_tree(params, 0, 0.5, 0.0);
             if progress > 1.0 {
                 assert!(out.is_none(), "progress {progress}");
                 continue;
             }
             let out = out.expect("a partial push");
             assert!(!out.reached && !out.path.is_empty());
-            let before = start.position().dist(target.position());
-            let after = w.true_state().poses[0].position().dist(target.position());
             assert!(after < before - 0.04, "{before} -> {after}");
         }
     }
@@ -3700,46 +3713,20 @@ mod tests {
     /// heading only, no greedy expansion) reached it from none of them.
     #[test]
     fn krrt_steers_by_pure_pursuit_and_runs_greedily_for_its_target() {
-        let task = Task::load("test/nrs-2", Some(0)).unwrap();
-        let goals = pose_goals(&task).unwrap();
-        let budget = Budget::unlimited();
-        let start = task.initial.poses[0];
-        let dir = (Vec2::new(0.0, 0.0) - start.position()).normalized();
-        let target = Pose2::from_parts(
-            start.position() + dir * 0.3,
-            start.theta + 45f64.to_radians(),
-        );
-        let dock = corral_mdp::bundled()
-            .unwrap()
-            .dock_pose(&start, dock_heading(&start, dir, 1));
-        let cfg = Config {
-            ee: dock,
-            state: task.initial.clone(),
-        };
-        let reached = |params: NrsParams| {
-            let planner = NrsPlanner::new(
-                NrsVariant::Krrt,
-                params,
-                Arc::new(corral_mdp::bundled().unwrap()),
-            );
+        let reached = |params: &NrsParams| {
             (0..8)
                 .filter(|&seed| {
-                    let mut search = test_search(&task, &planner, &budget, goals.clone());
-                    search.pusher.variant = NrsVariant::Krrt;
-                    search.pusher.rng = stream_with(seed, Stream::Planner, 0);
-                    let mut w = search.pusher.docked_world(&cfg, &dock).unwrap();
-                    let out = search.pusher.krrt(&mut w, &[0], &target);
+                    let (out, _, _) = krrt_tree(params.clone(), seed, 0.3, 45f64.to_radians());
                     out.is_some_and(|o| o.reached)
                 })
                 .count()
         };
-        let now = reached(NrsParams::default());
-        let before = reached(NrsParams {
+        let now = reached(&NrsParams::default());
+        let before = reached(&NrsParams {
             krrt_pursuit: 0.0,
             krrt_greedy: false,
             ..NrsParams::default()
         });
-        eprintln!("reached {now} of 8 (before: {before})");
         assert!(
             now >= 4 && before <= 1,
             "reached {now} of 8 (before: {before})"
