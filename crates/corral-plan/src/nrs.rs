@@ -206,7 +206,7 @@ use corral_mdp::{follow_path_guarded, model_world_params, FollowEnd, FollowParam
 use corral_sim::{ExecutionWorld, WorldParams};
 use rand::Rng as _;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Gap left between a joining object and the chain's rear (m), so that docking it does not
 /// shove the chain; [`close_chain`] closes it before the chain is pushed.
@@ -2257,9 +2257,9 @@ pub(crate) struct Search<'a> {
     pub(crate) failures: usize,
     /// Objects at their goals in the planning call's start state.
     pub(crate) at_start: usize,
-    /// When the search stops at its best partial plan, if that places more than
-    /// [`Search::at_start`] objects (`krrt_settle_share`); `None`: it never does.
-    pub(crate) settle_at: Option<Instant>,
+    /// The time after which the search stops at its best partial plan, if that places more
+    /// than [`Search::at_start`] objects (`krrt_settle_share`); `None`: it never does.
+    pub(crate) settle: Option<Budget>,
 }
 
 /// The failed candidates (a push that failed, or one below which the rest could not be
@@ -2664,10 +2664,10 @@ impl Search<'_> {
     }
 
     /// Whether the search stops here and the planning call returns its best partial plan:
-    /// past [`Search::settle_at`] with a plan that places more objects than were at their
+    /// past [`Search::settle`] with a plan that places more objects than were at their
     /// goals at the start (`krrt_settle_share`).
     fn settled(&self) -> bool {
-        self.settle_at.is_some_and(|t| Instant::now() >= t)
+        self.settle.as_ref().is_some_and(Budget::time_up)
             && self.best.as_ref().is_some_and(|b| b.0 > self.at_start)
     }
 
@@ -3103,7 +3103,7 @@ impl Planner for NrsPlanner {
             release: Vec::new(),
             failures: 0,
             at_start: 0,
-            settle_at: None,
+            settle: None,
         };
         search.at_start = (0..task.len())
             .filter(|&k| search.pusher.at_goal(k, &cfg.state))
@@ -3111,11 +3111,9 @@ impl Planner for NrsPlanner {
         // krrt's kinodynamic PUSH is slow: a call that has placed something returns it
         // after `krrt_settle_share` of its budget, so that a closed loop acts and replans
         if self.variant == NrsVariant::Krrt && self.params.krrt_settle_share < 1.0 {
-            search.settle_at = budget.remaining().and_then(|left| {
-                Duration::try_from_secs_f64(left * self.params.krrt_settle_share)
-                    .ok()
-                    .and_then(|d| Instant::now().checked_add(d))
-            });
+            search.settle = budget
+                .remaining()
+                .map(|left| budget.capped(left * self.params.krrt_settle_share));
         }
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search_restarting(&cfg, &all);
@@ -3558,7 +3556,7 @@ mod tests {
             release: Vec::new(),
             failures: 0,
             at_start: 0,
-            settle_at: None,
+            settle: None,
         }
     }
 
@@ -3690,20 +3688,16 @@ mod tests {
         let mut search = test_search(&task, &planner, &budget, goals);
         search.at_start = 1;
         let partial = |placed| Some((placed, 1.0, Segment::default()));
-        for (settle_at, best, settled) in [
+        for (settle, best, settled) in [
             (None, partial(2), false),
-            (Some(Instant::now()), None, false),
-            (Some(Instant::now()), partial(1), false),
-            (Some(Instant::now()), partial(2), true),
-            (
-                Instant::now().checked_add(Duration::from_secs(3600)),
-                partial(2),
-                false,
-            ),
+            (Some(0.0), None, false),
+            (Some(0.0), partial(1), false),
+            (Some(0.0), partial(2), true),
+            (Some(3600.0), partial(2), false),
         ] {
-            search.settle_at = settle_at;
+            search.settle = settle.map(Budget::seconds);
             search.best = best;
-            assert_eq!(search.settled(), settled, "{settle_at:?}");
+            assert_eq!(search.settled(), settled, "{settle:?}");
         }
     }
 
