@@ -92,6 +92,16 @@ pub struct ExecParams {
     /// a row.
     #[serde(default = "default_placed_watch")]
     pub placed_watch: f64,
+    /// A policy push stops when a loose object (not at its goal, not in the chain) that the
+    /// fence could still get behind for pushes back toward its goal, at least this far inside
+    /// the task's reachable region ([`corral_plan::paths::pushable_toward`]), as the push
+    /// began and where the model predicted it to end, is seen where it could not (m;
+    /// negative: never): the chain, off the model's prediction, is carrying it toward the
+    /// edge of the end-effector's reach, beyond which nothing can push it back. Checked like
+    /// `placed_watch`, on two single observations in a row. Tasks without a reachable region
+    /// are not watched.
+    #[serde(default = "default_strand_watch")]
+    pub strand_watch: f64,
     /// The rotation margin of the goal the loop plans for and checks (rad): pose targets'
     /// rotation tolerances are tightened by it as `goal_margin` tightens their position
     /// tolerances, so that a look that shows an object just inside its rotation tolerance
@@ -115,6 +125,14 @@ impl ExecParams {
 fn default_placed_watch() -> f64 {
     0.008
 }
+
+fn default_strand_watch() -> f64 {
+    0.05
+}
+
+/// How far the strand watch's loose object must be seen from where it was, at least, to
+/// count as carried (m): four times the noise σ of a single look, as `placed_watch`.
+const STRAND_MOVED: f64 = 0.008;
 
 /// A policy push whose front object starts this close to the push's end is a correction (m).
 const CORRECTION_RANGE: f64 = 0.03;
@@ -143,6 +161,7 @@ impl Default for ExecParams {
             goal_margin: 0.002,
             policy_final_share: default_policy_final_share(),
             placed_watch: default_placed_watch(),
+            strand_watch: default_strand_watch(),
             goal_margin_angle: default_goal_margin_angle(),
         }
     }
@@ -435,8 +454,9 @@ pub struct RobotPushRecord {
     /// within the final tolerances (a failed placement makes the loop replan).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub placed: Option<bool>,
-    /// For a policy push that the placed-object watch stopped ([`ExecParams::placed_watch`]):
-    /// the placed object seen moved.
+    /// For a policy push that the placed-object watch ([`ExecParams::placed_watch`]) or the
+    /// strand watch ([`ExecParams::strand_watch`]) stopped: the placed object seen moved, or
+    /// the loose object seen carried toward the edge of the reach.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disturbed: Option<ObjectId>,
 }
@@ -946,12 +966,52 @@ impl<'a> Executor<'a> {
         } else {
             Vec::new()
         };
+        // the loose objects the strand watch looks after: pushable back toward their goals,
+        // with its margin, where they are and where the model has them end; one is seen
+        // carried when it is also STRAND_MOVED from where it was (so that the noise of a
+        // look at one standing still at the margin stops nothing)
+        let strand_m = self.params.strand_watch;
+        let goal_of = |j: usize| {
+            strict
+                .pose_targets()
+                .find(|g| g.object == j)
+                .map(|g| (g.pose.position(), g.position_tolerance))
+        };
+        let pushable = |j: usize, p: &Pose2| {
+            goal_of(j).is_none_or(|(goal, tol)| {
+                corral_plan::paths::pushable_toward(task, j, p, goal, tol, strand_m)
+            })
+        };
+        let loose: Vec<(usize, Vec2)> = if strand_m >= 0.0 && task.reachable.is_some() {
+            let at_goal = task.goal.report(task, obs).at_goal;
+            (0..task.len())
+                .filter(|&j| {
+                    !chain.contains(&j)
+                        && !at_goal.get(j).copied().unwrap_or(false)
+                        && goal_of(j).is_some()
+                        && pushable(j, &obs.poses[j])
+                        && predicted.is_none_or(|p| pushable(j, &p.poses[j]))
+                })
+                .map(|j| (j, obs.poses[j].position()))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let seen_moved = std::cell::Cell::new(None);
         let watch = |seen: &State| {
             let moved = watched
                 .iter()
                 .find(|(j, p)| seen.poses[*j].position().dist(*p) > watch_m)
-                .map(|(j, _)| *j);
+                .map(|(j, _)| *j)
+                .or_else(|| {
+                    loose
+                        .iter()
+                        .find(|(j, p)| {
+                            seen.poses[*j].position().dist(*p) > STRAND_MOVED
+                                && !pushable(*j, &seen.poses[*j])
+                        })
+                        .map(|(j, _)| *j)
+                });
             let twice = moved.filter(|j| seen_moved.get() == Some(*j));
             seen_moved.set(moved);
             twice

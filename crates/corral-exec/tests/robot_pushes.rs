@@ -546,3 +546,68 @@ fn the_boundary_guard_of_a_planar_task_slides_to_its_pushes_without_lifting_the_
         obs.poses[0]
     );
 }
+
+/// Regression (nrs-paper tabletop-8 trial 7, seed 5984316205739645, nrs at `c03b922`): a
+/// policy push of object 0 carried loose object 4 ahead of it 31 cm, where the model had it
+/// go 10 cm, past x = 0.42 m − its half-length, the edge of the fence's reach: nothing could
+/// push it back, and the run ended "stuck" at 7 of 8. The strand watch now stops such a push
+/// while the fence can still get behind the loose object with 3 cm to spare.
+#[test]
+fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_it_strands_it() {
+    use corral_plan::paths::pushable_toward;
+    let mut task = Task::load("nrs/tabletop-2", Some(1)).unwrap();
+    let goal = |k: usize| {
+        let g = task
+            .goal
+            .pose_targets()
+            .find(|g| g.object == k)
+            .expect("a goal pose");
+        (g.pose, g.position_tolerance)
+    };
+    let (g0, _) = goal(0);
+    let (g1, tol1) = goal(1);
+    // object 0 pushed along +x from the left region to 6 cm past its far-column slot, loose
+    // object 1 in line ahead of it: the chain carries it toward the reach's edge
+    task.initial.poses[0] = Pose2::new(-0.05, g0.y, 0.0);
+    task.initial.poses[1] = Pose2::new(0.06, g0.y, 0.0);
+    let setup = corral_exec::RunSetup::new("nrs", &task, &[]).unwrap();
+    let push = |ex: &mut Executor| {
+        let mut obs = ex.world.observe();
+        let here = obs.poses[0];
+        let path: Vec<Pose2> = (1..=10)
+            .map(|k| Pose2::new(here.x + 0.04 * k as f64, here.y, 0.0))
+            .collect();
+        let push = corral_core::plan::PolicyPush {
+            chain: vec![task.objects[0].id],
+            transit: vec![ex.world.pusher_pose()],
+            dock: Pose2::new(here.x - 0.06, here.y, 0.0),
+            lateral: 0.0,
+            path,
+            ee_path: Vec::new(),
+        };
+        let rec = ex.execute_policy_push(0, &push, None, &mut obs);
+        assert!(rec.executed, "{:?}", rec.blocked);
+        (rec, ex.world.true_state())
+    };
+    let stranded = |s: &State| !pushable_toward(&task, 1, &s.poses[1], g1.position(), tol1, 0.0);
+    // unwatched, the push strands object 1 beyond the reach
+    let mut off = setup.params.clone();
+    off.exec.strand_watch = -1.0;
+    let (rec, unwatched) = push(&mut Executor::new(&task, &off, 1));
+    assert_eq!(rec.disturbed, None);
+    assert!(
+        stranded(&unwatched),
+        "object 1 carried to {:?}",
+        unwatched.poses[1]
+    );
+    // watched, it stops with object 1 still within the fence's reach, short of the end
+    let (rec, s) = push(&mut Executor::new(&task, &setup.params, 1));
+    assert_eq!(rec.disturbed, Some(task.objects[1].id));
+    assert!(!stranded(&s), "object 1 stopped at {:?}", s.poses[1]);
+    assert!(
+        s.poses[0].x < unwatched.poses[0].x - 0.02,
+        "object 0 stopped at {:?}, unwatched at {:?}",
+        s.poses[0],
+        unwatched.poses[0]
+    );
+}

@@ -172,7 +172,8 @@
 //!   another face by itself. Each expansion simulates `krrt_controls` controls from the
 //!   node nearest its sample: random ones and one steering control, which turns the fence
 //!   toward the sample's position while far from it and to its heading when near
-//!   (`krrt_pursuit`); a node that comes nearer the target than any before is expanded
+//!   (`krrt_pursuit`), and a second one by the heading alone (`krrt_heading_control`);
+//!   a node that comes nearer the target than any before is expanded
 //!   toward the target next (`krrt_greedy`). Its planning calls are slow: one whose best
 //!   partial plan places something returns it after `krrt_settle_share` of its budget
 //!   (approximate), so that a closed loop executes it and replans.
@@ -189,8 +190,8 @@
 use crate::params::NrsParams;
 use crate::paths::{
     body_axes, chain_axis, chain_path, dock_offset, extent_behind, fence_behind, home_pose,
-    nearest_equivalent, object_path, path_length, pusher_clear_of_obstacles, resample,
-    transit_path, Blockers, RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
+    nearest_equivalent, object_path, path_length, pushable_toward, pusher_clear_of_obstacles,
+    resample, transit_path, Blockers, RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
 use corral_core::geometry::Convex;
@@ -501,11 +502,6 @@ const REPLAY_REDRAWS: usize = 2;
 
 /// How far a push may move a placed object that must stay where it is (m).
 const PLACED_SLIP: f64 = 0.005;
-/// How far from an axis a push may head and still count as one along it, for
-/// [`Pusher::pushable_toward_goal`] (rad): 75°, so that each push moves the object at least
-/// cos 75° ≈ 0.26 of its length that way. An object near the reach's edge can be worked
-/// back by pushes at a slant; only one that no slanted push moves back is stranded.
-const STRAND_ANGLE: f64 = 75.0 * std::f64::consts::PI / 180.0;
 
 /// How far the first push of a search may move a released placement (m): far enough to
 /// drag a neighbour it rests against, not so far that the plan carries it away.
@@ -529,30 +525,18 @@ impl Pusher<'_> {
             && self.at_goal(j, after)
     }
 
-    /// Whether object `j` at its pose in `s` can still be worked back toward its goal: along
-    /// each world axis on which its goal lies farther than the position tolerance, some push
-    /// with a component that way (heading within [`STRAND_ANGLE`] of it) has the fence,
-    /// docked behind the object, where the end-effector may be (the task's reachable region,
-    /// the workspace's outer band). The reachable region is a box, so an object beyond its
-    /// edge on one axis, with its goal back across it, is stranded whatever its other
-    /// coordinate. Static obstacles are not checked: this is about reach.
+    /// Whether object `j` at its pose in `s` can still be worked back toward its goal
+    /// ([`pushable_toward`], with the fence `strand_margin` inside the reachable region).
     fn pushable_toward_goal(&self, j: usize, s: &State) -> bool {
-        let p = s.poses[j];
-        let to = self.goals[j].pose.position() - p.position();
-        let tol = self.goals[j].position_tolerance;
-        let steps = [0.0, -1.0 / 3.0, 1.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0, -1.0, 1.0];
-        [Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]
-            .into_iter()
-            .map(|e| e * to.dot(e))
-            .filter(|need| need.norm() > tol)
-            .all(|need| {
-                let base = need.angle();
-                steps.iter().any(|k| {
-                    let u = Vec2::from_angle(base + k * STRAND_ANGLE);
-                    let fence = p.position() - u * dock_offset(self.task, j, &p, u);
-                    self.task.pusher_may_be_at(fence)
-                })
-            })
+        let g = &self.goals[j];
+        pushable_toward(
+            self.task,
+            j,
+            &s.poses[j],
+            g.pose.position(),
+            g.position_tolerance,
+            self.params.strand_margin,
+        )
     }
 
     /// Whether object `i` is within `share` of its goal's position and rotation tolerances.
@@ -1164,12 +1148,12 @@ impl Pusher<'_> {
             let mut best: Option<(State, Pose2, f64)> = None;
             // the steering control (the end-effector moved so the front object heads for the
             // sample, see `krrt_pursuit`) and random ones; the outcome nearest the sample is kept
-            let steer = {
+            // and, with `krrt_heading_control`, the second control by the heading rule
+            let steer = |pursuit: f64| {
                 let ee = nodes[near].ee;
                 let fp = nodes[near].state.poses[front];
                 let rel = (sample.position() - fp.position()).rotated(-ee.theta);
                 let heading = symmetric_angle_diff(fp.theta, sample.theta, g.symmetry);
-                let pursuit = self.params.krrt_pursuit;
                 let (forward, turn) = if pursuit > 0.0 {
                     let far = (rel.norm() / pursuit).min(1.0);
                     (rel.norm(), far * rel.y.atan2(rel.x) + (1.0 - far) * heading)
@@ -1182,9 +1166,13 @@ impl Pusher<'_> {
                     turn.clamp(-10f64.to_radians(), 10f64.to_radians()),
                 )
             };
+            let pursuit = self.params.krrt_pursuit;
+            let both = pursuit > 0.0 && self.params.krrt_heading_control;
             for c in 0..self.params.krrt_controls {
                 let (forward, lateral, rot) = if c == 0 {
-                    steer
+                    steer(pursuit)
+                } else if c == 1 && both {
+                    steer(0.0)
                 } else {
                     (
                         self.rng.random_range(0.005..=0.04),

@@ -262,6 +262,65 @@ pub fn dock_offset(task: &Task, i: usize, pose: &Pose2, dir: Vec2) -> f64 {
     extent_behind(task, i, pose, dir) + task.pusher.depth() + 0.004
 }
 
+/// How far from an axis a push may head and still count as one along it, for
+/// [`pushable_toward`] (rad): 75°, so that each push moves the object at least
+/// cos 75° ≈ 0.26 of its length that way. An object near the reach's edge can be worked
+/// back by pushes at a slant; only one that no slanted push moves back is stranded.
+const STRAND_ANGLE: f64 = 75.0 * std::f64::consts::PI / 180.0;
+
+/// Whether object `i` at `pose` can still be worked back toward `goal` (within `tolerance`):
+/// along each world axis on which the goal lies farther than `tolerance`, some push with a
+/// component that way (heading within 75° of it) has the fence, docked behind the object,
+/// where the end-effector may be ([`Task::pusher_may_be_at`]: the task's reachable region,
+/// the workspace's outer band) and at least `margin` inside the reachable region's edges.
+/// The reachable region is a box, so an object beyond its edge on one axis, with its goal
+/// back across it, is stranded whatever its other coordinate. Static obstacles are not
+/// checked: this is about reach. NRS refuses a push that leaves a loose object stranded
+/// (no margin); the closed loop's strand watch stops a push before it carries one there
+/// (`ExecParams::strand_watch` in `corral-exec`, a margin).
+///
+/// ```
+/// use corral_core::{Pose2, Task, Vec2};
+/// use corral_plan::paths::pushable_toward;
+/// let task = Task::load("nrs/tabletop-2", Some(1)).unwrap();
+/// let goal = Vec2::new(0.3025, 0.0);
+/// // the fence's centre may not pass x = 0.42 m: beyond the far column nothing pushes back
+/// assert!(pushable_toward(&task, 0, &Pose2::new(0.1, 0.0, 0.0), goal, 0.01, 0.0));
+/// assert!(!pushable_toward(&task, 0, &Pose2::new(0.45, 0.0, 0.0), goal, 0.01, 0.0));
+/// // at 0.39 m pushes at a slant still work it back, but not with 3 cm to spare
+/// assert!(pushable_toward(&task, 0, &Pose2::new(0.39, 0.0, 0.0), goal, 0.01, 0.0));
+/// assert!(!pushable_toward(&task, 0, &Pose2::new(0.39, 0.0, 0.0), goal, 0.01, 0.03));
+/// ```
+pub fn pushable_toward(
+    task: &Task,
+    i: usize,
+    pose: &Pose2,
+    goal: Vec2,
+    tolerance: f64,
+    margin: f64,
+) -> bool {
+    let to = goal - pose.position();
+    let steps = [0.0, -1.0 / 3.0, 1.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0, -1.0, 1.0];
+    [Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]
+        .into_iter()
+        .map(|e| e * to.dot(e))
+        .filter(|need| need.norm() > tolerance)
+        .all(|need| {
+            let base = need.angle();
+            steps.iter().any(|k| {
+                let u = Vec2::from_angle(base + k * STRAND_ANGLE);
+                let fence = pose.position() - u * dock_offset(task, i, pose, u);
+                task.pusher_may_be_at(fence)
+                    && task.reachable.is_none_or(|(lo, hi)| {
+                        fence.x >= lo.x + margin
+                            && fence.x <= hi.x - margin
+                            && fence.y >= lo.y + margin
+                            && fence.y <= hi.y - margin
+                    })
+            })
+        })
+}
+
 /// How far object `i`'s footprint at `pose` reaches behind its centre, against `dir` (m).
 pub fn extent_behind(task: &Task, i: usize, pose: &Pose2, dir: Vec2) -> f64 {
     let mut pts = Vec::new();
