@@ -92,14 +92,15 @@ pub struct ExecParams {
     /// a row.
     #[serde(default = "default_placed_watch")]
     pub placed_watch: f64,
-    /// A policy push stops when a loose object (not at its goal, not in the chain) that the
-    /// fence could still get behind for pushes back toward its goal, at least this far inside
-    /// the task's reachable region ([`corral_plan::paths::pushable_toward`]), as the push
-    /// began and where the model predicted it to end, is seen where it could not (m;
+    /// A policy push stops when a loose object (not at its goal, not in the chain) is seen
+    /// where the fence has less than this room inside the task's reachable region to get
+    /// behind it for pushes back toward its goal ([`corral_plan::paths::reach_slack`]; m,
     /// negative: never): the chain, off the model's prediction, is carrying it toward the
-    /// edge of the end-effector's reach, beyond which nothing can push it back. Checked like
-    /// `placed_watch`, on two single observations in a row. Tasks without a reachable region
-    /// are not watched.
+    /// edge of the end-effector's reach, beyond which nothing can push it back. An object
+    /// that starts with less room, or that the model has end with less, is stopped where
+    /// its room falls 8 mm below that. Checked like `placed_watch`, on two single
+    /// observations in a row, once the object is 8 mm from where it was. Tasks without a
+    /// reachable region are not watched.
     #[serde(default = "default_strand_watch")]
     pub strand_watch: f64,
     /// The rotation margin of the goal the loop plans for and checks (rad): pose targets'
@@ -966,33 +967,38 @@ impl<'a> Executor<'a> {
         } else {
             Vec::new()
         };
-        // the loose objects the strand watch looks after: pushable back toward their goals,
-        // with its margin, where they are and where the model has them end; one is seen
-        // carried when it is also STRAND_MOVED from where it was (so that the noise of a
-        // look at one standing still at the margin stops nothing)
+        // the loose objects the strand watch looks after, each with the fence's room
+        // (`reach_slack`) below which it is seen carried toward the edge of the reach: the
+        // watch's margin, or less where the object starts with less or the model has it end
+        // with less (by STRAND_MOVED, so that the noise of a look at one standing still
+        // stops nothing)
         let strand_m = self.params.strand_watch;
-        let goal_of = |j: usize| {
+        let slack = |j: usize, p: &Pose2| {
             strict
                 .pose_targets()
                 .find(|g| g.object == j)
-                .map(|g| (g.pose.position(), g.position_tolerance))
+                .map_or(f64::INFINITY, |g| {
+                    corral_plan::paths::reach_slack(
+                        task,
+                        j,
+                        p,
+                        g.pose.position(),
+                        g.position_tolerance,
+                    )
+                })
         };
-        let pushable = |j: usize, p: &Pose2| {
-            goal_of(j).is_none_or(|(goal, tol)| {
-                corral_plan::paths::pushable_toward(task, j, p, goal, tol, strand_m)
-            })
-        };
-        let loose: Vec<(usize, Vec2)> = if strand_m >= 0.0 && task.reachable.is_some() {
+        let loose: Vec<(usize, Vec2, f64)> = if strand_m >= 0.0 && task.reachable.is_some() {
             let at_goal = task.goal.report(task, obs).at_goal;
             (0..task.len())
-                .filter(|&j| {
-                    !chain.contains(&j)
-                        && !at_goal.get(j).copied().unwrap_or(false)
-                        && goal_of(j).is_some()
-                        && pushable(j, &obs.poses[j])
-                        && predicted.is_none_or(|p| pushable(j, &p.poses[j]))
+                .filter(|&j| !chain.contains(&j) && !at_goal.get(j).copied().unwrap_or(false))
+                .map(|j| {
+                    let planned = predicted.map_or(f64::INFINITY, |p| slack(j, &p.poses[j]));
+                    let least = strand_m
+                        .min(slack(j, &obs.poses[j]) - STRAND_MOVED)
+                        .min(planned - STRAND_MOVED);
+                    (j, obs.poses[j].position(), least)
                 })
-                .map(|j| (j, obs.poses[j].position()))
+                .filter(|(_, _, least)| least.is_finite())
                 .collect()
         } else {
             Vec::new()
@@ -1006,11 +1012,11 @@ impl<'a> Executor<'a> {
                 .or_else(|| {
                     loose
                         .iter()
-                        .find(|(j, p)| {
+                        .find(|(j, p, least)| {
                             seen.poses[*j].position().dist(*p) > STRAND_MOVED
-                                && !pushable(*j, &seen.poses[*j])
+                                && slack(*j, &seen.poses[*j]) < *least
                         })
-                        .map(|(j, _)| *j)
+                        .map(|(j, _, _)| *j)
                 });
             let twice = moved.filter(|j| seen_moved.get() == Some(*j));
             seen_moved.set(moved);

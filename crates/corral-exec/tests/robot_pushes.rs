@@ -554,8 +554,8 @@ fn the_boundary_guard_of_a_planar_task_slides_to_its_pushes_without_lifting_the_
 /// while the fence can still get behind the loose object with 3 cm to spare.
 #[test]
 fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_it_strands_it() {
-    use corral_plan::paths::pushable_toward;
-    let mut task = Task::load("nrs/tabletop-2", Some(1)).unwrap();
+    use corral_plan::paths::reach_slack;
+    let task = Task::load("nrs/tabletop-2", Some(1)).unwrap();
     let goal = |k: usize| {
         let g = task
             .goal
@@ -566,48 +566,68 @@ fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_
     };
     let (g0, _) = goal(0);
     let (g1, tol1) = goal(1);
-    // object 0 pushed along +x from the left region to 6 cm past its far-column slot, loose
-    // object 1 in line ahead of it: the chain carries it toward the reach's edge
-    task.initial.poses[0] = Pose2::new(-0.05, g0.y, 0.0);
-    task.initial.poses[1] = Pose2::new(0.06, g0.y, 0.0);
-    let setup = corral_exec::RunSetup::new("nrs", &task, &[]).unwrap();
-    let push = |ex: &mut Executor| {
+    let room = |s: &State| reach_slack(&task, 1, &s.poses[1], g1.position(), tol1);
+    // object 0 pushed 40 cm along +x from `x0`, loose object 1 in line ahead of it from
+    // `x1`: the chain carries it toward the reach's edge, in `params`
+    let push = |x0: f64, x1: f64, params: &RunParams| {
+        let mut task = task.clone();
+        task.initial.poses[0] = Pose2::new(x0, g0.y, 0.0);
+        task.initial.poses[1] = Pose2::new(x1, g0.y, 0.0);
+        let mut ex = Executor::new(&task, params, 1);
         let mut obs = ex.world.observe();
         let here = obs.poses[0];
-        let path: Vec<Pose2> = (1..=10)
-            .map(|k| Pose2::new(here.x + 0.04 * k as f64, here.y, 0.0))
-            .collect();
         let push = corral_core::plan::PolicyPush {
             chain: vec![task.objects[0].id],
             transit: vec![ex.world.pusher_pose()],
             dock: Pose2::new(here.x - 0.06, here.y, 0.0),
             lateral: 0.0,
-            path,
+            path: (1..=10)
+                .map(|k| Pose2::new(here.x + 0.04 * k as f64, here.y, 0.0))
+                .collect(),
             ee_path: Vec::new(),
         };
         let rec = ex.execute_policy_push(0, &push, None, &mut obs);
         assert!(rec.executed, "{:?}", rec.blocked);
-        (rec, ex.world.true_state())
+        (rec.disturbed, ex.world.true_state())
     };
-    let stranded = |s: &State| !pushable_toward(&task, 1, &s.poses[1], g1.position(), tol1, 0.0);
-    // unwatched, the push strands object 1 beyond the reach
-    let mut off = setup.params.clone();
-    off.exec.strand_watch = -1.0;
-    let (rec, unwatched) = push(&mut Executor::new(&task, &off, 1));
-    assert_eq!(rec.disturbed, None);
+    let watched = corral_exec::RunSetup::new("nrs", &task, &[])
+        .unwrap()
+        .params;
+    let mut unwatched = watched.clone();
+    unwatched.exec.strand_watch = -1.0;
+    let margin = watched.exec.strand_watch;
+    let id1 = Some(task.objects[1].id);
+    // from the left region: unwatched, the push strands object 1 beyond the reach; watched,
+    // it stops short of its end with the fence's room behind object 1 near the margin
+    let (seen, carried) = push(-0.05, 0.06, &unwatched);
+    assert_eq!(seen, None);
+    assert!(room(&carried) < 0.0, "object 1 carried to {:?}", carried.poses[1]);
+    let (seen, stopped) = push(-0.05, 0.06, &watched);
+    assert_eq!(seen, id1);
     assert!(
-        stranded(&unwatched),
-        "object 1 carried to {:?}",
-        unwatched.poses[1]
+        room(&stopped) > margin - 0.02,
+        "object 1 stopped at {:?}, {} m of room",
+        stopped.poses[1],
+        room(&stopped)
     );
-    // watched, it stops with object 1 still within the fence's reach, short of the end
-    let (rec, s) = push(&mut Executor::new(&task, &setup.params, 1));
-    assert_eq!(rec.disturbed, Some(task.objects[1].id));
-    assert!(!stranded(&s), "object 1 stopped at {:?}", s.poses[1]);
+    assert!(stopped.poses[0].x < carried.poses[0].x - 0.02);
+    // object 1 already inside the margin as the push begins (x = 0.37 m): stopped 8 mm of
+    // room below where it started, still within the fence's reach
+    let start = {
+        let mut s = task.initial.clone();
+        s.poses[1] = Pose2::new(0.37, g0.y, 0.0);
+        room(&s)
+    };
+    assert!(start > 0.0 && start < margin, "{start}");
+    let (seen, carried) = push(0.27, 0.37, &unwatched);
+    assert_eq!(seen, None);
+    assert!(room(&carried) < 0.0, "object 1 carried to {:?}", carried.poses[1]);
+    let (seen, stopped) = push(0.27, 0.37, &watched);
+    assert_eq!(seen, id1);
     assert!(
-        s.poses[0].x < unwatched.poses[0].x - 0.02,
-        "object 0 stopped at {:?}, unwatched at {:?}",
-        s.poses[0],
-        unwatched.poses[0]
+        room(&stopped) > 0.0 && room(&stopped) < start,
+        "object 1 stopped at {:?}, {} m of room (at the start {start} m)",
+        stopped.poses[1],
+        room(&stopped)
     );
 }

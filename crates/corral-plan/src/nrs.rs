@@ -190,7 +190,7 @@
 use crate::params::NrsParams;
 use crate::paths::{
     body_axes, chain_axis, chain_path, dock_offset, extent_behind, fence_behind, home_pose,
-    nearest_equivalent, object_path, path_length, pushable_toward, pusher_clear_of_obstacles,
+    nearest_equivalent, object_path, path_length, pusher_clear_of_obstacles, reach_slack,
     resample, transit_path, Blockers, RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
@@ -525,18 +525,31 @@ impl Pusher<'_> {
             && self.at_goal(j, after)
     }
 
-    /// Whether object `j` at its pose in `s` can still be worked back toward its goal
-    /// ([`pushable_toward`], with the fence `strand_margin` inside the reachable region).
-    fn pushable_toward_goal(&self, j: usize, s: &State) -> bool {
+    /// The fence's room to work object `j` at its pose in `s` back toward its goal
+    /// ([`reach_slack`], m; negative: stranded beyond the reach).
+    fn room(&self, j: usize, s: &State) -> f64 {
         let g = &self.goals[j];
-        pushable_toward(
+        reach_slack(
             self.task,
             j,
             &s.poses[j],
             g.pose.position(),
             g.position_tolerance,
-            self.params.strand_margin,
         )
+    }
+
+    /// Whether a push from `before` to `after` strands object `j`: it moved it (more than
+    /// [`PLACED_SLIP`]), not to its goal, and left it where the fence has no room to get
+    /// behind it for pushes back toward the goal ([`Pusher::room`]) — or, with
+    /// `strand_margin`, less room than that and less than it had.
+    fn strands(&self, j: usize, before: &State, after: &State) -> bool {
+        if after.poses[j].position().dist(before.poses[j].position()) <= PLACED_SLIP
+            || self.at_goal(j, after)
+        {
+            return false;
+        }
+        let room = self.room(j, after);
+        room < 0.0 || (room < self.params.strand_margin && room < self.room(j, before))
     }
 
     /// Whether object `i` is within `share` of its goal's position and rotation tolerances.
@@ -941,11 +954,7 @@ impl Pusher<'_> {
         }
         // a push that carries a loose object where the fence can no longer get behind it
         // (past the reachable region's edge) strands it: no later push can bring it back
-        if let Some(j) = (0..self.task.len()).find(|&j| {
-            s.poses[j].position().dist(cfg.state.poses[j].position()) > PLACED_SLIP
-                && !self.at_goal(j, &s)
-                && !self.pushable_toward_goal(j, &s)
-        }) {
+        if let Some(j) = (0..self.task.len()).find(|&j| self.strands(j, &cfg.state, &s)) {
             trace(format_args!(
                 "push {chain:?} to {target:?}: leaves object {j} where the fence cannot get behind it"
             ));
@@ -3928,12 +3937,28 @@ mod tests {
             goals[3].pose.position().x < beyond.x,
             "its goal lies back toward the robot"
         );
-        assert!(!search.pusher.pushable_toward_goal(3, &state));
+        assert!(search.pusher.room(3, &state) < 0.0);
         // where it was first carried to, pushes at a slant still work it back
         state.poses[3] = Pose2::new(0.378, 0.066, 0.0);
-        assert!(search.pusher.pushable_toward_goal(3, &state));
+        assert!(search.pusher.room(3, &state) >= 0.0);
         state.poses[3] = Pose2::new(0.1, 0.066, 0.0);
-        assert!(search.pusher.pushable_toward_goal(3, &state));
+        assert!(search.pusher.room(3, &state) >= 0.0);
+        // a push that carries it there strands it; with a margin, one that leaves it at
+        // 0.378 m strands it too, unless it had less room before
+        let mut after = state.clone();
+        after.poses[3] = beyond;
+        assert!(search.pusher.strands(3, &state, &after));
+        after.poses[3] = Pose2::new(0.378, 0.066, 0.0);
+        assert!(!search.pusher.strands(3, &state, &after));
+        let room = search.pusher.room(3, &after);
+        assert!(room > 0.0 && room < 0.03, "{room}");
+        let mut strict = mono_nrs();
+        strict.params.strand_margin = 0.03;
+        let search = test_search(&task, &strict, &budget, goals.clone());
+        assert!(search.pusher.strands(3, &state, &after));
+        let mut nearer_edge = after.clone();
+        nearer_edge.poses[3].x = 0.39;
+        assert!(!search.pusher.strands(3, &nearer_edge, &after));
     }
 
     #[test]

@@ -378,7 +378,7 @@ define_params! {
         /// Reuse rollouts of identical pushes.
         memo_rollouts: bool = true, [false, true], "-", "nrs, mono-nrs and plrs: a push with the same chain, target, docking pose, transit and path as one already simulated in this planning call, from a state that differs only in objects clear of everything that rollout touched, reuses its outcome instead of simulating it again (the plan is the same either way: rapier solves untouched objects apart)", "corral's: Alg. 1's backtracking pushes the same objects the same way in many branches; false simulates every push";
         /// Margin inside the reachable region for the stranding check.
-        strand_margin: f64 = 0.0, [0.0, 1.0], "m", "a push is refused when it leaves a loose object (one it moved, not at its goal) where no push within 75° of an axis its goal lies along has the fence, docked behind the object, within the end-effector's reach; with a margin, the fence must also be this far inside the task's reachable region (0: anywhere in it)", "chosen 0";
+        strand_margin: f64 = 0.0, [0.0, 1.0], "m", "a push is refused when it leaves a loose object (one it moved, not at its goal) where no push within 75° of an axis its goal lies along has the fence, docked behind the object, within the end-effector's reach; with a margin, also when it leaves one with less room than this for the fence inside the task's reachable region, and less than it had before the push (0: anywhere in it)", "chosen 0";
         /// Nodes of krrt's kinodynamic RRT.
         krrt_nodes: usize = 400, [1, 1000000], "nodes", "krrt only: nodes of the kinodynamic RRT that replaces PUSH, per push", "chosen 400";
         /// Controls per krrt expansion.

@@ -263,62 +263,64 @@ pub fn dock_offset(task: &Task, i: usize, pose: &Pose2, dir: Vec2) -> f64 {
 }
 
 /// How far from an axis a push may head and still count as one along it, for
-/// [`pushable_toward`] (rad): 75°, so that each push moves the object at least
+/// [`reach_slack`] (rad): 75°, so that each push moves the object at least
 /// cos 75° ≈ 0.26 of its length that way. An object near the reach's edge can be worked
 /// back by pushes at a slant; only one that no slanted push moves back is stranded.
 const STRAND_ANGLE: f64 = 75.0 * std::f64::consts::PI / 180.0;
 
-/// Whether object `i` at `pose` can still be worked back toward `goal` (within `tolerance`):
-/// along each world axis on which the goal lies farther than `tolerance`, some push with a
-/// component that way (heading within 75° of it) has the fence, docked behind the object,
-/// where the end-effector may be ([`Task::pusher_may_be_at`]: the task's reachable region,
-/// the workspace's outer band) and at least `margin` inside the reachable region's edges.
-/// The reachable region is a box, so an object beyond its edge on one axis, with its goal
-/// back across it, is stranded whatever its other coordinate. Static obstacles are not
-/// checked: this is about reach. NRS refuses a push that leaves a loose object stranded
-/// (no margin); the closed loop's strand watch stops a push before it carries one there
-/// (`ExecParams::strand_watch` in `corral-exec`, a margin).
+/// How much room the fence has to work object `i` at `pose` back toward `goal` (within
+/// `tolerance`), m: along each world axis on which the goal lies farther than `tolerance`,
+/// the pushes with a component that way (heading within 75° of it) dock the fence behind
+/// the object; the room along that axis is the best of them, how far the fence is inside
+/// the task's reachable region (negative: outside it; `−∞` where the fence leaves the
+/// workspace's outer band, [`Task::pusher_may_be_at`]), and the result is the least room
+/// over the axes (`+∞` where the goal lies within `tolerance` on both, or the task has no
+/// reachable region and every axis has a fence in the band). The reachable region is a box,
+/// so an object beyond its edge on one axis, with its goal back across it, has no room
+/// whatever its other coordinate. Static obstacles are not checked: this is about reach.
+/// NRS refuses a push that leaves a loose object without room (or, with `strand_margin`,
+/// with less than that and less than it had); the closed loop's strand watch stops a push
+/// that carries one toward the edge (`ExecParams::strand_watch` in `corral-exec`).
 ///
 /// ```
 /// use corral_core::{Pose2, Task, Vec2};
-/// use corral_plan::paths::pushable_toward;
+/// use corral_plan::paths::reach_slack;
 /// let task = Task::load("nrs/tabletop-2", Some(1)).unwrap();
 /// let goal = Vec2::new(0.3025, 0.0);
 /// // the fence's centre may not pass x = 0.42 m: beyond the far column nothing pushes back
-/// assert!(pushable_toward(&task, 0, &Pose2::new(0.1, 0.0, 0.0), goal, 0.01, 0.0));
-/// assert!(!pushable_toward(&task, 0, &Pose2::new(0.45, 0.0, 0.0), goal, 0.01, 0.0));
-/// // at 0.39 m pushes at a slant still work it back, but not with 3 cm to spare
-/// assert!(pushable_toward(&task, 0, &Pose2::new(0.39, 0.0, 0.0), goal, 0.01, 0.0));
-/// assert!(!pushable_toward(&task, 0, &Pose2::new(0.39, 0.0, 0.0), goal, 0.01, 0.03));
+/// assert!(reach_slack(&task, 0, &Pose2::new(0.1, 0.0, 0.0), goal, 0.01) > 0.2);
+/// assert!(reach_slack(&task, 0, &Pose2::new(0.45, 0.0, 0.0), goal, 0.01) < 0.0);
+/// // at 0.39 m pushes at a slant still work it back, with under a centimetre to spare
+/// let slack = reach_slack(&task, 0, &Pose2::new(0.39, 0.0, 0.0), goal, 0.01);
+/// assert!(slack > 0.0 && slack < 0.01, "{slack}");
 /// ```
-pub fn pushable_toward(
-    task: &Task,
-    i: usize,
-    pose: &Pose2,
-    goal: Vec2,
-    tolerance: f64,
-    margin: f64,
-) -> bool {
+pub fn reach_slack(task: &Task, i: usize, pose: &Pose2, goal: Vec2, tolerance: f64) -> f64 {
     let to = goal - pose.position();
     let steps = [0.0, -1.0 / 3.0, 1.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0, -1.0, 1.0];
     [Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]
         .into_iter()
         .map(|e| e * to.dot(e))
         .filter(|need| need.norm() > tolerance)
-        .all(|need| {
+        .map(|need| {
             let base = need.angle();
-            steps.iter().any(|k| {
-                let u = Vec2::from_angle(base + k * STRAND_ANGLE);
-                let fence = pose.position() - u * dock_offset(task, i, pose, u);
-                task.pusher_may_be_at(fence)
-                    && task.reachable.is_none_or(|(lo, hi)| {
-                        fence.x >= lo.x + margin
-                            && fence.x <= hi.x - margin
-                            && fence.y >= lo.y + margin
-                            && fence.y <= hi.y - margin
+            steps
+                .iter()
+                .map(|k| {
+                    let u = Vec2::from_angle(base + k * STRAND_ANGLE);
+                    let fence = pose.position() - u * dock_offset(task, i, pose, u);
+                    if !task.workspace.contains_outer(fence) {
+                        return f64::NEG_INFINITY;
+                    }
+                    task.reachable.map_or(f64::INFINITY, |(lo, hi)| {
+                        (fence.x - lo.x)
+                            .min(hi.x - fence.x)
+                            .min(fence.y - lo.y)
+                            .min(hi.y - fence.y)
                     })
-            })
+                })
+                .fold(f64::NEG_INFINITY, f64::max)
         })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// How far object `i`'s footprint at `pose` reaches behind its centre, against `dir` (m).
