@@ -109,7 +109,10 @@
 //!      or leaves an object that it moved, and that is not at its goal, where the fence
 //!      cannot get behind it for a push back toward its goal along each axis (a heading
 //!      within 75° of it): an object carried past the tabletop's reach could never be
-//!      brought back (corral's).
+//!      brought back (corral's). With `strand_margin` (3 cm), also when it leaves one with
+//!      less room than that for the fence inside the reachable region, and less than it
+//!      had: there only pushes at a slant reach back, and the closed loop's runs that left
+//!      objects there ended stuck.
 //! * **Releasing a placement** (corral's, for the closed loop): when the search, with its
 //!   restarts, places nothing beyond what is already at its goal, it searches again with one
 //!   placed object released — the first push may move it by up to 3 cm, and the plan places
@@ -3926,7 +3929,9 @@ mod tests {
         // it back, and the run ended stuck at 7 of 8. Such a push is now rejected in the
         // model (at 0.38 m pushes at a slant could still work it back)
         let task = Task::load("nrs/tabletop-8", Some(3306932916761368)).unwrap();
-        let planner = mono_nrs();
+        // without `strand_margin` first (the check as it was found)
+        let mut planner = mono_nrs();
+        planner.params.strand_margin = 0.0;
         let goals = pose_goals(&task).unwrap();
         let budget = Budget::unlimited();
         let search = test_search(&task, &planner, &budget, goals.clone());
@@ -3943,8 +3948,8 @@ mod tests {
         assert!(search.pusher.room(3, &state) >= 0.0);
         state.poses[3] = Pose2::new(0.1, 0.066, 0.0);
         assert!(search.pusher.room(3, &state) >= 0.0);
-        // a push that carries it there strands it; with a margin, one that leaves it at
-        // 0.378 m strands it too, unless it had less room before
+        // a push that carries it there strands it; with the default margin (3 cm), one
+        // that leaves it at 0.378 m strands it too, unless it had less room before
         let mut after = state.clone();
         after.poses[3] = beyond;
         assert!(search.pusher.strands(3, &state, &after));
@@ -3952,9 +3957,9 @@ mod tests {
         assert!(!search.pusher.strands(3, &state, &after));
         let room = search.pusher.room(3, &after);
         assert!(room > 0.0 && room < 0.03, "{room}");
-        let mut strict = mono_nrs();
-        strict.params.strand_margin = 0.03;
-        let search = test_search(&task, &strict, &budget, goals.clone());
+        let default = mono_nrs();
+        assert_eq!(default.params.strand_margin, 0.03);
+        let search = test_search(&task, &default, &budget, goals.clone());
         assert!(search.pusher.strands(3, &state, &after));
         let mut nearer_edge = after.clone();
         nearer_edge.poses[3].x = 0.39;
