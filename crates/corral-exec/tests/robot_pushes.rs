@@ -601,7 +601,11 @@ fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_
     // it stops short of its end with the fence's room behind object 1 near the margin
     let (seen, carried) = push(-0.05, 0.06, &unwatched);
     assert_eq!(seen, None);
-    assert!(room(&carried) < 0.0, "object 1 carried to {:?}", carried.poses[1]);
+    assert!(
+        room(&carried) < 0.0,
+        "object 1 carried to {:?}",
+        carried.poses[1]
+    );
     let (seen, stopped) = push(-0.05, 0.06, &watched);
     assert_eq!(seen, id1);
     assert!(
@@ -621,7 +625,11 @@ fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_
     assert!(start > 0.0 && start < margin, "{start}");
     let (seen, carried) = push(0.27, 0.37, &unwatched);
     assert_eq!(seen, None);
-    assert!(room(&carried) < 0.0, "object 1 carried to {:?}", carried.poses[1]);
+    assert!(
+        room(&carried) < 0.0,
+        "object 1 carried to {:?}",
+        carried.poses[1]
+    );
     let (seen, stopped) = push(0.27, 0.37, &watched);
     assert_eq!(seen, id1);
     assert!(

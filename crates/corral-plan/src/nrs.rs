@@ -175,8 +175,8 @@
 //!   another face by itself. Each expansion simulates `krrt_controls` controls from the
 //!   node nearest its sample: random ones and one steering control, which turns the fence
 //!   toward the sample's position while far from it and to its heading when near
-//!   (`krrt_pursuit`), and a second one by the heading alone (`krrt_heading_control`);
-//!   a node that comes nearer the target than any before is expanded
+//!   (`krrt_pursuit`; `krrt_heading_control` makes a second one steer by the heading
+//!   alone); a node that comes nearer the target than any before is expanded
 //!   toward the target next (`krrt_greedy`). Its planning calls are slow: one whose best
 //!   partial plan places something returns it after `krrt_settle_share` of its budget
 //!   (approximate), so that a closed loop executes it and replans.
@@ -193,8 +193,8 @@
 use crate::params::NrsParams;
 use crate::paths::{
     body_axes, chain_axis, chain_path, dock_offset, extent_behind, fence_behind, home_pose,
-    nearest_equivalent, object_path, path_length, pusher_clear_of_obstacles, reach_slack,
-    resample, transit_path, Blockers, RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
+    nearest_equivalent, object_path, path_length, pusher_clear_of_obstacles, reach_slack, resample,
+    transit_path, Blockers, RrtStarParams, TransitParams, Transits, APPROACH_LATERAL,
 };
 use crate::rollout_memo::{Pushed, Rolled, RolloutKey, RolloutMemo};
 use corral_core::geometry::Convex;

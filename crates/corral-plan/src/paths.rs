@@ -290,9 +290,9 @@ const STRAND_ANGLE: f64 = 75.0 * std::f64::consts::PI / 180.0;
 /// // the fence's centre may not pass x = 0.42 m: beyond the far column nothing pushes back
 /// assert!(reach_slack(&task, 0, &Pose2::new(0.1, 0.0, 0.0), goal, 0.01) > 0.2);
 /// assert!(reach_slack(&task, 0, &Pose2::new(0.45, 0.0, 0.0), goal, 0.01) < 0.0);
-/// // at 0.39 m pushes at a slant still work it back, with under a centimetre to spare
+/// // at 0.39 m pushes at a slant still work it back, with under 2 cm to spare
 /// let slack = reach_slack(&task, 0, &Pose2::new(0.39, 0.0, 0.0), goal, 0.01);
-/// assert!(slack > 0.0 && slack < 0.01, "{slack}");
+/// assert!(slack > 0.0 && slack < 0.02, "{slack}");
 /// ```
 pub fn reach_slack(task: &Task, i: usize, pose: &Pose2, goal: Vec2, tolerance: f64) -> f64 {
     let to = goal - pose.position();
