@@ -95,6 +95,10 @@
 //!   planning time and lost 4 of 30 scenes).
 //! * **PUSH** (Alg. 6):
 //!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
+//!      With `clear_paths_first` (corral's), first the straight and staged paths clear of
+//!      the loose objects too (in Γ a push through a loose object is where the execution
+//!      and the model part most); with `clear_rrt_iterations` (off by default), then an
+//!      RRT* of that many samples clear of them that detours at most 50 % (plus 5 cm).
 //!   2. A docking pose behind the rear object, path-oriented first, then up to
 //!      `max_attempts` − 1 random directions within ±45° of the path, the fence centred on
 //!      the rear's face. When none of those is free and reachable, the same headings with
@@ -155,6 +159,16 @@
 //!   search runs again; such pushes count toward `max_opening_pushes`. They are robot
 //!   pushes (the pusher's path as planned): a pivot has no object path for the policy to
 //!   follow.
+//! * **Settling pushes** (corral's, with `turning_pushes`): in Γ an object can also come to
+//!   rest in its slot between placed neighbours turned or shifted just past its tolerance
+//!   (a tabletop grid's slots are 1 cm apart), where no object path leads out of the slot
+//!   and back in and no docking pose is free but the one on its open side. An object within
+//!   2 cm of its goal and turned less than 20° from it is pushed 0.5, 1, 2 or 3 cm by the
+//!   fence square to the goal's faces (or at a multiple of 22.5° from them), centred or
+//!   slid 1 cm along the face, in any direction when it is within its position tolerance,
+//!   else within 67.5° of the way to its goal; the push that leaves it nearest its goal,
+//!   at it and with the placed objects kept as for turning pushes, is taken before any
+//!   turning push.
 //! * **Escape pushes** (corral's): a push can leave the fence boxed into a bin's corner by
 //!   loose objects and the walls, where no planar transit leaves — not even home — so that
 //!   the preparatory and turning pushes, which start with a transit, cannot start either.
@@ -502,6 +516,13 @@ pub(crate) struct Pusher<'a> {
 /// Fresh draws (those of the search's restarts) for a placement that fails when
 /// [`Search::replay`] makes it with the first run's.
 const REPLAY_REDRAWS: usize = 2;
+
+/// Longest object path clear of the loose objects that PUSH prefers to one that runs into
+/// them (`clear_rrt_iterations`), as a multiple of the straight distance plus
+/// [`CLEAR_DETOUR_SLACK`].
+const CLEAR_DETOUR: f64 = 1.5;
+/// See [`CLEAR_DETOUR`] (m).
+const CLEAR_DETOUR_SLACK: f64 = 0.05;
 
 /// How far a push may move a placed object that must stay where it is (m).
 const PLACED_SLIP: f64 = 0.005;
@@ -858,13 +879,15 @@ impl Pusher<'_> {
                     .or_else(|| chain_path(&blockers, front, axis, target))
             })
             .flatten();
-        // then a path clear of the loose objects (straight or staged only; no random draws),
-        // else one that runs into them and lets the physics push them aside
+        // then a path clear of the loose objects (straight or staged, else with
+        // `clear_rrt_iterations` a short RRT* with little detour), else one that runs into
+        // them and lets the physics push them aside
         let clear_first = self.params.clear_paths_first && rrt.direct_first && avoid.is_empty();
         let direct = RrtStarParams {
-            iterations: 0,
+            iterations: self.params.clear_rrt_iterations,
             ..rrt
         };
+        let straight = cfg.state.position(front).dist(target.position());
         let path = match curve {
             Some(p) => p,
             None => match clear_first
@@ -879,7 +902,10 @@ impl Pusher<'_> {
                     )
                 })
                 .flatten()
-            {
+                .filter(|p| {
+                    self.params.clear_rrt_iterations == 0
+                        || path_length(p) <= CLEAR_DETOUR * straight + CLEAR_DETOUR_SLACK
+                }) {
                 Some(p) => p,
                 None => {
                     let path =
@@ -1802,14 +1828,25 @@ impl Pusher<'_> {
 
     /// A turning push (corral's, see the module docs): of the objects in `rem` turned at
     /// least [`TURN_MIN_ERROR`] from their goals, one is pushed straight by the fence
-    /// against one end of a face, so that it pivots. The fence is put against each of the
-    /// four faces (along the object's body axes), slid toward either end of it so that it
-    /// covers [`TURN_COVER`] shares of it, and pushed [`TURN_STEPS`] straight ahead, each
-    /// simulated in the model. Of the pushes after which the object is at least
-    /// [`TURN_MIN_GAIN`] nearer its goal heading, `placed` undisturbed, and that the fence
-    /// reaches by a clear transit, the one of the largest gain is returned (the shortest on
-    /// a tie). A robot push (the pusher's path executed as planned), not a policy push: the
-    /// policy drives an object along a path, and a pivot has none.
+    /// against one end of a face, so that it pivots. The fence is put against the object
+    /// in [`TURN_HEADINGS`] directions from its body axis, slid toward either end of the
+    /// face so that it covers [`TURN_COVER`] shares of it, and pushed [`TURN_STEPS`]
+    /// straight ahead, each simulated in the model. Of the pushes after which the object is
+    /// at least [`TURN_MIN_GAIN`] nearer its goal heading, `placed` undisturbed, and that
+    /// the fence reaches by a clear transit, the one of the largest gain is returned (the
+    /// shortest on a tie).
+    ///
+    /// An object less turned, within [`WORK_NEAR`] of its goal but not at it (wedged in its
+    /// slot between placed neighbours, turned or shifted just past its tolerance, where no
+    /// object path leads out and back in), gets a *settling push* instead: the fence square
+    /// to one of the goal's faces or at a multiple of 22.5° from them, centred or slid by
+    /// [`SETTLE_LATERALS`], pushed [`SETTLE_STEPS`]; in any direction when the object is
+    /// within its position tolerance (a flat fence presses it square as it moves it),
+    /// otherwise within [`SETTLE_MAX_ANGLE`] of the way to its goal. One that leaves the
+    /// object at its goal is taken before any pivot, the one that leaves it nearest first.
+    ///
+    /// Both are robot pushes (the pusher's path executed as planned), not policy pushes:
+    /// the policy drives an object along a path, and these have none.
     fn turning_push(
         &mut self,
         cfg: &Config,
@@ -1830,83 +1867,127 @@ impl Pusher<'_> {
         let mut tried = 0usize;
         for &k in rem {
             let e0 = self.heading_error(k, &cfg.state);
-            if e0 < TURN_MIN_ERROR {
+            let g = &self.goals[k];
+            let p = cfg.state.poses[k];
+            let off0 = p.position().dist(g.pose.position());
+            // a pivot for an object turned far from its goal; a settling push for one at
+            // its slot but turned or shifted just past the tolerance
+            let settle = e0 < TURN_MIN_ERROR;
+            if settle && (off0 > WORK_NEAR || self.at_goal(k, &cfg.state)) {
                 continue;
             }
-            let p = cfg.state.poses[k];
+            let (pos_tol, rot_tol) = (g.position_tolerance, g.rotation_tolerance);
+            // a pivot's fence is flush on a face of the object and covers one end of it; a
+            // settling push's fence is square to the goal's faces, so that it presses the
+            // object square as it moves it
+            let base = if settle { g.pose.theta } else { p.theta };
+            let to_goal = g.pose.position() - p.position();
+            let steps: &[f64] = if settle { &SETTLE_STEPS } else { &TURN_STEPS };
             for h in 0..TURN_HEADINGS {
-                let heading = p.theta + std::f64::consts::TAU * h as f64 / TURN_HEADINGS as f64;
+                let heading = base + std::f64::consts::TAU * h as f64 / TURN_HEADINGS as f64;
                 let dir = Vec2::from_angle(heading);
+                // a settling push shifted off its goal moves it toward the goal
+                if settle
+                    && off0 > SETTLE_ANY_WAY * pos_tol
+                    && dir.dot(to_goal) < off0 * SETTLE_MAX_ANGLE.cos()
+                {
+                    continue;
+                }
                 // the object's half-extent along the fence
                 let half_face = extent_behind(self.task, k, &p, dir.perp());
-                for cover in TURN_COVER {
-                    for side in [1.0, -1.0] {
-                        let lateral = side * (half_fence + half_face * (1.0 - 2.0 * cover));
-                        let start = self.policy.slid_dock_pose(&p, heading, lateral);
-                        if !blockers.pusher_free(&start, 0.0) {
+                let laterals: Vec<f64> = if settle {
+                    SETTLE_LATERALS.to_vec()
+                } else {
+                    TURN_COVER
+                        .iter()
+                        .flat_map(|cover| {
+                            [1.0, -1.0]
+                                .map(|side| side * (half_fence + half_face * (1.0 - 2.0 * cover)))
+                        })
+                        .collect()
+                };
+                for lateral in laterals {
+                    let start = self.policy.slid_dock_pose(&p, heading, lateral);
+                    if !blockers.pusher_free(&start, 0.0) {
+                        continue;
+                    }
+                    for &d in steps {
+                        if self.budget.exhausted(&self.counters) {
+                            return None;
+                        }
+                        // the kinematic fence would pass through a wall in the physics
+                        if !slide_clear(self.task, &start, dir, d) {
                             continue;
                         }
-                        for d in TURN_STEPS {
-                            if self.budget.exhausted(&self.counters) {
-                                return None;
-                            }
-                            // the kinematic fence would pass through a wall in the physics
-                            if !slide_clear(self.task, &start, dir, d) {
+                        let Some(mut w) = self.docked_world(cfg, &start) else {
+                            continue;
+                        };
+                        w.push_path(&[Pose2::from_parts(start.position() + dir * d, heading)]);
+                        tried += 1;
+                        self.counters.rollouts += 1;
+                        self.counters.sim_steps += w.totals().steps;
+                        let s = w.true_state();
+                        if !self.task.valid(&s) {
+                            continue;
+                        }
+                        // a pivot turns the object at least TURN_MIN_GAIN toward its goal
+                        // heading; a settling push leaves it at its goal (ranked by how near
+                        // it lands)
+                        let e1 = self.heading_error(k, &s);
+                        let gain = if settle {
+                            let off1 = s.position(k).dist(g.pose.position());
+                            if off1 > pos_tol || e1 > rot_tol {
                                 continue;
                             }
-                            let Some(mut w) = self.docked_world(cfg, &start) else {
-                                continue;
-                            };
-                            w.push_path(&[Pose2::from_parts(start.position() + dir * d, heading)]);
-                            tried += 1;
-                            self.counters.rollouts += 1;
-                            self.counters.sim_steps += w.totals().steps;
-                            let s = w.true_state();
-                            let gain = e0 - self.heading_error(k, &s);
-                            if gain < TURN_MIN_GAIN || !self.task.valid(&s) {
+                            -(off1 / pos_tol).max(e1 / rot_tol)
+                        } else {
+                            if e0 - e1 < TURN_MIN_GAIN {
                                 continue;
                             }
-                            // every placed object kept at its goal, or nudged by at most
-                            // RELEASE_NUDGE and turned within its goal tolerance (the plan
-                            // after the push places it again)
-                            let mut nudges = false;
-                            let kept = placed.iter().all(|&j| {
-                                if self.stays_placed(j, &cfg.state, &s) {
-                                    return true;
-                                }
-                                nudges = true;
-                                let moved =
-                                    s.poses[j].position().dist(cfg.state.poses[j].position());
-                                let turned = symmetric_angle_diff(
-                                    s.poses[j].theta,
-                                    cfg.state.poses[j].theta,
-                                    self.goals[j].symmetry,
-                                );
-                                moved <= RELEASE_NUDGE
-                                    && turned.abs() <= self.goals[j].rotation_tolerance
+                            e0 - e1
+                        };
+                        // every placed object kept at its goal, or nudged by at most
+                        // RELEASE_NUDGE and turned within its goal tolerance (the plan
+                        // after the push places it again)
+                        let mut nudges = false;
+                        let kept = placed.iter().all(|&j| {
+                            if self.stays_placed(j, &cfg.state, &s) {
+                                return true;
+                            }
+                            nudges = true;
+                            let moved = s.poses[j].position().dist(cfg.state.poses[j].position());
+                            let turned = symmetric_angle_diff(
+                                s.poses[j].theta,
+                                cfg.state.poses[j].theta,
+                                self.goals[j].symmetry,
+                            );
+                            moved <= RELEASE_NUDGE
+                                && turned.abs() <= self.goals[j].rotation_tolerance
+                        });
+                        if kept {
+                            found.push(TurnTry {
+                                nudges,
+                                settles: settle,
+                                gain,
+                                travel: w.totals().push_travel_m,
+                                object: k,
+                                start,
+                                end: Config {
+                                    ee: w.pusher_pose(),
+                                    state: s,
+                                },
                             });
-                            if kept {
-                                found.push(TurnTry {
-                                    nudges,
-                                    gain,
-                                    travel: w.totals().push_travel_m,
-                                    object: k,
-                                    start,
-                                    end: Config {
-                                        ee: w.pusher_pose(),
-                                        state: s,
-                                    },
-                                });
-                            }
                         }
                     }
                 }
             }
         }
-        // the placements kept first, then the largest turn, then the shortest push
+        // the placements kept first, then the pushes that place their object, then the
+        // largest turn (the nearest landing for settling pushes), then the shortest push
         found.sort_by(|a, b| {
             a.nudges
                 .cmp(&b.nudges)
+                .then(b.settles.cmp(&a.settles))
                 .then(b.gain.total_cmp(&a.gain))
                 .then(a.travel.total_cmp(&b.travel))
         });
@@ -1969,11 +2050,22 @@ impl Pusher<'_> {
         };
         self.counters.nodes += 1;
         let k = turn.object;
+        let what = if turn.settles {
+            format!("settling push of {k}: at its goal")
+        } else {
+            format!(
+                "turning push of {k}: {:.0} deg nearer its goal heading",
+                turn.gain.to_degrees()
+            )
+        };
         trace(format_args!(
-            "turning push of {k} ({:.2} m): {:.0} deg nearer its goal heading, of {tried} pushes tried{}",
+            "{what} ({:.2} m), of {tried} pushes tried{}",
             transit_m + turn.travel,
-            turn.gain.to_degrees(),
-            if turn.nudges { ", nudging a placed object" } else { "" }
+            if turn.nudges {
+                ", nudging a placed object"
+            } else {
+                ""
+            }
         ));
         let steps = self.robot_push_steps(
             transit,
@@ -1998,7 +2090,11 @@ impl Pusher<'_> {
 struct TurnTry {
     /// Whether it nudges a placed object off its goal (by at most [`RELEASE_NUDGE`]).
     nudges: bool,
-    /// How much nearer its goal heading it turns the object (rad).
+    /// Whether it is a settling push, which leaves its object at its goal.
+    settles: bool,
+    /// For a pivot, how much nearer its goal heading it turns the object (rad); for a
+    /// settling push, minus the larger of its position and heading errors after it, each
+    /// as a share of its tolerance.
     gain: f64,
     /// The push's travel (m).
     travel: f64,
@@ -2043,6 +2139,24 @@ const TURN_COVER: [f64; 3] = [0.75, 0.5, 0.25];
 
 /// Lengths of a turning push (m).
 const TURN_STEPS: [f64; 3] = [0.02, 0.04, 0.06];
+
+/// Lengths of a settling push (m): the fence starts against the object, so the object moves
+/// about as far.
+const SETTLE_STEPS: [f64; 4] = [0.005, 0.01, 0.02, 0.03];
+
+/// Where the fence of a settling push is slid along its face (m): centred, and by 1 cm either
+/// way.
+const SETTLE_LATERALS: [f64; 3] = [0.0, 0.01, -0.01];
+
+/// Share of its position tolerance within which an object is settled by pushes in any
+/// direction (it is only turned past its tolerance: a push that moves it a few millimetres
+/// off the way to its goal presses it square against a neighbour); farther off, only by
+/// pushes within [`SETTLE_MAX_ANGLE`] of the way to its goal.
+const SETTLE_ANY_WAY: f64 = 1.0;
+
+/// Largest angle between a settling push and the way to the object's goal (rad): 67.5°,
+/// three of the 16 headings either side.
+const SETTLE_MAX_ANGLE: f64 = 67.5 * std::f64::consts::PI / 180.0;
 
 /// Whether the end-effector sliding `d` (m) from `from` along `u`, its heading kept, stays
 /// clear of the static obstacles at every 5 mm ([`pusher_clear_of_obstacles`], the policy's
@@ -3471,6 +3585,50 @@ mod tests {
                         "no push moves object 6 toward its slot after the turning push: {:?}",
                         next.state.poses[6]
                     );
+                }
+            },
+        );
+    }
+
+    #[test]
+    fn an_object_wedged_in_its_slot_turned_just_past_its_tolerance_is_settled_by_a_short_push() {
+        // regression (`corral run --task nrs/tabletop-10 --planner mono-nrs --seed
+        // 1755632562409634`): object 0 came to rest in its near-column slot between placed
+        // objects 7 and 1, 6 mm off and turned 10.2 deg (the tolerance is 10). No object path
+        // leaves the slot and comes back, the only free dock is on its open side, and it is
+        // turned too little for a pivot: the run ended "stuck" at 9 of 10
+        let scene = [
+            (0.199297, 0.081065, -0.178752),
+            (0.202724, 0.006709, 2.972676),
+            (0.305676, -0.147445, 3.093088),
+            (0.204779, -0.080677, 0.046485),
+            (0.304297, 0.146368, -3.103153),
+            (0.301555, -0.078677, -0.005156),
+            (0.302130, 0.076662, 3.135791),
+            (0.198468, 0.153637, -0.002405),
+            (0.301870, 0.004640, 3.114285),
+            (0.197657, -0.147409, -3.066582),
+        ];
+        with_scene(
+            "nrs/tabletop-10",
+            1755632562409634,
+            &scene,
+            None,
+            |p, cfg, placed, rem| {
+                assert_eq!(rem, [0], "the scene is the run's");
+                assert!(p.heading_error(0, &cfg.state) < TURN_MIN_ERROR);
+                let (seg, next) = p.turning_push(cfg, rem, placed).expect("a settling push");
+                assert!(
+                    matches!(seg.steps.last().map(|s| &s.step), Some(PlanStep::Push(_))),
+                    "a robot push"
+                );
+                assert!(
+                    p.at_goal(0, &next.state),
+                    "object 0 left off its goal: {:?}",
+                    next.state.poses[0]
+                );
+                for &j in placed {
+                    assert!(p.at_goal(j, &next.state), "placed object {j} knocked off");
                 }
             },
         );
