@@ -95,10 +95,6 @@
 //!   planning time and lost 4 of 30 scenes).
 //! * **PUSH** (Alg. 6):
 //!   1. An RRT* path of the front object avoiding static obstacles and placed objects.
-//!      With `clear_paths_first` (corral's), first the straight and staged paths clear of
-//!      the loose objects too (in Γ a push through a loose object is where the execution
-//!      and the model part most); with `clear_rrt_iterations` (off by default), then an
-//!      RRT* of that many samples clear of them that detours at most 50 % (plus 5 cm).
 //!   2. A docking pose behind the rear object, path-oriented first, then up to
 //!      `max_attempts` − 1 random directions within ±45° of the path, the fence centred on
 //!      the rear's face. When none of those is free and reachable, the same headings with
@@ -517,13 +513,6 @@ pub(crate) struct Pusher<'a> {
 /// [`Search::replay`] makes it with the first run's.
 const REPLAY_REDRAWS: usize = 2;
 
-/// Longest object path clear of the loose objects that PUSH prefers to one that runs into
-/// them (`clear_rrt_iterations`), as a multiple of the straight distance plus
-/// [`CLEAR_DETOUR_SLACK`].
-const CLEAR_DETOUR: f64 = 1.5;
-/// See [`CLEAR_DETOUR`] (m).
-const CLEAR_DETOUR_SLACK: f64 = 0.05;
-
 /// How far a push may move a placed object that must stay where it is (m).
 const PLACED_SLIP: f64 = 0.005;
 
@@ -879,15 +868,13 @@ impl Pusher<'_> {
                     .or_else(|| chain_path(&blockers, front, axis, target))
             })
             .flatten();
-        // then a path clear of the loose objects (straight or staged, else with
-        // `clear_rrt_iterations` a short RRT* with little detour), else one that runs into
-        // them and lets the physics push them aside
+        // then a path clear of the loose objects (straight or staged only; no random draws),
+        // else one that runs into them and lets the physics push them aside
         let clear_first = self.params.clear_paths_first && rrt.direct_first && avoid.is_empty();
         let direct = RrtStarParams {
-            iterations: self.params.clear_rrt_iterations,
+            iterations: 0,
             ..rrt
         };
-        let straight = cfg.state.position(front).dist(target.position());
         let path = match curve {
             Some(p) => p,
             None => match clear_first
@@ -902,10 +889,7 @@ impl Pusher<'_> {
                     )
                 })
                 .flatten()
-                .filter(|p| {
-                    self.params.clear_rrt_iterations == 0
-                        || path_length(p) <= CLEAR_DETOUR * straight + CLEAR_DETOUR_SLACK
-                }) {
+            {
                 Some(p) => p,
                 None => {
                     let path =
