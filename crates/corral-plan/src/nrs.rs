@@ -163,8 +163,8 @@
 //!   fence square to the goal's faces (or at a multiple of 22.5° from them), centred or
 //!   slid 1 cm along the face, in any direction when it is within its position tolerance,
 //!   else within 67.5° of the way to its goal; the push that leaves it nearest its goal,
-//!   at it and with the placed objects kept as for turning pushes, is taken before any
-//!   turning push.
+//!   at it and with the placed objects kept as for turning pushes, is taken when no
+//!   turning push is.
 //! * **Escape pushes** (corral's): a push can leave the fence boxed into a bin's corner by
 //!   loose objects and the walls, where no planar transit leaves — not even home — so that
 //!   the preparatory and turning pushes, which start with a transit, cannot start either.
@@ -1827,7 +1827,7 @@ impl Pusher<'_> {
     /// [`SETTLE_LATERALS`], pushed [`SETTLE_STEPS`]; in any direction when the object is
     /// within its position tolerance (a flat fence presses it square as it moves it),
     /// otherwise within [`SETTLE_MAX_ANGLE`] of the way to its goal. One that leaves the
-    /// object at its goal is taken before any pivot, the one that leaves it nearest first.
+    /// object at its goal is taken when no pivot is, the one that leaves it nearest first.
     ///
     /// Both are robot pushes (the pusher's path executed as planned), not policy pushes:
     /// the policy drives an object along a path, and these have none.
@@ -1966,17 +1966,23 @@ impl Pusher<'_> {
                 }
             }
         }
-        // the placements kept first, then the pushes that place their object, then the
-        // largest turn (the nearest landing for settling pushes), then the shortest push
+        // pivots before settling pushes (a settling push only where no pivot is taken);
+        // within each, the placements kept first, then the largest turn (the nearest
+        // landing for settling pushes), then the shortest push
         found.sort_by(|a, b| {
             a.nudges
                 .cmp(&b.nudges)
-                .then(b.settles.cmp(&a.settles))
                 .then(b.gain.total_cmp(&a.gain))
                 .then(a.travel.total_cmp(&b.travel))
         });
         let candidates = found.len();
-        let chosen = found.into_iter().take(TURN_CHECKS).find_map(|t| {
+        let (settling, pivots): (Vec<TurnTry>, Vec<TurnTry>) =
+            found.into_iter().partition(|t| t.settles);
+        let mut checked = pivots
+            .into_iter()
+            .take(TURN_CHECKS)
+            .chain(settling.into_iter().take(TURN_CHECKS));
+        let chosen = checked.find_map(|t| {
             // the turned object not carried away from its goal where the fence cannot get
             // behind it to push it back (shoved against a wall past its slot), nor left
             // square to its goal (so that no turning push works it any more) where no push
