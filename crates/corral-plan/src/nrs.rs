@@ -2033,7 +2033,7 @@ impl Pusher<'_> {
         });
         let Some((turn, transit, transit_m)) = chosen else {
             trace(format_args!(
-                "turning push: none of {tried} pushes tried ({candidates} turning an object {:.0} deg or more toward its goal heading) is taken",
+                "turning push: none of {tried} pushes tried ({candidates} turning an object {:.0} deg or more toward its goal heading or settling one at it) is taken",
                 TURN_MIN_GAIN.to_degrees()
             ));
             return None;
