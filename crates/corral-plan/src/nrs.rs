@@ -1847,6 +1847,93 @@ impl Pusher<'_> {
             corral_core::scene::Pusher::Fence { width, .. } => 0.5 * width,
             _ => return None,
         };
+        // pivots first; the settling pushes are simulated only when no pivot passes its
+        // checks (a settling push only where no pivot is taken). Within each, the
+        // placements kept first, then the largest turn (the nearest landing for settling
+        // pushes), then the shortest push.
+        let (mut tried, mut candidates) = (0usize, 0usize);
+        let mut chosen = None;
+        for settle in [false, true] {
+            let (mut found, n) = self.turn_tries(cfg, rem, placed, settle, half_fence)?;
+            tried += n;
+            candidates += found.len();
+            found.sort_by(|a, b| {
+                a.nudges
+                    .cmp(&b.nudges)
+                    .then(b.gain.total_cmp(&a.gain))
+                    .then(a.travel.total_cmp(&b.travel))
+            });
+            chosen = found
+                .into_iter()
+                .take(TURN_CHECKS)
+                .find_map(|t| self.checked_turn(cfg, t, placed, &blockers));
+            if chosen.is_some() {
+                break;
+            }
+        }
+        let Some((turn, transit, transit_m)) = chosen else {
+            trace(format_args!(
+                "turning push: none of {tried} pushes tried ({candidates} turning an object {:.0} deg or more toward its goal heading or settling one at it) is taken",
+                TURN_MIN_GAIN.to_degrees()
+            ));
+            return None;
+        };
+        self.counters.nodes += 1;
+        let k = turn.object;
+        if trace_on() {
+            let what = if turn.settles {
+                format!("settling push of {k}: at its goal")
+            } else {
+                format!(
+                    "turning push of {k}: {:.0} deg nearer its goal heading",
+                    turn.gain.to_degrees()
+                )
+            };
+            trace(format_args!(
+                "{what} ({:.2} m), of {tried} pushes tried{}",
+                transit_m + turn.travel,
+                if turn.nudges {
+                    ", nudging a placed object"
+                } else {
+                    ""
+                }
+            ));
+        }
+        let steps = self.robot_push_steps(
+            transit,
+            RobotPush {
+                object: Some(self.task.objects[k].id),
+                start: turn.start,
+                path: vec![turn.end.ee],
+            },
+            &turn.end.state,
+        );
+        let seg = Segment {
+            steps,
+            cost: transit_m + turn.travel,
+            nested: 0,
+            placements: Vec::new(),
+        };
+        Some((seg, turn.end))
+    }
+
+    /// The pivots (`settle` false) or the settling pushes (`settle` true) of
+    /// [`Pusher::turning_push`] for the objects of `rem`, each simulated in the model, with
+    /// `placed` kept; and how many pushes were simulated. `None` when the budget runs out.
+    fn turn_tries(
+        &mut self,
+        cfg: &Config,
+        rem: &[usize],
+        placed: &[usize],
+        settle: bool,
+        half_fence: f64,
+    ) -> Option<(Vec<TurnTry>, usize)> {
+        let all: Vec<usize> = (0..self.task.len()).collect();
+        let blockers = Blockers {
+            task: self.task,
+            state: &cfg.state,
+            objects: &all,
+        };
         let mut found: Vec<TurnTry> = Vec::new();
         let mut tried = 0usize;
         for &k in rem {
@@ -1856,8 +1943,9 @@ impl Pusher<'_> {
             let off0 = p.position().dist(g.pose.position());
             // a pivot for an object turned far from its goal; a settling push for one at
             // its slot but turned or shifted just past the tolerance
-            let settle = e0 < TURN_MIN_ERROR;
-            if settle && (off0 > WORK_NEAR || self.at_goal(k, &cfg.state)) {
+            if (e0 < TURN_MIN_ERROR) != settle
+                || settle && (off0 > WORK_NEAR || self.at_goal(k, &cfg.state))
+            {
                 continue;
             }
             let (pos_tol, rot_tol) = (g.position_tolerance, g.rotation_tolerance);
@@ -1966,113 +2054,65 @@ impl Pusher<'_> {
                 }
             }
         }
-        // pivots before settling pushes (a settling push only where no pivot is taken);
-        // within each, the placements kept first, then the largest turn (the nearest
-        // landing for settling pushes), then the shortest push
-        found.sort_by(|a, b| {
-            a.nudges
-                .cmp(&b.nudges)
-                .then(b.gain.total_cmp(&a.gain))
-                .then(a.travel.total_cmp(&b.travel))
-        });
-        let candidates = found.len();
-        let (settling, pivots): (Vec<TurnTry>, Vec<TurnTry>) =
-            found.into_iter().partition(|t| t.settles);
-        let mut checked = pivots
-            .into_iter()
-            .take(TURN_CHECKS)
-            .chain(settling.into_iter().take(TURN_CHECKS));
-        let chosen = checked.find_map(|t| {
-            // the turned object not carried away from its goal where the fence cannot get
-            // behind it to push it back (shoved against a wall past its slot), nor left
-            // square to its goal (so that no turning push works it any more) where no push
-            // moves it back (pressed into a bin's corner)
-            let k = t.object;
-            let goal = self.goals[k].pose.position();
-            let off = t.end.state.position(k).dist(goal);
-            let drift = off - cfg.state.position(k).dist(goal);
-            let square_off =
-                self.heading_error(k, &t.end.state) < TURN_MIN_ERROR && off > WORK_NEAR;
-            if square_off && !self.way_back_clear(&t.end, k) {
-                return None;
-            }
-            if (drift > TURN_MAX_DRIFT || square_off) && !self.dockable(&t.end, k) {
-                return None;
-            }
-            // a nudged placement must be one that can be pushed back: a path to its goal
-            // clear of the other placements, and a docking pose for the fence (not shoved
-            // into a corner it cannot get behind)
-            let nudged: Vec<usize> = placed
-                .iter()
-                .copied()
-                .filter(|&j| !self.at_goal(j, &t.end.state))
-                .collect();
-            let rrt = self.rrt();
-            let pushed_back = nudged.iter().all(|&j| {
-                let others: Vec<usize> = placed.iter().copied().filter(|&i| i != j).collect();
-                let around = Blockers {
-                    task: self.task,
-                    state: &t.end.state,
-                    objects: &others,
-                };
-                let goal = self.goals[j].pose;
-                object_path(&around, j, &goal, &rrt, &mut self.rng, self.budget).is_some()
-                    && self.dockable(&t.end, j)
-            });
-            if !pushed_back {
-                return None;
-            }
-            let transit = if self.planar() {
-                transit_path(&blockers, &cfg.ee, &t.start, &TransitParams::default())?
-            } else {
-                vec![cfg.ee, t.start]
-            };
-            let (transit_m, steps) = self.transit_clear(cfg, &transit, &t.start)?;
-            self.counters.sim_steps += steps;
-            Some((t, transit, transit_m))
-        });
-        let Some((turn, transit, transit_m)) = chosen else {
-            trace(format_args!(
-                "turning push: none of {tried} pushes tried ({candidates} turning an object {:.0} deg or more toward its goal heading or settling one at it) is taken",
-                TURN_MIN_GAIN.to_degrees()
-            ));
+        Some((found, tried))
+    }
+
+    /// Turning push `t` with its transit from `cfg`, when it passes the checks of
+    /// [`Pusher::turning_push`]: the turned object left where the fence can push it back,
+    /// every nudged placement one that can be pushed back, and a clear transit.
+    fn checked_turn(
+        &mut self,
+        cfg: &Config,
+        t: TurnTry,
+        placed: &[usize],
+        blockers: &Blockers<'_>,
+    ) -> Option<(TurnTry, Vec<Pose2>, f64)> {
+        // the turned object not carried away from its goal where the fence cannot get
+        // behind it to push it back (shoved against a wall past its slot), nor left
+        // square to its goal (so that no turning push works it any more) where no push
+        // moves it back (pressed into a bin's corner)
+        let k = t.object;
+        let goal = self.goals[k].pose.position();
+        let off = t.end.state.position(k).dist(goal);
+        let drift = off - cfg.state.position(k).dist(goal);
+        let square_off = self.heading_error(k, &t.end.state) < TURN_MIN_ERROR && off > WORK_NEAR;
+        if square_off && !self.way_back_clear(&t.end, k) {
             return None;
-        };
-        self.counters.nodes += 1;
-        let k = turn.object;
-        let what = if turn.settles {
-            format!("settling push of {k}: at its goal")
+        }
+        if (drift > TURN_MAX_DRIFT || square_off) && !self.dockable(&t.end, k) {
+            return None;
+        }
+        // a nudged placement must be one that can be pushed back: a path to its goal
+        // clear of the other placements, and a docking pose for the fence (not shoved
+        // into a corner it cannot get behind)
+        let nudged: Vec<usize> = placed
+            .iter()
+            .copied()
+            .filter(|&j| !self.at_goal(j, &t.end.state))
+            .collect();
+        let rrt = self.rrt();
+        let pushed_back = nudged.iter().all(|&j| {
+            let others: Vec<usize> = placed.iter().copied().filter(|&i| i != j).collect();
+            let around = Blockers {
+                task: self.task,
+                state: &t.end.state,
+                objects: &others,
+            };
+            let goal = self.goals[j].pose;
+            object_path(&around, j, &goal, &rrt, &mut self.rng, self.budget).is_some()
+                && self.dockable(&t.end, j)
+        });
+        if !pushed_back {
+            return None;
+        }
+        let transit = if self.planar() {
+            transit_path(blockers, &cfg.ee, &t.start, &TransitParams::default())?
         } else {
-            format!(
-                "turning push of {k}: {:.0} deg nearer its goal heading",
-                turn.gain.to_degrees()
-            )
+            vec![cfg.ee, t.start]
         };
-        trace(format_args!(
-            "{what} ({:.2} m), of {tried} pushes tried{}",
-            transit_m + turn.travel,
-            if turn.nudges {
-                ", nudging a placed object"
-            } else {
-                ""
-            }
-        ));
-        let steps = self.robot_push_steps(
-            transit,
-            RobotPush {
-                object: Some(self.task.objects[k].id),
-                start: turn.start,
-                path: vec![turn.end.ee],
-            },
-            &turn.end.state,
-        );
-        let seg = Segment {
-            steps,
-            cost: transit_m + turn.travel,
-            nested: 0,
-            placements: Vec::new(),
-        };
-        Some((seg, turn.end))
+        let (transit_m, steps) = self.transit_clear(cfg, &transit, &t.start)?;
+        self.counters.sim_steps += steps;
+        Some((t, transit, transit_m))
     }
 }
 
