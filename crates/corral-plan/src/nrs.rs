@@ -1820,11 +1820,13 @@ impl Pusher<'_> {
     /// the fence reaches by a clear transit, the one of the largest gain is returned (the
     /// shortest on a tie).
     ///
-    /// An object less turned, within [`WORK_NEAR`] of its goal but not at it (wedged in its
-    /// slot between placed neighbours, turned or shifted just past its tolerance, where no
-    /// object path leads out and back in), gets a *settling push* instead: the fence square
-    /// to one of the goal's faces or at a multiple of 22.5° from them, centred or slid by
-    /// [`SETTLE_LATERALS`], pushed [`SETTLE_STEPS`]; in any direction when the object is
+    /// An object less turned, within [`SETTLE_NEAR`] of its goal but not at it (wedged in
+    /// its slot between placed neighbours, turned or shifted just past its tolerance, where
+    /// no object path leads out and back in; or square to its slot but shifted along a
+    /// bin's wall, where the fence centred on its face overlaps the wall), gets a *settling
+    /// push* instead: the fence square to one of the goal's faces or at a multiple of 22.5°
+    /// from them, centred or slid by [`SETTLE_LATERALS`], pushed [`SETTLE_STEPS`] (and the
+    /// rest of the way plus [`SETTLE_BEYOND`] from farther off); in any direction when the object is
     /// within its position tolerance (a flat fence presses it square as it moves it),
     /// otherwise within [`SETTLE_MAX_ANGLE`] of the way to its goal. One that leaves the
     /// object at its goal is taken when no pivot is, the one that leaves it nearest first.
@@ -1944,7 +1946,7 @@ impl Pusher<'_> {
             // a pivot for an object turned far from its goal; a settling push for one at
             // its slot but turned or shifted just past the tolerance
             if (e0 < TURN_MIN_ERROR) != settle
-                || settle && (off0 > WORK_NEAR || self.at_goal(k, &cfg.state))
+                || settle && (off0 > SETTLE_NEAR || self.at_goal(k, &cfg.state))
             {
                 continue;
             }
@@ -1954,7 +1956,6 @@ impl Pusher<'_> {
             // object square as it moves it
             let base = if settle { g.pose.theta } else { p.theta };
             let to_goal = g.pose.position() - p.position();
-            let steps: &[f64] = if settle { &SETTLE_STEPS } else { &TURN_STEPS };
             for h in 0..TURN_HEADINGS {
                 let heading = base + std::f64::consts::TAU * h as f64 / TURN_HEADINGS as f64;
                 let dir = Vec2::from_angle(heading);
@@ -1965,6 +1966,21 @@ impl Pusher<'_> {
                 {
                     continue;
                 }
+                // a settling push farther off than its longest step goes the rest of the
+                // way along its direction, and a little more (the fence may start short
+                // of the object)
+                let rest = dir.dot(to_goal);
+                let steps: Vec<f64> = if !settle {
+                    TURN_STEPS.to_vec()
+                } else if rest > SETTLE_STEPS[SETTLE_STEPS.len() - 1] {
+                    SETTLE_STEPS
+                        .iter()
+                        .copied()
+                        .chain(SETTLE_BEYOND.iter().map(|b| rest + b))
+                        .collect()
+                } else {
+                    SETTLE_STEPS.to_vec()
+                };
                 // the object's half-extent along the fence
                 let half_face = extent_behind(self.task, k, &p, dir.perp());
                 let laterals: Vec<f64> = if settle {
@@ -1983,7 +1999,7 @@ impl Pusher<'_> {
                     if !blockers.pusher_free(&start, 0.0) {
                         continue;
                     }
-                    for &d in steps {
+                    for &d in &steps {
                         if self.budget.exhausted(&self.counters) {
                             return None;
                         }
@@ -2077,9 +2093,15 @@ impl Pusher<'_> {
         let drift = off - cfg.state.position(k).dist(goal);
         let square_off = self.heading_error(k, &t.end.state) < TURN_MIN_ERROR && off > WORK_NEAR;
         if square_off && !self.way_back_clear(&t.end, k) {
+            trace(format_args!(
+                "turning push of {k}: square off its goal with no way back"
+            ));
             return None;
         }
         if (drift > TURN_MAX_DRIFT || square_off) && !self.dockable(&t.end, k) {
+            trace(format_args!(
+                "turning push of {k}: carried {drift:.3} m off with no dock"
+            ));
             return None;
         }
         // a nudged placement must be one that can be pushed back: a path to its goal
@@ -2103,14 +2125,27 @@ impl Pusher<'_> {
                 && self.dockable(&t.end, j)
         });
         if !pushed_back {
+            trace(format_args!(
+                "turning push of {k}: a nudged placement {nudged:?} cannot be pushed back"
+            ));
             return None;
         }
         let transit = if self.planar() {
-            transit_path(blockers, &cfg.ee, &t.start, &TransitParams::default())?
+            let Some(path) = transit_path(blockers, &cfg.ee, &t.start, &TransitParams::default())
+            else {
+                trace(format_args!("turning push of {k}: no transit"));
+                return None;
+            };
+            path
         } else {
             vec![cfg.ee, t.start]
         };
-        let (transit_m, steps) = self.transit_clear(cfg, &transit, &t.start)?;
+        let Some((transit_m, steps)) = self.transit_clear(cfg, &transit, &t.start) else {
+            trace(format_args!(
+                "turning push of {k}: the transit is not clear"
+            ));
+            return None;
+        };
         self.counters.sim_steps += steps;
         Some((t, transit, transit_m))
     }
@@ -2174,9 +2209,20 @@ const TURN_STEPS: [f64; 3] = [0.02, 0.04, 0.06];
 /// about as far.
 const SETTLE_STEPS: [f64; 4] = [0.005, 0.01, 0.02, 0.03];
 
-/// Where the fence of a settling push is slid along its face (m): centred, and by 1 cm either
-/// way.
-const SETTLE_LATERALS: [f64; 3] = [0.0, 0.01, -0.01];
+/// Where the fence of a settling push is slid along its face (m): centred, and by 1–4 cm
+/// either way. The 12 cm fence slid 4 cm still covers most of a 6.5 cm face, and it lets the
+/// fence dock beside a wall that the object lies along (a bin's row, shifted along it).
+const SETTLE_LATERALS: [f64; 9] = [0.0, 0.01, -0.01, 0.02, -0.02, 0.03, -0.03, 0.04, -0.04];
+
+/// How far from its goal an object may lie for a settling push (m): beyond [`WORK_NEAR`], an
+/// object square to its goal slot but shifted along its row (pressed against a wall or
+/// shoved with a neighbour), where the 12 cm fence centred on its face would overlap the
+/// wall and the policy's grid does not reach a fence slid farther.
+const SETTLE_NEAR: f64 = 0.06;
+
+/// A settling push from farther off than the longest of [`SETTLE_STEPS`] is also pushed the
+/// rest of the way along its direction plus these (m).
+const SETTLE_BEYOND: [f64; 3] = [0.0, 0.005, 0.01];
 
 /// Share of its position tolerance within which an object is settled by pushes in any
 /// direction (it is only turned past its tolerance: a push that moves it a few millimetres
