@@ -3710,6 +3710,51 @@ mod tests {
         );
     }
 
+    #[test]
+    fn a_bin_row_shifted_along_its_wall_is_settled_by_a_slid_fence() {
+        // regression (`corral run --task nrs/inside-box-6 --planner nrs --seed
+        // 4524540930312494`, the 6b000ec sweep's trial 19): objects 0 and 3 came to rest in
+        // the far row, square to their slots but 4.6 and 4.9 cm along the wall from them,
+        // touching. The fence centred on 3's far face overlaps the wall, a fence slid
+        // farther than the policy's grid reaches cannot dock for a policy push, and nothing
+        // fits between 0 and 3: the run ended "stuck" at 4 of 6
+        let scene = [
+            (-0.046079, 0.131054, 0.030625),
+            (0.046199, -0.132477, 0.000184),
+            (-0.048945, -0.133391, 3.137926),
+            (0.049041, 0.131049, 0.030877),
+            (-0.147791, -0.121970, -0.023324),
+            (0.150046, -0.127905, 0.096427),
+        ];
+        with_scene(
+            "nrs/inside-box-6",
+            4524540930312494,
+            &scene,
+            None,
+            |p, cfg, placed, rem| {
+                assert_eq!(rem, [0, 3], "the scene is the run's");
+                let off = cfg.state.position(3).dist(p.goals[3].pose.position());
+                assert!(off > WORK_NEAR, "3 is {off} m off its goal");
+                let (seg, next) = p.turning_push(cfg, rem, placed).expect("a settling push");
+                assert!(
+                    matches!(seg.steps.last().map(|s| &s.step), Some(PlanStep::Push(_))),
+                    "a robot push"
+                );
+                // 3 pushed along the wall to its slot shoves 0 ahead of it into its own
+                for k in [0, 3] {
+                    assert!(
+                        p.at_goal(k, &next.state),
+                        "object {k} left off its goal: {:?}",
+                        next.state.poses[k]
+                    );
+                }
+                for &j in placed {
+                    assert!(p.at_goal(j, &next.state), "placed object {j} knocked off");
+                }
+            },
+        );
+    }
+
     /// `f` on the pusher of a [`test_search`] of `task` by NRS with its defaults and the
     /// bundled policy, without a time limit.
     fn with_pusher<R>(task: &Task, f: impl FnOnce(&mut Pusher<'_>) -> R) -> R {
