@@ -158,13 +158,17 @@
 //! * **Settling pushes** (corral's, with `turning_pushes`): in Γ an object can also come to
 //!   rest in its slot between placed neighbours turned or shifted just past its tolerance
 //!   (a tabletop grid's slots are 1 cm apart), where no object path leads out of the slot
-//!   and back in and no docking pose is free but the one on its open side. An object within
-//!   2 cm of its goal and turned less than 20° from it is pushed 0.5, 1, 2 or 3 cm by the
-//!   fence square to the goal's faces (or at a multiple of 22.5° from them), centred or
-//!   slid 1 cm along the face, in any direction when it is within its position tolerance,
-//!   else within 67.5° of the way to its goal; the push that leaves it nearest its goal,
-//!   at it and with the placed objects kept as for turning pushes, is taken when no
-//!   turning push is.
+//!   and back in and no docking pose is free but the one on its open side; and a bin's row
+//!   can come to rest square to its slots but shifted along the wall, where the fence
+//!   centred on the far face overlaps the wall and the policy's grid does not reach a fence
+//!   slid farther. An object within 6 cm of its goal and turned less than 20° from it is
+//!   pushed 0.5, 1, 2 or 3 cm (and, from farther off, the rest of the way along the push
+//!   and 0.5 or 1 cm more) by the fence square to the goal's faces (or at a multiple of
+//!   22.5° from them), centred or slid 1–4 cm along the face, in any direction when it is
+//!   within its position tolerance, else within 67.5° of the way to its goal; the push that
+//!   leaves it nearest its goal, at it and with the placed objects kept as for turning
+//!   pushes, is taken when no turning push is. They are simulated only when no pivot is
+//!   taken.
 //! * **Escape pushes** (corral's): a push can leave the fence boxed into a bin's corner by
 //!   loose objects and the walls, where no planar transit leaves — not even home — so that
 //!   the preparatory and turning pushes, which start with a transit, cannot start either.
