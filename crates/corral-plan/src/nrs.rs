@@ -1859,7 +1859,6 @@ impl Pusher<'_> {
         // pushes), then the shortest push.
         let (mut tried, mut candidates) = (0usize, 0usize);
         let mut chosen = None;
-        let mut pivots = Vec::new();
         for settle in [false, true] {
             let (mut found, n) = self.turn_tries(cfg, rem, placed, settle, half_fence)?;
             tried += n;
@@ -1870,25 +1869,13 @@ impl Pusher<'_> {
                     .then(b.gain.total_cmp(&a.gain))
                     .then(a.travel.total_cmp(&b.travel))
             });
-            if !settle {
-                pivots = found.iter().take(TURN_CHECKS).cloned().collect();
-            }
             chosen = found
                 .into_iter()
                 .take(TURN_CHECKS)
-                .find_map(|t| self.checked_turn(cfg, t, placed, &blockers, true));
+                .find_map(|t| self.checked_turn(cfg, t, placed, &blockers));
             if chosen.is_some() {
                 break;
             }
-        }
-        // the last resort, where the search would idle: a pivot that nudges placed
-        // neighbours which cannot each be pushed back alone (a bin's row shoved along its
-        // wall, which a settling push of its end object brings back)
-        if chosen.is_none() {
-            chosen = pivots
-                .into_iter()
-                .filter(|t| t.nudges)
-                .find_map(|t| self.checked_turn(cfg, t, placed, &blockers, false));
         }
         let Some((turn, transit, transit_m)) = chosen else {
             trace(format_args!(
@@ -2099,7 +2086,6 @@ impl Pusher<'_> {
         t: TurnTry,
         placed: &[usize],
         blockers: &Blockers<'_>,
-        strict: bool,
     ) -> Option<(TurnTry, Vec<Pose2>, f64)> {
         // the turned object not carried away from its goal where the fence cannot get
         // behind it to push it back (shoved against a wall past its slot), nor left
@@ -2131,18 +2117,17 @@ impl Pusher<'_> {
             .filter(|&j| !self.at_goal(j, &t.end.state))
             .collect();
         let rrt = self.rrt();
-        let pushed_back = !strict
-            || nudged.iter().all(|&j| {
-                let others: Vec<usize> = placed.iter().copied().filter(|&i| i != j).collect();
-                let around = Blockers {
-                    task: self.task,
-                    state: &t.end.state,
-                    objects: &others,
-                };
-                let goal = self.goals[j].pose;
-                object_path(&around, j, &goal, &rrt, &mut self.rng, self.budget).is_some()
-                    && self.dockable(&t.end, j)
-            });
+        let pushed_back = nudged.iter().all(|&j| {
+            let others: Vec<usize> = placed.iter().copied().filter(|&i| i != j).collect();
+            let around = Blockers {
+                task: self.task,
+                state: &t.end.state,
+                objects: &others,
+            };
+            let goal = self.goals[j].pose;
+            object_path(&around, j, &goal, &rrt, &mut self.rng, self.budget).is_some()
+                && self.dockable(&t.end, j)
+        });
         if !pushed_back {
             trace(format_args!(
                 "turning push of {k}: a nudged placement {nudged:?} cannot be pushed back"
@@ -2171,7 +2156,6 @@ impl Pusher<'_> {
 }
 
 /// A turning push simulated in the model ([`Pusher::turning_push`]).
-#[derive(Clone)]
 struct TurnTry {
     /// Whether it nudges a placed object off its goal (by at most [`RELEASE_NUDGE`]).
     nudges: bool,
