@@ -1830,10 +1830,11 @@ impl Pusher<'_> {
     /// bin's wall, where the fence centred on its face overlaps the wall), gets a *settling
     /// push* instead: the fence square to one of the goal's faces or at a multiple of 22.5°
     /// from them, centred or slid by [`SETTLE_LATERALS`], pushed [`SETTLE_STEPS`] (and the
-    /// rest of the way plus [`SETTLE_BEYOND`] from farther off); in any direction when the object is
-    /// within its position tolerance (a flat fence presses it square as it moves it),
-    /// otherwise within [`SETTLE_MAX_ANGLE`] of the way to its goal. One that leaves the
-    /// object at its goal is taken when no pivot is, the one that leaves it nearest first.
+    /// rest of the way plus [`SETTLE_BEYOND`] from farther off); in any direction when the
+    /// object is within its position tolerance (a flat fence presses it square as it moves
+    /// it), otherwise within [`SETTLE_MAX_ANGLE`] of the way to its goal. One that leaves
+    /// the object at its goal is taken when no pivot is, the one that leaves it nearest
+    /// first; the settling pushes are simulated only when no pivot passes its checks.
     ///
     /// Both are robot pushes (the pusher's path executed as planned), not policy pushes:
     /// the policy drives an object along a path, and these have none.
