@@ -1861,7 +1861,8 @@ impl Pusher<'_> {
         let (mut tried, mut candidates) = (0usize, 0usize);
         let mut chosen = None;
         for settle in [false, true] {
-            let (mut found, n) = self.turn_tries(cfg, rem, placed, settle, half_fence)?;
+            let (mut found, n) =
+                self.turn_tries(cfg, rem, placed, settle, half_fence, &blockers)?;
             tried += n;
             candidates += found.len();
             found.sort_by(|a, b| {
@@ -1926,7 +1927,8 @@ impl Pusher<'_> {
 
     /// The pivots (`settle` false) or the settling pushes (`settle` true) of
     /// [`Pusher::turning_push`] for the objects of `rem`, each simulated in the model, with
-    /// `placed` kept; and how many pushes were simulated. `None` when the budget runs out.
+    /// `placed` kept, their fence poses free of `blockers` (every object at `cfg`); and how
+    /// many pushes were simulated. `None` when the budget runs out.
     fn turn_tries(
         &mut self,
         cfg: &Config,
@@ -1934,13 +1936,8 @@ impl Pusher<'_> {
         placed: &[usize],
         settle: bool,
         half_fence: f64,
+        blockers: &Blockers<'_>,
     ) -> Option<(Vec<TurnTry>, usize)> {
-        let all: Vec<usize> = (0..self.task.len()).collect();
-        let blockers = Blockers {
-            task: self.task,
-            state: &cfg.state,
-            objects: &all,
-        };
         let mut found: Vec<TurnTry> = Vec::new();
         let mut tried = 0usize;
         for &k in rem {
