@@ -1550,6 +1550,21 @@ fn grid_transit(
             }
             free[c] == 1
         };
+        // per cell, how far the bounding disk is clear beyond `r` (NaN: not computed yet)
+        let mut spare_of = vec![f64::NAN; n];
+        // a move between two free cells is free where their disks cover it: every point of
+        // a segment of length `len` is within (c_a + c_b − len) / 2 of clearance of its ends'
+        // clearances c_a, c_b; elsewhere (a cell free only by the footprint at the docking
+        // heading, beside an object) the footprint is checked along the move, since two free
+        // cells diagonal to an object's corner can have the corner between them
+        let mut edge_free = |a: usize, b: usize, len: f64| {
+            for c in [a, b] {
+                if spare_of[c].is_nan() {
+                    spare_of[c] = blockers.point_clearance(center(c)) - r;
+                }
+            }
+            (spare_of[a] + spare_of[b] - len) / 2.0 >= 0.0 || seg_free(center(a), center(b))
+        };
 
         g[s] = 0.0;
         let mut open = BinaryHeap::new();
@@ -1568,6 +1583,9 @@ fn grid_transit(
                     continue;
                 }
                 let cand = g[cell] + step;
+                if cand < g[nb] && nb != z && !edge_free(cell, nb, step) {
+                    continue;
+                }
                 if cand < g[nb] {
                     g[nb] = cand;
                     parent[nb] = cell;
@@ -1817,6 +1835,44 @@ mod tests {
         assert_eq!((path[0], *path.last().unwrap()), (from, to));
         for w in path.windows(2) {
             assert!(move_free(&b, &w[0], &w[1], SUNK), "{w:?} of {path:?}");
+        }
+    }
+
+    #[test]
+    fn a_grid_transit_does_not_cut_an_objects_corner_between_two_free_cells() {
+        // regression (`corral run --task nrs/tabletop-10 --planner nrs --seed
+        // 1309264575293061`): after the last push every object was at its goal, and the way
+        // home knocked three of them off. The grid search took the diagonal move between two
+        // cells where the fence is clear of object 0, but the move between them is not: the
+        // object's top-left corner lies between them. Moves between cells were not checked.
+        let task = Task::load("nrs/tabletop-10", Some(1309264575293061)).unwrap();
+        let mut s = task.initial.clone();
+        s.poses = vec![
+            Pose2::new(0.2055, 0.1484, -0.0648),
+            Pose2::new(0.3023, 0.0732, 3.0828),
+            Pose2::new(0.3072, -0.1531, 3.0892),
+            Pose2::new(0.1987, -0.1509, 3.0951),
+            Pose2::new(0.3073, -0.0753, 0.0242),
+            Pose2::new(0.2003, -0.0757, -0.0623),
+            Pose2::new(0.1931, 0.0015, -0.0425),
+            Pose2::new(0.1979, 0.0806, 3.0189),
+            Pose2::new(0.2977, 0.0029, -0.0242),
+            Pose2::new(0.3021, 0.1527, -0.0464),
+        ];
+        let all: Vec<usize> = (0..task.len()).collect();
+        let b = Blockers {
+            task: &task,
+            state: &s,
+            objects: &all,
+        };
+        // where the last push left the fence, on object 0's top face
+        let from = Pose2::new(0.1956, 0.2029, -1.9635);
+        let to = home_pose(&task);
+        let path = transit_path(&b, &from, &to, &TransitParams::default()).expect("a transit");
+        assert_eq!((path[0], *path.last().unwrap()), (from, to));
+        // out of contact first, then every move clear
+        for w in path.windows(2).skip(1) {
+            assert!(move_free(&b, &w[0], &w[1], 0.0), "{w:?} of {path:?}");
         }
     }
 
