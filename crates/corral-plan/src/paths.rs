@@ -1556,14 +1556,19 @@ fn grid_transit(
         // a segment of length `len` is within (c_a + c_b − len) / 2 of clearance of its ends'
         // clearances c_a, c_b; elsewhere (a cell free only by the footprint at the docking
         // heading, beside an object) the footprint is checked along the move, since two free
-        // cells diagonal to an object's corner can have the corner between them
+        // cells diagonal to an object's corner can have the corner between them. The
+        // footprint at the move's midpoint clear by len / 2 more than the clearance is clear
+        // all along (no point of it moves farther than that); else it is tested every 5 mm.
         let mut edge_free = |a: usize, b: usize, len: f64| {
             for c in [a, b] {
                 if spare_of[c].is_nan() {
                     spare_of[c] = blockers.point_clearance(center(c)) - r;
                 }
             }
-            (spare_of[a] + spare_of[b] - len) / 2.0 >= 0.0 || seg_free(center(a), center(b))
+            let (pa, pb) = (center(a), center(b));
+            (spare_of[a] + spare_of[b] - len) / 2.0 >= 0.0
+                || foot_clear(pa.lerp(pb, 0.5), params.clearance + len / 2.0)
+                || seg_free(pa, pb)
         };
 
         g[s] = 0.0;
