@@ -192,7 +192,20 @@ pub struct WorldTotals {
     /// a monitor event's return); each costs [`WorldParams::lift_time`].
     #[serde(default)]
     pub lifts: u64,
+    /// Planar transits ([`ExecutionWorld::slide_path`]) that moved an object by more than
+    /// [`BUMP_POSITION`] or [`BUMP_ANGLE`]. A transit is planned clear of every object
+    /// (beyond backing out of the contact a push ended in), so each one counted touched an
+    /// object on its way (sensing noise, or a path check that missed it) or disturbed one
+    /// as the fence left that contact.
+    #[serde(default)]
+    pub transit_bumps: u64,
 }
+
+/// How far an object may move during a planar transit before the transit counts as a bump
+/// ([`WorldTotals::transit_bumps`]), m: resting objects do not drift this far.
+pub const BUMP_POSITION: f64 = 0.001;
+/// How far an object may turn during a planar transit before it counts as a bump, rad.
+pub const BUMP_ANGLE: f64 = 0.01;
 
 /// Which total a driven path length counts toward.
 #[derive(Clone, Copy)]
@@ -598,6 +611,7 @@ impl ExecutionWorld {
         }
         let speed = self.params.transit_speed;
         let mut len = 0.0;
+        let before = self.true_state();
         for wp in path {
             if !self.task.pusher_may_be_at(wp.position()) {
                 break;
@@ -613,6 +627,13 @@ impl ExecutionWorld {
                 .unwrap_or(0.0);
         }
         self.settle();
+        let after = self.true_state();
+        if before.poses.iter().zip(&after.poses).any(|(a, b)| {
+            a.position().dist(b.position()) > BUMP_POSITION
+                || wrap_angle(a.theta - b.theta).abs() > BUMP_ANGLE
+        }) {
+            self.totals.transit_bumps += 1;
+        }
         len
     }
 
@@ -903,7 +924,8 @@ mod tests {
         assert!(!w.is_lifted());
         assert!((w.pusher_pose().theta - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
         assert!(w.true_state().max_displacement(&before) < 1e-6);
-        // a path through an object pushes it: a bad path shows
+        assert_eq!(t.transit_bumps, 0, "a clear transit bumps nothing");
+        // a path through an object pushes it: a bad path shows, and is counted
         w.place_lowered(Pose2::new(-0.3, -0.1, 0.0)).unwrap();
         w.slide_path(&[Pose2::new(-0.05, -0.1, 0.0)]);
         let after = w.true_state();
@@ -913,6 +935,7 @@ mod tests {
             after.poses[0]
         );
         assert_eq!(w.totals().pushes, 0);
+        assert_eq!(w.totals().transit_bumps, 1);
         // it stops before a waypoint off the table
         let at = w.pusher_pose();
         let len = w.slide_path(&[Pose2::new(-0.05, -0.35, 0.0), Pose2::new(0.7, -0.35, 0.0)]);
