@@ -28,7 +28,7 @@ mod world;
 pub use actuator::{ArmActuator, PusherActuator};
 pub use execution::{
     DrawnMaterial, ExecutionWorld, LowerError, Span, WorldFrame, WorldParams, WorldTotals,
-    JAM_DEEPER, JAM_REST_DEPTH, JAM_RETRACT_STEPS, PUSH_ANGULAR_SPEED,
+    BUMP_ANGLE, BUMP_POSITION, JAM_DEEPER, JAM_REST_DEPTH, JAM_RETRACT_STEPS, PUSH_ANGULAR_SPEED,
 };
 
 pub use robot::{PushEnd, PushRollout, RapierPushModel, RobotCentricModel};
