@@ -1588,6 +1588,8 @@ fn grid_transit(
                     continue;
                 }
                 let cand = g[cell] + step;
+                // (the entry's own cell is reached unchecked, as it is entered whether free
+                // or not: the path goes on from it to the entry, which `back` found clear)
                 if cand < g[nb] && nb != z && !edge_free(cell, nb, step) {
                     continue;
                 }
