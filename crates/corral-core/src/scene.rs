@@ -505,6 +505,26 @@ impl State {
             .map(|(a, b)| a.position().dist(b.position()))
             .fold(0.0, f64::max)
     }
+    /// Per object, whether it moved between `self` and `later`: farther than `position` (m)
+    /// or turned by more than `angle` (rad, the short way round).
+    ///
+    /// ```
+    /// # use corral_core::{math::Pose2, scene::State};
+    /// let a = State::new(vec![Pose2::new(0.0, 0.0, 0.0), Pose2::new(1.0, 0.0, 0.0)]);
+    /// let b = State::new(vec![Pose2::new(0.0, 0.0, 0.1), Pose2::new(1.0005, 0.0, 0.0)]);
+    /// assert_eq!(a.moved(&b, 0.001, 0.01).collect::<Vec<_>>(), [true, false]);
+    /// ```
+    pub fn moved<'s>(
+        &'s self,
+        later: &'s State,
+        position: f64,
+        angle: f64,
+    ) -> impl Iterator<Item = bool> + 's {
+        self.poses.iter().zip(&later.poses).map(move |(a, b)| {
+            a.position().dist(b.position()) > position
+                || crate::math::wrap_angle(a.theta - b.theta).abs() > angle
+        })
+    }
 }
 
 #[cfg(test)]

@@ -628,10 +628,7 @@ impl ExecutionWorld {
         }
         self.settle();
         let after = self.true_state();
-        if before.poses.iter().zip(&after.poses).any(|(a, b)| {
-            a.position().dist(b.position()) > BUMP_POSITION
-                || wrap_angle(a.theta - b.theta).abs() > BUMP_ANGLE
-        }) {
+        if before.moved(&after, BUMP_POSITION, BUMP_ANGLE).any(|m| m) {
             self.totals.transit_bumps += 1;
         }
         len

@@ -159,13 +159,7 @@ impl RapierPushModel {
 
     fn moved(start: &State, end: &State) -> Vec<bool> {
         start
-            .poses
-            .iter()
-            .zip(&end.poses)
-            .map(|(a, b)| {
-                a.position().dist(b.position()) > MOVED_TOLERANCE_M
-                    || wrap_angle(a.theta - b.theta).abs() > MOVED_TOLERANCE_RAD
-            })
+            .moved(end, MOVED_TOLERANCE_M, MOVED_TOLERANCE_RAD)
             .collect()
     }
 
