@@ -1544,14 +1544,26 @@ fn grid_transit(
         let mut parent = vec![usize::MAX; n];
         let (s, z) = (cell_of(exit.position()), cell_of(entry.position()));
         let zp = entry.position();
-        let is_free = |c: usize, free: &mut Vec<i8>| {
+        // per cell, how far the bounding disk is clear beyond `r` (NaN: not computed yet):
+        // what both a cell's and a move's test start from
+        let mut spare_of = vec![f64::NAN; n];
+        let spare = |c: usize, spare_of: &mut Vec<f64>| {
+            if spare_of[c].is_nan() {
+                spare_of[c] = blockers.point_clearance(center(c)) - r;
+            }
+            spare_of[c]
+        };
+        // a cell is free as `disk_free` says: its disk clear, or the footprint at the
+        // docking heading
+        let is_free = |c: usize, free: &mut Vec<i8>, spare_of: &mut Vec<f64>| {
             if free[c] == 0 {
-                free[c] = if disk_free(center(c)) { 1 } else { -1 };
+                let p = center(c);
+                let ok = task.pusher_may_be_at(p)
+                    && (spare(c, spare_of) >= 0.0 || foot_clear(p, params.clearance));
+                free[c] = if ok { 1 } else { -1 };
             }
             free[c] == 1
         };
-        // per cell, how far the bounding disk is clear beyond `r` (NaN: not computed yet)
-        let mut spare_of = vec![f64::NAN; n];
         // a move between two free cells is free where their disks cover it: every point of
         // a segment of length `len` is within (c_a + c_b − len) / 2 of clearance of its ends'
         // clearances c_a, c_b; elsewhere (a cell free only by the footprint at the docking
@@ -1559,14 +1571,9 @@ fn grid_transit(
         // cells diagonal to an object's corner can have the corner between them. The
         // footprint at the move's midpoint clear by len / 2 more than the clearance is clear
         // all along (no point of it moves farther than that); else it is tested every 5 mm.
-        let mut edge_free = |a: usize, b: usize, len: f64| {
-            for c in [a, b] {
-                if spare_of[c].is_nan() {
-                    spare_of[c] = blockers.point_clearance(center(c)) - r;
-                }
-            }
+        let edge_free = |a: usize, b: usize, len: f64, spare_of: &mut Vec<f64>| {
             let (pa, pb) = (center(a), center(b));
-            (spare_of[a] + spare_of[b] - len) / 2.0 >= 0.0
+            (spare(a, spare_of) + spare(b, spare_of) - len) / 2.0 >= 0.0
                 || foot_clear(pa.lerp(pb, 0.5), params.clearance + len / 2.0)
                 || seg_free(pa, pb)
         };
@@ -1584,13 +1591,13 @@ fn grid_transit(
                 break;
             }
             for (nb, step) in grid_neighbours(cell, nx, ny, params.cell) {
-                if nb != z && !is_free(nb, &mut free) {
+                if nb != z && !is_free(nb, &mut free, &mut spare_of) {
                     continue;
                 }
                 let cand = g[cell] + step;
                 // (the entry's own cell is reached unchecked, as it is entered whether free
                 // or not: the path goes on from it to the entry, which `back` found clear)
-                if cand < g[nb] && nb != z && !edge_free(cell, nb, step) {
+                if cand < g[nb] && nb != z && !edge_free(cell, nb, step, &mut spare_of) {
                     continue;
                 }
                 if cand < g[nb] {
