@@ -605,7 +605,8 @@ pub struct RunReport {
     /// Transit length above the table (m).
     pub transit_m: f64,
     /// Motions the contact reflex stopped: the pusher pressed an object into a static
-    /// obstacle by more than `world.jam_depth` and backed off.
+    /// obstacle, or two objects into each other, by more than `world.jam_depth` and backed
+    /// off.
     #[serde(default)]
     pub jams: u64,
     /// Planar transits that moved an object in Γ (`WorldTotals::transit_bumps`): each was

@@ -84,10 +84,23 @@ pub struct WorldParams {
     /// and through it. Normal contact stays below 1 mm.
     #[serde(default = "default_jam_depth")]
     pub jam_depth: f64,
+    /// How deep the lowered pusher may press two objects into each other (m) before the
+    /// same reflex as [`Self::jam_depth`] stops the motion: an object pressed against one
+    /// that a wall holds is otherwise driven a centimetre or more into it. After the
+    /// retreat, a pair left deeper than [`JAM_REST_DEPTH`] is moved apart, half each, to
+    /// that depth. Contacts between
+    /// two moving objects are softer than against a static obstacle: a chain pushed across
+    /// an open table reaches up to 6 mm, which this leaves alone.
+    #[serde(default = "default_squeeze_depth")]
+    pub squeeze_depth: f64,
 }
 
 fn default_jam_depth() -> f64 {
     0.003
+}
+
+fn default_squeeze_depth() -> f64 {
+    0.006
 }
 
 impl Default for WorldParams {
@@ -105,6 +118,7 @@ impl Default for WorldParams {
             lift_time: 0.4,
             max_settle_steps: 90,
             jam_depth: default_jam_depth(),
+            squeeze_depth: default_squeeze_depth(),
         }
     }
 }
@@ -184,8 +198,8 @@ pub struct WorldTotals {
     pub pushes: u64,
     /// Physics steps.
     pub steps: u64,
-    /// Motions stopped because the pusher jammed an object against an obstacle
-    /// ([`WorldParams::jam_depth`]).
+    /// Motions stopped because the pusher jammed an object against an obstacle or against
+    /// another object ([`WorldParams::jam_depth`], [`WorldParams::squeeze_depth`]).
     #[serde(default)]
     pub jams: u64,
     /// Times the pusher was lifted off the table (a lifted transit from a lowered pusher, or
@@ -238,6 +252,14 @@ pub struct ExecutionWorld {
     arm_stop: Option<MonitorEvent>,
     /// The task's static obstacles, for the contact reflex's check after every step.
     obstacle_parts: Vec<Convex>,
+}
+
+/// The depths a motion's jam check starts from ([`ExecutionWorld::depths`]).
+struct Depths {
+    /// Per object, how deep it lies in a static obstacle (m).
+    obstacles: Vec<f64>,
+    /// Per pair of objects (`i < j`, row order), how deep they lie in each other (m).
+    pairs: Vec<f64>,
 }
 
 impl ExecutionWorld {
@@ -375,18 +397,68 @@ impl ExecutionWorld {
             .collect()
     }
 
+    /// How deep the objects of each pair lie in each other (m; 0 when apart), the pairs
+    /// `(i, j)`, `i < j`, in row order: the squeeze of an object pressed into another.
+    fn pair_depths(&self) -> Vec<f64> {
+        let s = self.true_state();
+        let objects = &self.task.objects;
+        let n = objects.len();
+        // footprints only of objects near another (most pairs are apart)
+        let mut parts: Vec<Option<Vec<Convex>>> = vec![None; n];
+        let mut out = Vec::with_capacity(n * n.saturating_sub(1) / 2);
+        for i in 0..n {
+            for j in i + 1..n {
+                let reach = objects[i].shape.bounding_radius() + objects[j].shape.bounding_radius();
+                if s.poses[i].position().dist(s.poses[j].position()) >= reach {
+                    out.push(0.0);
+                    continue;
+                }
+                for k in [i, j] {
+                    if parts[k].is_none() {
+                        parts[k] = Some(objects[k].shape.world_parts(&s.poses[k]));
+                    }
+                }
+                let (a, b) = (parts[i].as_deref(), parts[j].as_deref());
+                let (a, b) = (a.unwrap_or_default(), b.unwrap_or_default());
+                out.push(
+                    a.iter()
+                        .flat_map(|p| b.iter().map(move |q| p.penetration(q)))
+                        .fold(0.0, f64::max),
+                );
+            }
+        }
+        out
+    }
+
+    /// What a motion's jam check compares with: the depths of the objects in the static
+    /// obstacles and in each other when it begins.
+    fn depths(&self) -> Depths {
+        Depths {
+            obstacles: self.obstacle_depths(),
+            pairs: self.pair_depths(),
+        }
+    }
+
     /// Whether the lowered pusher presses an object into a static obstacle by more than
-    /// [`WorldParams::jam_depth`], or, for an object already that deep when the motion
-    /// began (`before`, from [`Self::obstacle_depths`]), by [`JAM_DEEPER`] more than then.
-    fn jammed(&self, before: &[f64]) -> bool {
-        if self.lifted || self.obstacle_parts.is_empty() {
+    /// [`WorldParams::jam_depth`], or two objects into each other by more than
+    /// [`WorldParams::squeeze_depth`], or, where the two were already that deep when the
+    /// motion began (`before`, from [`Self::depths`]), by [`JAM_DEEPER`] more than then.
+    fn jammed(&self, before: &Depths) -> bool {
+        if self.lifted {
             return false;
         }
-        let limit = self.params.jam_depth;
-        self.obstacle_depths()
-            .iter()
-            .zip(before)
-            .any(|(d, b)| *d > limit.max(b + JAM_DEEPER))
+        let deeper = |now: Vec<f64>, then: &[f64], limit: f64| {
+            now.iter()
+                .zip(then)
+                .any(|(d, b)| *d > limit.max(b + JAM_DEEPER))
+        };
+        (!self.obstacle_parts.is_empty()
+            && deeper(
+                self.obstacle_depths(),
+                &before.obstacles,
+                self.params.jam_depth,
+            ))
+            || deeper(self.pair_depths(), &before.pairs, self.params.squeeze_depth)
     }
 
     /// After a jam's retreat: each object left more than [`JAM_REST_DEPTH`] deep in a static
@@ -418,6 +490,54 @@ impl ExecutionWorld {
                     .and_then(|h| self.world.bodies.get_mut(*h))
                 {
                     b.set_position(to_pose(&pose), true);
+                }
+            }
+        }
+    }
+
+    /// After a jam's retreat, before [`Self::set_back_from_obstacles`]: each pair of objects
+    /// left more than [`JAM_REST_DEPTH`] deep in each other is moved apart by the least
+    /// translation (to that depth), half of it each, polygon parts against polygon parts.
+    /// Squeezed objects come to rest inside each other as inside a wall, and the next
+    /// motion's check would start from there.
+    fn set_back_pairs(&mut self) {
+        let mut poses = self.true_state().poses;
+        let objects = &self.task.objects;
+        let n = poses.len();
+        for i in 0..n {
+            for j in i + 1..n {
+                let reach = objects[i].shape.bounding_radius() + objects[j].shape.bounding_radius();
+                if poses[i].position().dist(poses[j].position()) >= reach {
+                    continue;
+                }
+                for a in objects[i].shape.world_parts(&poses[i]) {
+                    let Convex::Polygon(va) = &a else { continue };
+                    for b in objects[j].shape.world_parts(&poses[j]) {
+                        let Convex::Polygon(vb) = &b else { continue };
+                        let Some(t) = sat_separation(va, vb) else {
+                            continue;
+                        };
+                        let depth = t.norm();
+                        if depth > JAM_REST_DEPTH {
+                            let half = t * (0.5 * (depth - JAM_REST_DEPTH) / depth);
+                            poses[i] =
+                                Pose2::from_parts(poses[i].position() + half, poses[i].theta);
+                            poses[j] =
+                                Pose2::from_parts(poses[j].position() - half, poses[j].theta);
+                        }
+                    }
+                }
+            }
+        }
+        let before = self.true_state().poses;
+        for (k, (p, q)) in poses.iter().zip(&before).enumerate() {
+            if p != q {
+                if let Some(b) = self
+                    .handles
+                    .get(k)
+                    .and_then(|h| self.world.bodies.get_mut(*h))
+                {
+                    b.set_position(to_pose(p), true);
                 }
             }
         }
@@ -728,7 +848,7 @@ impl ExecutionWorld {
         let mut done = n;
         // (length, time) of a retreat from a jam
         let mut back = (0.0, 0.0);
-        let depths = self.obstacle_depths();
+        let depths = self.depths();
         // the command integrates on its own: an arm's small tracking errors must not add up
         // into the next step's command (for the floating pusher command and pose agree)
         let mut cmd = self.pusher_pose;
@@ -741,6 +861,7 @@ impl ExecutionWorld {
             if self.jammed(&depths) {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
+                self.set_back_pairs();
                 self.set_back_from_obstacles();
                 self.totals.jams += 1;
                 break;

@@ -2,7 +2,9 @@
 //! "stuck"): the kinematic pusher used to drive an object squeezed against a bin's 1 cm wall
 //! into and through it (1–2 cm deep), after which no plan could start from the observed
 //! arrangement. Now the pusher stops and backs off once an object is pressed more than
-//! `jam_depth` into an obstacle.
+//! `jam_depth` into an obstacle, or more than `squeeze_depth` into another object
+//! (regression for inside-box-3: the fence drove the object it pushed 12–18 mm into a
+//! neighbour that the wall held).
 
 use corral_core::math::Pose2;
 use corral_core::task::{Task, TaskSpec};
@@ -11,7 +13,15 @@ use corral_sim::{ExecutionWorld, WorldParams};
 /// A 9.5 × 6.5 cm cuboid 1 cm in front of a 1 cm wall (its inner face at y = −0.165, as the
 /// inside-box bin's), turned 90° so that its long side points at the wall.
 fn wall_task() -> Task {
-    let toml = r#"
+    TaskSpec::from_toml(&wall_task_toml(), "test/wall")
+        .unwrap()
+        .validate(Some(0))
+        .unwrap()
+}
+
+/// The TOML of [`wall_task`].
+fn wall_task_toml() -> String {
+    r#"
 name = "test/wall"
 budget_s = 10.0
 [workspace]
@@ -36,11 +46,8 @@ assign = "nearest"
 type = "fence"
 width = 0.12
 thickness = 0.01
-"#;
-    TaskSpec::from_toml(toml, "test/wall")
-        .unwrap()
-        .validate(Some(0))
-        .unwrap()
+"#
+    .to_string()
 }
 
 /// How deep the object lies inside the wall (m; negative: clear of it).
@@ -186,4 +193,101 @@ fn presses_after_a_jam_do_not_take_an_object_deeper_into_the_wall_motion_by_moti
         depth * 1e3,
         w.totals().jams
     );
+}
+
+/// Two of the cuboids lying flat toward the wall: the front one 1 mm from it, the rear one
+/// 1 cm behind it, 3.9 cm to the side and turned 0.107 rad (as inside-box-3's objects 2 and
+/// 1 were).
+fn row_task() -> Task {
+    let toml = wall_task_toml()
+        .replace(
+            "pose = [0.0, -0.1075, 1.5707963]",
+            "pose = [0.0, -0.1315, 0.0]",
+        )
+        .replace(
+            "[goal.slots]",
+            r#"[[objects]]
+id = 1
+class = "cuboid"
+pose = [0.039, -0.053, 0.107]
+mass = 0.2
+friction = 0.5
+[objects.shape]
+type = "box"
+size = [0.095, 0.065]
+[goal.slots]"#,
+        )
+        .replace(
+            "poses = [[0.0, 0.1, 0.0]]",
+            "poses = [[0.0, 0.1, 0.0], [0.15, 0.1, 0.0]]",
+        );
+    TaskSpec::from_toml(&toml, "test/row")
+        .unwrap()
+        .validate(Some(0))
+        .unwrap()
+}
+
+/// How deep the two objects of [`row_task`] lie in each other (m).
+fn depth_between(task: &Task, w: &ExecutionWorld) -> f64 {
+    let s = w.true_state();
+    let a = task.objects[0].shape.world_parts(&s.poses[0]);
+    let b = task.objects[1].shape.world_parts(&s.poses[1]);
+    a.iter()
+        .flat_map(|p| b.iter().map(move |q| p.penetration(q)))
+        .fold(0.0, f64::max)
+}
+
+/// Pushes the rear object of [`row_task`] toward the wall (the fence 4 mm above its top
+/// face), 6 cm, under `params`.
+fn squeeze_row(task: &Task, params: WorldParams) -> ExecutionWorld {
+    let mut w = ExecutionWorld::new(task, &task.initial, params, 3);
+    let rear = w.true_state().poses[1];
+    w.transit_to(Pose2::new(
+        rear.x,
+        rear.y + 0.0374 + 0.005 + 0.004,
+        -std::f64::consts::FRAC_PI_2,
+    ));
+    w.lower()
+        .expect("the fence is lowered behind the rear object");
+    w.push(-std::f64::consts::FRAC_PI_2, 0.06);
+    w
+}
+
+#[test]
+fn a_push_that_squeezes_an_object_against_another_stops_instead_of_driving_one_into_the_other() {
+    // regression (`corral run --task nrs/inside-box-3 --planner nrs --seed 2522542878097804`
+    // ended "stuck" at 1 of 3, two objects resting up to 18 mm inside each other): the reflex
+    // watched only the walls, and the kinematic fence drove the object it pushed 12 mm into
+    // the one in front of it before that one went 3 mm into the wall
+    let task = row_task();
+    let w = squeeze_row(&task, WorldParams::default());
+    let depth = depth_between(&task, &w);
+    assert!(
+        depth <= WorldParams::default().squeeze_depth + 0.001,
+        "the objects are {:.1} mm inside each other",
+        depth * 1e3
+    );
+    assert_eq!(w.totals().jams, 1, "the push ends with the contact reflex");
+    assert!(!w.is_lifted(), "the pusher backs off and stays down");
+}
+
+#[test]
+fn without_the_reflex_the_same_squeeze_drives_one_object_into_the_other() {
+    // the check above can fail: with both limits out of reach the fence drives the pushed
+    // object 19 mm into the one in front (the walls' limit alone stopped the push with the
+    // two 12 mm inside each other, before the squeeze limit and the pairs' set-back)
+    let params = WorldParams {
+        jam_depth: 1.0,
+        squeeze_depth: 1.0,
+        ..WorldParams::default()
+    };
+    let task = row_task();
+    let w = squeeze_row(&task, params);
+    let depth = depth_between(&task, &w);
+    assert!(
+        depth > 0.015,
+        "the objects are only {:.1} mm inside each other",
+        depth * 1e3
+    );
+    assert_eq!(w.totals().jams, 0);
 }
