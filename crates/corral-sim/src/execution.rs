@@ -86,9 +86,7 @@ pub struct WorldParams {
     pub jam_depth: f64,
     /// How deep the lowered pusher may press two objects into each other (m) before the
     /// same reflex as [`Self::jam_depth`] stops the motion: an object pressed against one
-    /// that a wall holds is otherwise driven a centimetre or more into it. After the
-    /// retreat, a pair left deeper than [`JAM_REST_DEPTH`] is moved apart, half each, to
-    /// that depth. Contacts between
+    /// that a wall holds is otherwise driven a centimetre or more into it. Contacts between
     /// two moving objects are softer than against a static obstacle: a chain pushed across
     /// an open table reaches up to 6 mm, which this leaves alone.
     #[serde(default = "default_squeeze_depth")]
@@ -495,54 +493,6 @@ impl ExecutionWorld {
         }
     }
 
-    /// After a jam's retreat, before [`Self::set_back_from_obstacles`]: each pair of objects
-    /// left more than [`JAM_REST_DEPTH`] deep in each other is moved apart by the least
-    /// translation (to that depth), half of it each, polygon parts against polygon parts.
-    /// Squeezed objects come to rest inside each other as inside a wall, and the next
-    /// motion's check would start from there.
-    fn set_back_pairs(&mut self) {
-        let mut poses = self.true_state().poses;
-        let objects = &self.task.objects;
-        let n = poses.len();
-        for i in 0..n {
-            for j in i + 1..n {
-                let reach = objects[i].shape.bounding_radius() + objects[j].shape.bounding_radius();
-                if poses[i].position().dist(poses[j].position()) >= reach {
-                    continue;
-                }
-                for a in objects[i].shape.world_parts(&poses[i]) {
-                    let Convex::Polygon(va) = &a else { continue };
-                    for b in objects[j].shape.world_parts(&poses[j]) {
-                        let Convex::Polygon(vb) = &b else { continue };
-                        let Some(t) = sat_separation(va, vb) else {
-                            continue;
-                        };
-                        let depth = t.norm();
-                        if depth > JAM_REST_DEPTH {
-                            let half = t * (0.5 * (depth - JAM_REST_DEPTH) / depth);
-                            poses[i] =
-                                Pose2::from_parts(poses[i].position() + half, poses[i].theta);
-                            poses[j] =
-                                Pose2::from_parts(poses[j].position() - half, poses[j].theta);
-                        }
-                    }
-                }
-            }
-        }
-        let before = self.true_state().poses;
-        for (k, (p, q)) in poses.iter().zip(&before).enumerate() {
-            if p != q {
-                if let Some(b) = self
-                    .handles
-                    .get(k)
-                    .and_then(|h| self.world.bodies.get_mut(*h))
-                {
-                    b.set_position(to_pose(p), true);
-                }
-            }
-        }
-    }
-
     /// The contact reflex after a jam: the lowered pusher backs off along the command it
     /// was following (from `cmd`, `steps` steps of `dt` back at `-v`, `-omega`), stays down,
     /// and the scene settles. Returns the (length, time) of the retreat.
@@ -861,7 +811,6 @@ impl ExecutionWorld {
             if self.jammed(&depths) {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
-                self.set_back_pairs();
                 self.set_back_from_obstacles();
                 self.totals.jams += 1;
                 break;

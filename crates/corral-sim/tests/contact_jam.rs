@@ -275,7 +275,7 @@ fn a_push_that_squeezes_an_object_against_another_stops_instead_of_driving_one_i
 fn without_the_reflex_the_same_squeeze_drives_one_object_into_the_other() {
     // the check above can fail: with both limits out of reach the fence drives the pushed
     // object 19 mm into the one in front (the walls' limit alone stopped the push with the
-    // two 12 mm inside each other, before the squeeze limit and the pairs' set-back)
+    // two 12 mm inside each other, before the squeeze limit)
     let params = WorldParams {
         jam_depth: 1.0,
         squeeze_depth: 1.0,
@@ -290,4 +290,23 @@ fn without_the_reflex_the_same_squeeze_drives_one_object_into_the_other() {
         depth * 1e3
     );
     assert_eq!(w.totals().jams, 0);
+}
+
+#[test]
+fn presses_after_a_squeeze_do_not_take_an_object_deeper_into_another_motion_by_motion() {
+    // as for the walls: a pair deeper than `squeeze_depth` when a motion begins may go
+    // `JAM_DEEPER` further, but the two separate again after each retreat
+    let task = row_task();
+    let mut w = squeeze_row(&task, WorldParams::default());
+    for _ in 0..12 {
+        w.push(-std::f64::consts::FRAC_PI_2, 0.01);
+    }
+    assert!(w.totals().jams >= 2, "{} jams", w.totals().jams);
+    let depth = depth_between(&task, &w);
+    assert!(
+        depth <= WorldParams::default().squeeze_depth + corral_sim::JAM_DEEPER,
+        "the objects are {:.1} mm inside each other after {} jams",
+        depth * 1e3,
+        w.totals().jams
+    );
 }
