@@ -605,10 +605,15 @@ pub struct RunReport {
     /// Transit length above the table (m).
     pub transit_m: f64,
     /// Motions the contact reflex stopped: the pusher pressed an object into a static
-    /// obstacle, or two objects into each other, by more than `world.jam_depth` and backed
-    /// off.
+    /// obstacle by more than `world.jam_depth` (or two objects into each other by more than
+    /// `world.squeeze_depth`, where set) and backed off.
     #[serde(default)]
     pub jams: u64,
+    /// Motions in Γ that pressed two objects into each other deeper than
+    /// `corral_sim::SQUEEZE_DEPTH` (`WorldTotals::squeezes`): the kinematic fence's
+    /// strength, which neither a rigid object nor a force-limited arm has.
+    #[serde(default)]
+    pub squeezes: u64,
     /// Planar transits that moved an object in Γ (`WorldTotals::transit_bumps`): each was
     /// planned clear of the observed objects, beyond backing out of a push's contact.
     #[serde(default)]
@@ -674,7 +679,7 @@ pub fn run_summary_json(
         "motions": r.motions, "pushes": r.pushes, "robot_pushes": r.robot_pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
         "planning_time_s": r.planning_time_s, "planning_time_per_motion_s": r.planning_time_per_motion_s,
         "planning_time_per_action_s": r.planning_time_per_action_s,
-        "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m, "jams": r.jams, "transit_bumps": r.transit_bumps,
+        "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m, "jams": r.jams, "squeezes": r.squeezes, "transit_bumps": r.transit_bumps,
         "objects_at_goal": r.objects_at_goal, "objects": r.objects, "model_gap_m": r.model_gap_m, "cycles": r.cycles,
         "final_heuristic": r.final_heuristic,
         "robot": r.arm.as_ref().map_or("floating", |a| a.robot.as_str()),
@@ -1629,6 +1634,7 @@ pub fn run_closed_loop_recorded(
         push_travel_m: totals.push_travel_m,
         transit_m: totals.transit_travel_m,
         jams: totals.jams,
+        squeezes: totals.squeezes,
         transit_bumps: totals.transit_bumps,
         objects_at_goal: report_true.objects_at_goal(),
         objects: task.len(),

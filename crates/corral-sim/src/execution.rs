@@ -85,21 +85,25 @@ pub struct WorldParams {
     #[serde(default = "default_jam_depth")]
     pub jam_depth: f64,
     /// How deep the lowered pusher may press two objects into each other (m) before the
-    /// same reflex as [`Self::jam_depth`] stops the motion: an object pressed against one
-    /// that a wall holds is otherwise driven a centimetre or more into it. Contacts between
-    /// two moving objects are softer than against a static obstacle: a chain pushed across
-    /// an open table reaches up to 6 mm, which this leaves alone.
-    #[serde(default = "default_squeeze_depth")]
-    pub squeeze_depth: f64,
+    /// same reflex as [`Self::jam_depth`] stops the motion; `None` (the default): the reflex
+    /// watches only the static obstacles. Without it an object pressed against one that a
+    /// wall holds is driven a centimetre or more into it (every such motion counts in
+    /// [`WorldTotals::squeezes`]). Contacts between two moving objects are softer than
+    /// against a static obstacle: a chain pushed across an open table reaches up to 6 mm
+    /// ([`SQUEEZE_DEPTH`], the value to set). Off by default because a depth is a poor
+    /// stand-in for an arm's force limit here: at 6 mm it stopped pushes that the
+    /// policy planners' bin runs succeed with (issue 6, twenty-eighth look).
+    #[serde(default)]
+    pub squeeze_depth: Option<f64>,
 }
 
 fn default_jam_depth() -> f64 {
     0.003
 }
 
-fn default_squeeze_depth() -> f64 {
-    0.006
-}
+/// How deep two objects may be pressed into each other (m) before a motion counts in
+/// [`WorldTotals::squeezes`]: deeper than a chain pushed across an open table goes.
+pub const SQUEEZE_DEPTH: f64 = 0.006;
 
 impl Default for WorldParams {
     fn default() -> Self {
@@ -116,7 +120,7 @@ impl Default for WorldParams {
             lift_time: 0.4,
             max_settle_steps: 90,
             jam_depth: default_jam_depth(),
-            squeeze_depth: default_squeeze_depth(),
+            squeeze_depth: None,
         }
     }
 }
@@ -200,6 +204,12 @@ pub struct WorldTotals {
     /// another object ([`WorldParams::jam_depth`], [`WorldParams::squeeze_depth`]).
     #[serde(default)]
     pub jams: u64,
+    /// Motions in which the pusher pressed two objects into each other deeper than
+    /// [`SQUEEZE_DEPTH`] (or, for two already that deep, [`JAM_DEEPER`] deeper): what a
+    /// rigid object and a force-limited arm would not allow, counted whether or not
+    /// [`WorldParams::squeeze_depth`] stops them.
+    #[serde(default)]
+    pub squeezes: u64,
     /// Times the pusher was lifted off the table (a lifted transit from a lowered pusher, or
     /// a monitor event's return); each costs [`WorldParams::lift_time`].
     #[serde(default)]
@@ -439,24 +449,31 @@ impl ExecutionWorld {
 
     /// Whether the lowered pusher presses an object into a static obstacle by more than
     /// [`WorldParams::jam_depth`], or two objects into each other by more than
-    /// [`WorldParams::squeeze_depth`], or, where the two were already that deep when the
-    /// motion began (`before`, from [`Self::depths`]), by [`JAM_DEEPER`] more than then.
-    fn jammed(&self, before: &Depths) -> bool {
+    /// [`WorldParams::squeeze_depth`] where set, or, where the two were already that deep
+    /// when the motion began (`before`, from [`Self::depths`]), by [`JAM_DEEPER`] more than
+    /// then. Also notes in `squeezed` whether two objects are pressed deeper than
+    /// [`SQUEEZE_DEPTH`] that way.
+    fn jammed(&self, before: &Depths, squeezed: &mut bool) -> bool {
         if self.lifted {
             return false;
         }
-        let deeper = |now: Vec<f64>, then: &[f64], limit: f64| {
+        let deeper = |now: &[f64], then: &[f64], limit: f64| {
             now.iter()
                 .zip(then)
                 .any(|(d, b)| *d > limit.max(b + JAM_DEEPER))
         };
+        let pairs = self.pair_depths();
+        *squeezed |= deeper(&pairs, &before.pairs, SQUEEZE_DEPTH);
         (!self.obstacle_parts.is_empty()
             && deeper(
-                self.obstacle_depths(),
+                &self.obstacle_depths(),
                 &before.obstacles,
                 self.params.jam_depth,
             ))
-            || deeper(self.pair_depths(), &before.pairs, self.params.squeeze_depth)
+            || self
+                .params
+                .squeeze_depth
+                .is_some_and(|limit| deeper(&pairs, &before.pairs, limit))
     }
 
     /// After a jam's retreat: each object left more than [`JAM_REST_DEPTH`] deep in a static
@@ -799,6 +816,7 @@ impl ExecutionWorld {
         // (length, time) of a retreat from a jam
         let mut back = (0.0, 0.0);
         let depths = self.depths();
+        let mut squeezed = false;
         // the command integrates on its own: an arm's small tracking errors must not add up
         // into the next step's command (for the floating pusher command and pose agree)
         let mut cmd = self.pusher_pose;
@@ -808,13 +826,16 @@ impl ExecutionWorld {
                 done = k;
                 break;
             }
-            if self.jammed(&depths) {
+            if self.jammed(&depths, &mut squeezed) {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
                 self.set_back_from_obstacles();
                 self.totals.jams += 1;
                 break;
             }
+        }
+        if squeezed {
+            self.totals.squeezes += 1;
         }
         let duration = duration * done as f64 / n as f64;
         let len = v.norm() * duration;

@@ -29,6 +29,7 @@ pub use actuator::{ArmActuator, PusherActuator};
 pub use execution::{
     DrawnMaterial, ExecutionWorld, LowerError, Span, WorldFrame, WorldParams, WorldTotals,
     BUMP_ANGLE, BUMP_POSITION, JAM_DEEPER, JAM_REST_DEPTH, JAM_RETRACT_STEPS, PUSH_ANGULAR_SPEED,
+    SQUEEZE_DEPTH,
 };
 
 pub use robot::{PushEnd, PushRollout, RapierPushModel, RobotCentricModel};

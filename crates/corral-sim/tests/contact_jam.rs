@@ -2,13 +2,13 @@
 //! "stuck"): the kinematic pusher used to drive an object squeezed against a bin's 1 cm wall
 //! into and through it (1–2 cm deep), after which no plan could start from the observed
 //! arrangement. Now the pusher stops and backs off once an object is pressed more than
-//! `jam_depth` into an obstacle, or more than `squeeze_depth` into another object
-//! (regression for inside-box-3: the fence drove the object it pushed 12–18 mm into a
-//! neighbour that the wall held).
+//! `jam_depth` into an obstacle; with `squeeze_depth` set, also once two objects are
+//! pressed that deep into each other (inside-box-3: the fence drove the object it pushed
+//! 12–18 mm into a neighbour that the wall held), and such squeezes are counted either way.
 
 use corral_core::math::Pose2;
 use corral_core::task::{Task, TaskSpec};
-use corral_sim::{ExecutionWorld, WorldParams};
+use corral_sim::{ExecutionWorld, WorldParams, SQUEEZE_DEPTH};
 
 /// A 9.5 × 6.5 cm cuboid 1 cm in front of a 1 cm wall (its inner face at y = −0.165, as the
 /// inside-box bin's), turned 90° so that its long side points at the wall.
@@ -253,17 +253,39 @@ fn squeeze_row(task: &Task, params: WorldParams) -> ExecutionWorld {
     w
 }
 
+/// [`WorldParams`] with the squeeze limit on, at [`SQUEEZE_DEPTH`].
+fn squeeze_limited() -> WorldParams {
+    WorldParams {
+        squeeze_depth: Some(SQUEEZE_DEPTH),
+        ..WorldParams::default()
+    }
+}
+
 #[test]
-fn a_push_that_squeezes_an_object_against_another_stops_instead_of_driving_one_into_the_other() {
-    // regression (`corral run --task nrs/inside-box-3 --planner nrs --seed 2522542878097804`
-    // ended "stuck" at 1 of 3, two objects resting up to 18 mm inside each other): the reflex
-    // watched only the walls, and the kinematic fence drove the object it pushed 12 mm into
-    // the one in front of it before that one went 3 mm into the wall
+fn a_push_that_squeezes_an_object_against_another_is_counted() {
+    // `corral run --task nrs/inside-box-3 --planner nrs --seed 2522542878097804` ended
+    // "stuck" at 1 of 3, two objects resting up to 18 mm inside each other: the walls'
+    // reflex stops this push only once the object in front is 3 mm in the wall, the pushed
+    // one by then 12 mm inside it. By default that stays so, and the motion is counted.
     let task = row_task();
     let w = squeeze_row(&task, WorldParams::default());
+    assert!(depth_between(&task, &w) > 0.01);
+    assert_eq!(w.totals().squeezes, 1);
+    // a push across the open table squeezes nothing
+    let mut w = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 3);
+    w.transit_to(Pose2::new(0.0, 0.1, 0.0));
+    w.lower().unwrap();
+    w.push(0.0, 0.05);
+    assert_eq!(w.totals().squeezes, 0);
+}
+
+#[test]
+fn with_the_squeeze_limit_a_push_stops_instead_of_driving_one_object_into_the_other() {
+    let task = row_task();
+    let w = squeeze_row(&task, squeeze_limited());
     let depth = depth_between(&task, &w);
     assert!(
-        depth <= WorldParams::default().squeeze_depth + 0.001,
+        depth <= SQUEEZE_DEPTH + 0.001,
         "the objects are {:.1} mm inside each other",
         depth * 1e3
     );
@@ -273,12 +295,10 @@ fn a_push_that_squeezes_an_object_against_another_stops_instead_of_driving_one_i
 
 #[test]
 fn without_the_reflex_the_same_squeeze_drives_one_object_into_the_other() {
-    // the check above can fail: with both limits out of reach the fence drives the pushed
-    // object 19 mm into the one in front (the walls' limit alone stopped the push with the
-    // two 12 mm inside each other, before the squeeze limit)
+    // the checks above can fail: with the walls' limit out of reach too the fence drives
+    // the pushed object 19 mm into the one in front
     let params = WorldParams {
         jam_depth: 1.0,
-        squeeze_depth: 1.0,
         ..WorldParams::default()
     };
     let task = row_task();
@@ -297,14 +317,14 @@ fn presses_after_a_squeeze_do_not_take_an_object_deeper_into_another_motion_by_m
     // as for the walls: a pair deeper than `squeeze_depth` when a motion begins may go
     // `JAM_DEEPER` further, but the two separate again after each retreat
     let task = row_task();
-    let mut w = squeeze_row(&task, WorldParams::default());
+    let mut w = squeeze_row(&task, squeeze_limited());
     for _ in 0..12 {
         w.push(-std::f64::consts::FRAC_PI_2, 0.01);
     }
     assert!(w.totals().jams >= 2, "{} jams", w.totals().jams);
     let depth = depth_between(&task, &w);
     assert!(
-        depth <= WorldParams::default().squeeze_depth + corral_sim::JAM_DEEPER,
+        depth <= SQUEEZE_DEPTH + corral_sim::JAM_DEEPER,
         "the objects are {:.1} mm inside each other after {} jams",
         depth * 1e3,
         w.totals().jams
