@@ -424,8 +424,8 @@ pub fn follow_path_watched(
 }
 
 /// The noise-free planning model matching a policy: `base` with the fitted table friction,
-/// contact-friction factor and mass factor (spans collapsed to the fitted values) and zero
-/// observation noise.
+/// contact-friction factor and mass factor (spans collapsed to the fitted values), zero
+/// observation noise and no squeeze count.
 pub fn model_world_params(policy: &Policy, base: &WorldParams) -> WorldParams {
     let f = &policy.header().fitted;
     WorldParams {
@@ -434,6 +434,7 @@ pub fn model_world_params(policy: &Policy, base: &WorldParams) -> WorldParams {
         mass_scale: Span::new(f.mass_scale, f.mass_scale),
         observation_sigma_position: 0.0,
         observation_sigma_angle: 0.0,
+        count_squeezes: false,
         ..base.clone()
     }
 }

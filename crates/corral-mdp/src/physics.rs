@@ -55,6 +55,7 @@ pub(crate) fn model_params(base: &WorldParams, m: &Material, noise: f64) -> Worl
         mass_scale: span(m.mass_scale),
         observation_sigma_position: 0.0,
         observation_sigma_angle: 0.0,
+        count_squeezes: false,
         ..base.clone()
     }
 }

@@ -95,6 +95,15 @@ pub struct WorldParams {
     /// policy planners' bin runs succeed with (issue 6, twenty-eighth look).
     #[serde(default)]
     pub squeeze_depth: Option<f64>,
+    /// Whether motions that squeeze two objects count in [`WorldTotals::squeezes`]: the
+    /// test after every physics step costs a planning model about 8 % of its time, so the
+    /// models that plan in this world turn it off (Γ keeps it on).
+    #[serde(default = "default_count_squeezes")]
+    pub count_squeezes: bool,
+}
+
+fn default_count_squeezes() -> bool {
+    true
 }
 
 fn default_jam_depth() -> f64 {
@@ -121,6 +130,7 @@ impl Default for WorldParams {
             max_settle_steps: 90,
             jam_depth: default_jam_depth(),
             squeeze_depth: None,
+            count_squeezes: true,
         }
     }
 }
@@ -443,8 +453,18 @@ impl ExecutionWorld {
     fn depths(&self) -> Depths {
         Depths {
             obstacles: self.obstacle_depths(),
-            pairs: self.pair_depths(),
+            pairs: if self.watches_pairs() {
+                self.pair_depths()
+            } else {
+                Vec::new()
+            },
         }
+    }
+
+    /// Whether the jam check tests pairs of objects ([`WorldParams::squeeze_depth`] set, or
+    /// [`WorldParams::count_squeezes`]).
+    fn watches_pairs(&self) -> bool {
+        self.params.squeeze_depth.is_some() || self.params.count_squeezes
     }
 
     /// Whether the lowered pusher presses an object into a static obstacle by more than
@@ -462,8 +482,12 @@ impl ExecutionWorld {
                 .zip(then)
                 .any(|(d, b)| *d > limit.max(b + JAM_DEEPER))
         };
-        let pairs = self.pair_depths();
-        *squeezed |= deeper(&pairs, &before.pairs, SQUEEZE_DEPTH);
+        let pairs = if self.watches_pairs() {
+            self.pair_depths()
+        } else {
+            Vec::new()
+        };
+        *squeezed |= self.params.count_squeezes && deeper(&pairs, &before.pairs, SQUEEZE_DEPTH);
         (!self.obstacle_parts.is_empty()
             && deeper(
                 &self.obstacle_depths(),

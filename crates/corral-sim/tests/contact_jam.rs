@@ -271,6 +271,14 @@ fn a_push_that_squeezes_an_object_against_another_is_counted() {
     let w = squeeze_row(&task, WorldParams::default());
     assert!(depth_between(&task, &w) > 0.01);
     assert_eq!(w.totals().squeezes, 1);
+    // a planning model turns the count off, and then runs as before
+    let quiet = WorldParams {
+        count_squeezes: false,
+        ..WorldParams::default()
+    };
+    let q = squeeze_row(&task, quiet);
+    assert_eq!(q.totals().squeezes, 0);
+    assert_eq!(q.true_state(), w.true_state());
     // a push across the open table squeezes nothing
     let mut w = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 3);
     w.transit_to(Pose2::new(0.0, 0.1, 0.0));
