@@ -19,6 +19,14 @@ fn wall_task() -> Task {
         .unwrap()
 }
 
+/// The TOML table of one 9.5 × 6.5 cm cuboid, `pose` as `[x, y, θ]`.
+fn cuboid_toml(id: usize, pose: &str) -> String {
+    format!(
+        "[[objects]]\nid = {id}\nclass = \"cuboid\"\npose = {pose}\nmass = 0.2\nfriction = 0.5\n\
+         [objects.shape]\ntype = \"box\"\nsize = [0.095, 0.065]\n"
+    )
+}
+
 /// The TOML of [`wall_task`].
 fn wall_task_toml() -> String {
     r#"
@@ -30,16 +38,7 @@ size = [0.59, 0.43]
 name = "cuboid"
 [[obstacles]]
 polygon = [[-0.255, -0.175], [0.255, -0.175], [0.255, -0.165], [-0.255, -0.165]]
-[[objects]]
-id = 0
-class = "cuboid"
-pose = [0.0, -0.1075, 1.5707963]
-mass = 0.2
-friction = 0.5
-[objects.shape]
-type = "box"
-size = [0.095, 0.065]
-[goal.slots]
+OBJECTS[goal.slots]
 poses = [[0.0, 0.1, 0.0]]
 assign = "nearest"
 [pusher]
@@ -47,7 +46,7 @@ type = "fence"
 width = 0.12
 thickness = 0.01
 "#
-    .to_string()
+    .replace("OBJECTS", &cuboid_toml(0, "[0.0, -0.1075, 1.5707963]"))
 }
 
 /// How deep the object lies inside the wall (m; negative: clear of it).
@@ -206,16 +205,7 @@ fn row_task() -> Task {
         )
         .replace(
             "[goal.slots]",
-            r#"[[objects]]
-id = 1
-class = "cuboid"
-pose = [0.039, -0.053, 0.107]
-mass = 0.2
-friction = 0.5
-[objects.shape]
-type = "box"
-size = [0.095, 0.065]
-[goal.slots]"#,
+            &(cuboid_toml(1, "[0.039, -0.053, 0.107]") + "[goal.slots]"),
         )
         .replace(
             "poses = [[0.0, 0.1, 0.0]]",
