@@ -3,8 +3,9 @@
 //! into and through it (1–2 cm deep), after which no plan could start from the observed
 //! arrangement. Now the pusher stops and backs off once an object is pressed more than
 //! `jam_depth` into an obstacle; with `squeeze_depth` set, also once two objects are
-//! pressed that deep into each other (inside-box-3: the fence drove the object it pushed
-//! 12–18 mm into a neighbour that the wall held), and such squeezes are counted either way.
+//! pressed more than that into each other (inside-box-3: the fence drove the object it
+//! pushed 12–18 mm into a neighbour that the wall held), and such squeezes are counted
+//! either way.
 
 use corral_core::math::Pose2;
 use corral_core::task::{Task, TaskSpec};
