@@ -272,6 +272,13 @@ pub struct ExecutionWorld {
     obstacle_parts: Vec<Convex>,
 }
 
+/// How deep the parts `a` and `b` overlap at most (m; 0 when apart).
+fn deepest_overlap(a: &[Convex], b: &[Convex]) -> f64 {
+    a.iter()
+        .flat_map(|p| b.iter().map(move |q| p.penetration(q)))
+        .fold(0.0, f64::max)
+}
+
 /// The depths a motion's jam check starts from ([`ExecutionWorld::depths`]).
 struct Depths {
     /// Per object, how deep it lies in a static obstacle (m).
@@ -405,13 +412,7 @@ impl ExecutionWorld {
             .objects
             .iter()
             .zip(&s.poses)
-            .map(|(o, p)| {
-                o.shape
-                    .world_parts(p)
-                    .iter()
-                    .flat_map(|part| self.obstacle_parts.iter().map(|ob| part.penetration(ob)))
-                    .fold(0.0, f64::max)
-            })
+            .map(|(o, p)| deepest_overlap(&o.shape.world_parts(p), &self.obstacle_parts))
             .collect()
     }
 
@@ -436,13 +437,10 @@ impl ExecutionWorld {
                         parts[k] = Some(objects[k].shape.world_parts(&s.poses[k]));
                     }
                 }
-                let (a, b) = (parts[i].as_deref(), parts[j].as_deref());
-                let (a, b) = (a.unwrap_or_default(), b.unwrap_or_default());
-                out.push(
-                    a.iter()
-                        .flat_map(|p| b.iter().map(move |q| p.penetration(q)))
-                        .fold(0.0, f64::max),
-                );
+                out.push(deepest_overlap(
+                    parts[i].as_deref().unwrap_or_default(),
+                    parts[j].as_deref().unwrap_or_default(),
+                ));
             }
         }
         out
@@ -482,11 +480,13 @@ impl ExecutionWorld {
                 .zip(then)
                 .any(|(d, b)| *d > limit.max(b + JAM_DEEPER))
         };
-        let pairs = if self.watches_pairs() {
-            self.pair_depths()
-        } else {
-            Vec::new()
-        };
+        // once a squeeze is counted, only a set limit still needs the pairs
+        let pairs =
+            if self.params.squeeze_depth.is_some() || (self.params.count_squeezes && !*squeezed) {
+                self.pair_depths()
+            } else {
+                Vec::new()
+            };
         *squeezed |= self.params.count_squeezes && deeper(&pairs, &before.pairs, SQUEEZE_DEPTH);
         (!self.obstacle_parts.is_empty()
             && deeper(
