@@ -8,10 +8,10 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// Schema version stored in SQLite's `user_version`; a database with a newer version is
-/// refused with a message instead of being misread. Version 1 databases (without the
-/// [`V2_COLUMNS`]) are migrated when opened for writing and read with those columns NULL
-/// when opened read-only.
-pub const SCHEMA_VERSION: i64 = 2;
+/// refused with a message instead of being misread. Older databases (version 1 without the
+/// [`V2_COLUMNS`], version 2 without the [`V3_COLUMNS`]) are migrated when opened for
+/// writing and read with the missing columns NULL when opened read-only.
+pub const SCHEMA_VERSION: i64 = 3;
 
 /// The oldest schema version this build still reads.
 pub const OLDEST_READABLE_VERSION: i64 = 1;
@@ -27,6 +27,19 @@ pub const V2_COLUMNS: [(&str, &str); 7] = [
     ("push_travel_m", "REAL"),
     ("transit_m", "REAL"),
 ];
+
+/// Trial columns added by schema version 3 (the execution world's contact counts), with
+/// their SQL types; all nullable, NULL in rows of older databases and of open-loop trials.
+pub const V3_COLUMNS: [(&str, &str); 3] = [
+    ("jams", "INTEGER"),
+    ("squeezes", "INTEGER"),
+    ("transit_bumps", "INTEGER"),
+];
+
+/// Every column added after schema version 1, in table order.
+fn later_columns() -> impl Iterator<Item = &'static (&'static str, &'static str)> {
+    V2_COLUMNS.iter().chain(V3_COLUMNS.iter())
+}
 
 const SCHEMA: &str = "
 CREATE TABLE IF NOT EXISTS experiments (
@@ -84,6 +97,9 @@ CREATE TABLE IF NOT EXISTS trials (
     placed_1cm_10deg            INTEGER,
     push_travel_m               REAL,
     transit_m                   REAL,
+    jams                        INTEGER,
+    squeezes                    INTEGER,
+    transit_bumps               INTEGER,
     UNIQUE (suite, task, config, trial)
 );
 ";
@@ -188,6 +204,14 @@ pub struct TrialRecord {
     pub push_travel_m: Option<f64>,
     /// Pusher transit length above the table (m).
     pub transit_m: Option<f64>,
+    /// Motions that the execution world's contact reflex stopped with the fence pressed
+    /// into a static obstacle (`corral_exec::RunReport::jams`).
+    pub jams: Option<u64>,
+    /// Motions that pressed two objects deeper than `corral_sim::SQUEEZE_DEPTH` into each
+    /// other (`RunReport::squeezes`).
+    pub squeezes: Option<u64>,
+    /// Planar transits that moved an object (`RunReport::transit_bumps`).
+    pub transit_bumps: Option<u64>,
 }
 
 impl TrialRecord {
@@ -323,7 +347,7 @@ impl ResultsDb {
                 return Ok(());
             }
             let have = self.trial_columns()?;
-            for (name, ty) in V2_COLUMNS {
+            for (name, ty) in later_columns() {
                 if !have.iter().any(|c| c == name) {
                     self.conn
                         .execute_batch(&format!("ALTER TABLE trials ADD COLUMN {name} {ty}"))
@@ -485,8 +509,7 @@ impl ResultsDb {
         let err = sql_err(&self.path);
         // an older database opened read-only lacks the newer columns: read them as NULL
         let have = self.trial_columns()?;
-        let v2 = V2_COLUMNS
-            .iter()
+        let later = later_columns()
             .map(|(c, _)| {
                 if have.iter().any(|h| h == c) {
                     c.to_string()
@@ -503,9 +526,8 @@ impl ResultsDb {
                     success, status, planning_budget_s, execution_budget_s, planning_time_s,
                     planning_time_per_action_s, execution_time_s, actions, pushes, travel_m,
                     objects_at_goal, objects, cycles, model_gap_m, final_heuristic, wall_time_s,
-                    crash_message, at_goal_series, {}
-                 FROM trials ORDER BY suite, task, config, trial",
-                v2
+                    crash_message, at_goal_series, {later}
+                 FROM trials ORDER BY suite, task, config, trial"
             ))
             .map_err(&err)?;
         let u = |v: Option<i64>| v.map(|x| x.max(0) as u64);
@@ -548,6 +570,9 @@ impl ResultsDb {
                         placed_1cm_10deg: u(r.get(31)?),
                         push_travel_m: r.get(32)?,
                         transit_m: r.get(33)?,
+                        jams: u(r.get(34)?),
+                        squeezes: u(r.get(35)?),
+                        transit_bumps: u(r.get(36)?),
                     },
                 ))
             })
@@ -680,9 +705,9 @@ fn insert_trial(
                     planning_time_per_action_s, execution_time_s, actions, pushes, travel_m, objects_at_goal,
                     objects, cycles, model_gap_m, final_heuristic, wall_time_s, crash_message, at_goal_series,
                     model_success, goal_pose_objects, placed_position_2cm, placed_rotation_15deg,
-                    placed_1cm_10deg, push_travel_m, transit_m)
+                    placed_1cm_10deg, push_travel_m, transit_m, jams, squeezes, transit_bumps)
                  VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
-                    ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31, ?32, ?33, ?34)",
+                    ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31, ?32, ?33, ?34, ?35, ?36, ?37)",
                 params![
                     experiment_id,
                     config_id,
@@ -718,6 +743,9 @@ fn insert_trial(
                     t.placed_1cm_10deg.map(|v| v as i64),
                     t.push_travel_m,
                     t.transit_m,
+                    t.jams.map(|v| v as i64),
+                    t.squeezes.map(|v| v as i64),
+                    t.transit_bumps.map(|v| v as i64),
                 ],
             )
             .map_err(sql_err(path))?;
@@ -791,6 +819,9 @@ mod tests {
             placed_1cm_10deg: Some(2),
             push_travel_m: Some(1.0),
             transit_m: Some(1.5),
+            jams: Some(2),
+            squeezes: Some(1),
+            transit_bumps: Some(0),
         }
     }
 
@@ -803,14 +834,25 @@ mod tests {
         }
     }
 
-    /// Turns a database into what schema version 1 wrote: no paper-000 columns.
+    /// Turns a database into what schema version 1 wrote: no paper-000 columns, no
+    /// contact counts.
     fn downgrade_to_v1(path: &Path) {
+        downgrade(path, 1, later_columns());
+    }
+
+    /// Turns a database into what schema version `version` wrote, without `columns`.
+    fn downgrade<'a>(
+        path: &Path,
+        version: i64,
+        columns: impl Iterator<Item = &'a (&'a str, &'a str)>,
+    ) {
         let conn = Connection::open(path).unwrap();
-        for (c, _) in V2_COLUMNS {
+        for (c, _) in columns {
             conn.execute_batch(&format!("ALTER TABLE trials DROP COLUMN {c}"))
                 .unwrap();
         }
-        conn.execute_batch("PRAGMA user_version = 1").unwrap();
+        conn.execute_batch(&format!("PRAGMA user_version = {version}"))
+            .unwrap();
     }
 
     fn stored(path: &Path) -> Vec<TrialRecord> {
@@ -834,6 +876,9 @@ mod tests {
         open_loop.placed_1cm_10deg = None;
         open_loop.push_travel_m = None;
         open_loop.transit_m = None;
+        open_loop.jams = None;
+        open_loop.squeezes = None;
+        open_loop.transit_bumps = None;
         write(&p, &[record(0), open_loop.clone()]);
         assert_eq!(stored(&p), vec![record(0), open_loop]);
         let _ = std::fs::remove_file(&p);
@@ -852,6 +897,9 @@ mod tests {
             placed_1cm_10deg: None,
             push_travel_m: None,
             transit_m: None,
+            jams: None,
+            squeezes: None,
+            transit_bumps: None,
             ..record(0)
         };
         // read-only (corral report): the new columns read NULL, the file is unchanged
@@ -893,6 +941,33 @@ mod tests {
         }
         let _ = std::fs::remove_file(&old);
         let _ = std::fs::remove_file(&merged);
+    }
+
+    #[test]
+    fn version_2_databases_gain_the_contact_counts_null_for_their_old_rows() {
+        let old = tmp("v2");
+        write(&old, &[record(0)]);
+        downgrade(&old, 2, V3_COLUMNS.iter());
+        let blank = TrialRecord {
+            jams: None,
+            squeezes: None,
+            transit_bumps: None,
+            ..record(0)
+        };
+        // read-only: the paper-000 columns as stored, the contact counts NULL
+        assert_eq!(stored(&old), vec![blank.clone()]);
+        // opened for writing: migrated, and a new row keeps its counts
+        let db = ResultsDb::open(&old).unwrap();
+        let c = db.config_id("nrs", "nrs", "[]", "{}").unwrap();
+        assert!(db.insert_trial(1, c, &record(1)).unwrap());
+        drop(db);
+        let version: i64 = Connection::open(&old)
+            .unwrap()
+            .query_row("PRAGMA user_version", [], |r| r.get(0))
+            .unwrap();
+        assert_eq!(version, SCHEMA_VERSION);
+        assert_eq!(stored(&old), vec![blank, record(1)]);
+        let _ = std::fs::remove_file(&old);
     }
 
     #[test]

@@ -926,6 +926,15 @@ pub struct NrsStats {
     pub position_pct: MeanStd,
     /// Share of objects within 15° (%), every trial with goal poses.
     pub rotation_pct: MeanStd,
+    /// Trials that recorded the execution world's contact counts (closed loop, schema 3).
+    pub contact_trials: usize,
+    /// Of those, the trials with at least one squeeze (two objects pressed deeper than
+    /// `corral_sim::SQUEEZE_DEPTH` into each other).
+    pub squeezed: usize,
+    /// Of the squeezed trials, the successful ones.
+    pub squeezed_successes: usize,
+    /// Motions the contact reflex stopped per trial, every trial with counts.
+    pub jams: MeanStd,
 }
 
 impl NrsStats {
@@ -950,6 +959,10 @@ impl NrsStats {
             placed_sim_pct: share(&|t| t.placed_1cm_10deg),
             position_pct: share(&|t| t.placed_position_2cm),
             rotation_pct: share(&|t| t.placed_rotation_15deg),
+            contact_trials: trials.iter().filter(|t| t.squeezes.is_some()).count(),
+            squeezed: trials.iter().filter(|t| t.squeezes > Some(0)).count(),
+            squeezed_successes: ok().filter(|t| t.squeezes > Some(0)).count(),
+            jams: MeanStd::of(trials.iter().filter_map(|t| t.jams.map(|j| j as f64))),
         }
     }
 
@@ -1331,6 +1344,27 @@ fn nrs_section(
             }
         )
     });
+    // the contact counts: how often a run relied on what a rigid world would not allow
+    let _ = writeln!(
+        md,
+        "### Contact in Γ\n\nEach cell: trials in which a motion pressed two objects more \
+         than {:.0} mm into each other (a squeeze: Γ's fence is kinematic and its contacts \
+         with moving objects are soft, so a wall can hold one object while the fence drives \
+         another into it), of the trials with counts, and how many of those succeeded / the \
+         mean number of motions per trial that the contact reflex stopped at a static \
+         obstacle (jams). Older databases have no counts (–).\n",
+        corral_sim::SQUEEZE_DEPTH * 1000.0
+    );
+    v.size_table(md, &v.families, "squeezed (successes) / jams", &|s| {
+        if s.contact_trials == 0 {
+            "–".into()
+        } else {
+            format!(
+                "{}/{} ({}) / {:.1}",
+                s.squeezed, s.contact_trials, s.squeezed_successes, s.jams.mean
+            )
+        }
+    });
     // Table I
     let box_sizes: Vec<u32> = v
         .families
@@ -1619,6 +1653,9 @@ mod tests {
             placed_1cm_10deg: Some(placed.3),
             push_travel_m: Some(travel.0),
             transit_m: Some(travel.1),
+            jams: Some(0),
+            squeezes: Some(0),
+            transit_bumps: Some(0),
         }
     }
 
@@ -1643,7 +1680,7 @@ mod tests {
             .unwrap();
         let os = "nrs/open-space-2";
         let ib = "nrs/inside-box-3";
-        let trials = [
+        let mut trials = [
             // open-space, 2 objects: NRS travels 1 and 3 m, mono-NRS 4 m (and fails once)
             nrs_trial(
                 os,
@@ -1724,6 +1761,11 @@ mod tests {
                 Some(false),
             ),
         ];
+        // contact counts: mono-NRS's failure from an older database (none), one squeezed
+        // success of NRS in the bin and plRS's squeezed failure there
+        (trials[3].jams, trials[3].squeezes, trials[3].transit_bumps) = (None, None, None);
+        (trials[4].jams, trials[5].jams, trials[6].jams) = (Some(1), Some(3), Some(1));
+        (trials[5].squeezes, trials[6].squeezes) = (Some(2), Some(1));
         for t in &trials {
             let c = db.config_id(&t.config, &t.planner, "[]", "{}").unwrap();
             db.insert_trial(e, c, t).unwrap();
@@ -1747,6 +1789,9 @@ mod tests {
             "### Success rates",
             "| open-space | 2 | 100 % (2/2) / 50 % / 75 % | 50 % (1/2) / 100 % / 50 % | – |",
             "| inside-box | 3 | 100 % (2/2) / 100 % / 83 % | – | 0 % (0/1) / 0 % / 0 % |",
+            "### Contact in Γ",
+            "| open-space | 2 | 0/2 (0) / 0.0 | 0/1 (0) / 0.0 | – |",
+            "| inside-box | 3 | 1/2 (1) / 2.0 | – | 1/1 (0) / 1.0 |",
             "### Table I: placement by position and rotation (inside-box, 2–7 objects)",
             "| NRS | `nrs` | 2 | 88.0 % (± 5.6) | 86.1 % (± 8.2) | 83.3 % (± 23.6) | 100.0 % (± 0.0) |",
             "| plRS [2] | `plrs` | 1 | 85.2 % (± 10.9) | 82.4 % (± 12.2) | 33.3 % (± 0.0) | 0.0 % (± 0.0) |",

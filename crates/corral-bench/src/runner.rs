@@ -121,6 +121,9 @@ fn blank_record(spec: &TrialSpec, status: &str, wall: f64) -> TrialRecord {
         placed_1cm_10deg: None,
         push_travel_m: None,
         transit_m: None,
+        jams: None,
+        squeezes: None,
+        transit_bumps: None,
     }
 }
 
@@ -245,6 +248,9 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         placed_1cm_10deg: within_1cm_10deg,
         push_travel_m: Some(r.push_travel_m),
         transit_m: Some(r.transit_m),
+        jams: Some(r.jams),
+        squeezes: Some(r.squeezes),
+        transit_bumps: Some(r.transit_bumps),
         ..blank_record(spec, &status, t0.elapsed().as_secs_f64())
     }
 }

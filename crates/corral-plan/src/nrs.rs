@@ -3309,6 +3309,7 @@ impl Planner for NrsPlanner {
         }
         let all: Vec<usize> = (0..task.len()).collect();
         let mut full = search.search_restarting(&cfg, &all);
+        let nested_s = t0.elapsed().as_secs_f64();
         // whether `full` has gone to the observer already
         let mut reported = false;
         // `compare_singles`: a plan with nested pushes against one of single pushes only,
@@ -3340,14 +3341,16 @@ impl Planner for NrsPlanner {
             search.prefix = Segment::default();
             let alone = search.search_restarting(&cfg, &all);
             trace(format_args!(
-                "nested search: {}; singles search: {}",
+                "nested search: {} in {:.1} s; singles search: {} in {:.1} s",
                 full.as_ref().map_or("no plan".to_string(), |f| format!(
                     "{} nested pushes, {:.2} m",
                     f.nested, f.cost
                 )),
+                nested_s,
                 alone
                     .as_ref()
                     .map_or("no plan".to_string(), |a| format!("{:.2} m", a.cost)),
+                t0.elapsed().as_secs_f64() - nested_s,
             ));
             if let Some(alone) = alone {
                 if full.as_ref().is_none_or(|f| alone.cost < f.cost) {
@@ -3355,6 +3358,11 @@ impl Planner for NrsPlanner {
                     reported = false;
                 }
             }
+        }
+        if compare && full.as_ref().is_some_and(|f| f.nested == 0) {
+            trace(format_args!(
+                "nested search: a plan without nested pushes in {nested_s:.1} s"
+            ));
         }
         search.pusher.budget = budget;
         // nested pushes in place of single ones of the plan kept, its order kept; goals
