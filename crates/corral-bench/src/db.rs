@@ -28,12 +28,14 @@ pub const V2_COLUMNS: [(&str, &str); 7] = [
     ("transit_m", "REAL"),
 ];
 
-/// Trial columns added by schema version 3 (the execution world's contact counts), with
-/// their SQL types; all nullable, NULL in rows of older databases and of open-loop trials.
-pub const V3_COLUMNS: [(&str, &str); 3] = [
+/// Trial columns added by schema version 3 (the execution world's contact counts and the
+/// pusher's peak force), with their SQL types; all nullable, NULL in rows of older
+/// databases and of open-loop trials.
+pub const V3_COLUMNS: [(&str, &str); 4] = [
     ("jams", "INTEGER"),
     ("squeezes", "INTEGER"),
     ("transit_bumps", "INTEGER"),
+    ("peak_force_n", "REAL"),
 ];
 
 /// Every column added after schema version 1, in table order.
@@ -100,6 +102,7 @@ CREATE TABLE IF NOT EXISTS trials (
     jams                        INTEGER,
     squeezes                    INTEGER,
     transit_bumps               INTEGER,
+    peak_force_n                REAL,
     UNIQUE (suite, task, config, trial)
 );
 ";
@@ -212,6 +215,9 @@ pub struct TrialRecord {
     pub squeezes: Option<u64>,
     /// Planar transits that moved an object (`RunReport::transit_bumps`).
     pub transit_bumps: Option<u64>,
+    /// The strongest contact force of the pusher on the objects (N,
+    /// `RunReport::peak_force_n`).
+    pub peak_force_n: Option<f64>,
 }
 
 impl TrialRecord {
@@ -573,6 +579,7 @@ impl ResultsDb {
                         jams: u(r.get(34)?),
                         squeezes: u(r.get(35)?),
                         transit_bumps: u(r.get(36)?),
+                        peak_force_n: r.get(37)?,
                     },
                 ))
             })
@@ -705,9 +712,10 @@ fn insert_trial(
                     planning_time_per_action_s, execution_time_s, actions, pushes, travel_m, objects_at_goal,
                     objects, cycles, model_gap_m, final_heuristic, wall_time_s, crash_message, at_goal_series,
                     model_success, goal_pose_objects, placed_position_2cm, placed_rotation_15deg,
-                    placed_1cm_10deg, push_travel_m, transit_m, jams, squeezes, transit_bumps)
+                    placed_1cm_10deg, push_travel_m, transit_m, jams, squeezes, transit_bumps,
+                    peak_force_n)
                  VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
-                    ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31, ?32, ?33, ?34, ?35, ?36, ?37)",
+                    ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29, ?30, ?31, ?32, ?33, ?34, ?35, ?36, ?37, ?38)",
                 params![
                     experiment_id,
                     config_id,
@@ -746,6 +754,7 @@ fn insert_trial(
                     t.jams.map(|v| v as i64),
                     t.squeezes.map(|v| v as i64),
                     t.transit_bumps.map(|v| v as i64),
+                    t.peak_force_n,
                 ],
             )
             .map_err(sql_err(path))?;
@@ -822,6 +831,7 @@ mod tests {
             jams: Some(2),
             squeezes: Some(1),
             transit_bumps: Some(0),
+            peak_force_n: Some(12.5),
         }
     }
 
@@ -879,6 +889,7 @@ mod tests {
         open_loop.jams = None;
         open_loop.squeezes = None;
         open_loop.transit_bumps = None;
+        open_loop.peak_force_n = None;
         write(&p, &[record(0), open_loop.clone()]);
         assert_eq!(stored(&p), vec![record(0), open_loop]);
         let _ = std::fs::remove_file(&p);
@@ -900,6 +911,7 @@ mod tests {
             jams: None,
             squeezes: None,
             transit_bumps: None,
+            peak_force_n: None,
             ..record(0)
         };
         // read-only (corral report): the new columns read NULL, the file is unchanged
@@ -952,6 +964,7 @@ mod tests {
             jams: None,
             squeezes: None,
             transit_bumps: None,
+            peak_force_n: None,
             ..record(0)
         };
         // read-only: the paper-000 columns as stored, the contact counts NULL

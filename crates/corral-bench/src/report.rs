@@ -935,6 +935,8 @@ pub struct NrsStats {
     pub squeezed_successes: usize,
     /// Motions the contact reflex stopped per trial, every trial with counts.
     pub jams: MeanStd,
+    /// Each trial's strongest contact force of the pusher on the objects (N), ascending.
+    pub peak_forces_n: Vec<f64>,
 }
 
 impl NrsStats {
@@ -963,6 +965,11 @@ impl NrsStats {
             squeezed: trials.iter().filter(|t| t.squeezes > Some(0)).count(),
             squeezed_successes: ok().filter(|t| t.squeezes > Some(0)).count(),
             jams: MeanStd::of(trials.iter().filter_map(|t| t.jams.map(|j| j as f64))),
+            peak_forces_n: {
+                let mut f: Vec<f64> = trials.iter().filter_map(|t| t.peak_force_n).collect();
+                f.sort_by(f64::total_cmp);
+                f
+            },
         }
     }
 
@@ -1352,19 +1359,33 @@ fn nrs_section(
          with moving objects are soft, so a wall can hold one object while the fence drives \
          another into it), of the trials with counts, and how many of those succeeded / the \
          mean number of motions per trial that the contact reflex stopped at a static \
-         obstacle (jams). Older databases have no counts (–).\n",
+         obstacle (jams) / the median and the largest of the trials' peak pushing force \
+         (the strongest contact force of the pusher on the objects: what an arm would \
+         have to push with). Older databases have no counts (–).\n",
         corral_sim::SQUEEZE_DEPTH * 1000.0
     );
-    v.size_table(md, &v.families, "squeezed (successes) / jams", &|s| {
-        if s.contact_trials == 0 {
-            "–".into()
-        } else {
+    v.size_table(
+        md,
+        &v.families,
+        "squeezed (successes) / jams / peak force",
+        &|s| {
+            if s.contact_trials == 0 {
+                return "–".into();
+            }
+            let f = &s.peak_forces_n;
+            let force = match f.last() {
+                Some(x) => {
+                    let median = (f[(f.len() - 1) / 2] + f[f.len() / 2]) / 2.0;
+                    format!("{median:.0} N, {x:.0} N")
+                }
+                None => "–".into(),
+            };
             format!(
-                "{}/{} ({}) / {:.1}",
+                "{}/{} ({}) / {:.1} / {force}",
                 s.squeezed, s.contact_trials, s.squeezed_successes, s.jams.mean
             )
-        }
-    });
+        },
+    );
     // Table I
     let box_sizes: Vec<u32> = v
         .families
@@ -1656,6 +1677,7 @@ mod tests {
             jams: Some(0),
             squeezes: Some(0),
             transit_bumps: Some(0),
+            peak_force_n: Some(2.0),
         }
     }
 
@@ -1764,6 +1786,8 @@ mod tests {
         // contact counts: mono-NRS's failure from an older database (none), one squeezed
         // success of NRS in the bin and plRS's squeezed failure there
         (trials[3].jams, trials[3].squeezes, trials[3].transit_bumps) = (None, None, None);
+        trials[3].peak_force_n = None;
+        (trials[5].peak_force_n, trials[6].peak_force_n) = (Some(40.0), Some(80.0));
         (trials[4].jams, trials[5].jams, trials[6].jams) = (Some(1), Some(3), Some(1));
         (trials[5].squeezes, trials[6].squeezes) = (Some(2), Some(1));
         for t in &trials {
@@ -1790,8 +1814,8 @@ mod tests {
             "| open-space | 2 | 100 % (2/2) / 50 % / 75 % | 50 % (1/2) / 100 % / 50 % | – |",
             "| inside-box | 3 | 100 % (2/2) / 100 % / 83 % | – | 0 % (0/1) / 0 % / 0 % |",
             "### Contact in Γ",
-            "| open-space | 2 | 0/2 (0) / 0.0 | 0/1 (0) / 0.0 | – |",
-            "| inside-box | 3 | 1/2 (1) / 2.0 | – | 1/1 (0) / 1.0 |",
+            "| open-space | 2 | 0/2 (0) / 0.0 / 2 N, 2 N | 0/1 (0) / 0.0 / 2 N, 2 N | – |",
+            "| inside-box | 3 | 1/2 (1) / 2.0 / 21 N, 40 N | – | 1/1 (0) / 1.0 / 80 N, 80 N |",
             "### Table I: placement by position and rotation (inside-box, 2–7 objects)",
             "| NRS | `nrs` | 2 | 88.0 % (± 5.6) | 86.1 % (± 8.2) | 83.3 % (± 23.6) | 100.0 % (± 0.0) |",
             "| plRS [2] | `plrs` | 1 | 85.2 % (± 10.9) | 82.4 % (± 12.2) | 33.3 % (± 0.0) | 0.0 % (± 0.0) |",

@@ -124,6 +124,7 @@ fn blank_record(spec: &TrialSpec, status: &str, wall: f64) -> TrialRecord {
         jams: None,
         squeezes: None,
         transit_bumps: None,
+        peak_force_n: None,
     }
 }
 
@@ -251,6 +252,7 @@ pub fn run_trial_uncaught(spec: &TrialSpec) -> TrialRecord {
         jams: Some(r.jams),
         squeezes: Some(r.squeezes),
         transit_bumps: Some(r.transit_bumps),
+        peak_force_n: Some(r.peak_force_n),
         ..blank_record(spec, &status, t0.elapsed().as_secs_f64())
     }
 }

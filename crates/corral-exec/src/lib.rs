@@ -606,7 +606,8 @@ pub struct RunReport {
     pub transit_m: f64,
     /// Motions the contact reflex stopped: the pusher pressed an object into a static
     /// obstacle by more than `world.jam_depth` (or two objects into each other by more than
-    /// `world.squeeze_depth`, where set) and backed off.
+    /// `world.squeeze_depth`, or pushed harder than `world.force_limit`, where set) and
+    /// backed off.
     #[serde(default)]
     pub jams: u64,
     /// Motions in Γ that pressed two objects into each other deeper than
@@ -618,6 +619,10 @@ pub struct RunReport {
     /// planned clear of the observed objects, beyond backing out of a push's contact.
     #[serde(default)]
     pub transit_bumps: u64,
+    /// The largest contact force of the pusher on the objects in Γ over the run (N,
+    /// `WorldTotals::peak_force_n`): what an arm would have had to push with.
+    #[serde(default)]
+    pub peak_force_n: f64,
     /// Objects at their goal at the end (true arrangement).
     pub objects_at_goal: usize,
     /// Objects in the task.
@@ -679,7 +684,7 @@ pub fn run_summary_json(
         "motions": r.motions, "pushes": r.pushes, "robot_pushes": r.robot_pushes, "guard_motions": r.guard_motions, "skipped_motions": r.skipped_motions,
         "planning_time_s": r.planning_time_s, "planning_time_per_motion_s": r.planning_time_per_motion_s,
         "planning_time_per_action_s": r.planning_time_per_action_s,
-        "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m, "jams": r.jams, "squeezes": r.squeezes, "transit_bumps": r.transit_bumps,
+        "execution_time_s": r.execution_time_s, "travel_m": r.travel_m, "push_travel_m": r.push_travel_m, "transit_m": r.transit_m, "jams": r.jams, "squeezes": r.squeezes, "transit_bumps": r.transit_bumps, "peak_force_n": r.peak_force_n,
         "objects_at_goal": r.objects_at_goal, "objects": r.objects, "model_gap_m": r.model_gap_m, "cycles": r.cycles,
         "final_heuristic": r.final_heuristic,
         "robot": r.arm.as_ref().map_or("floating", |a| a.robot.as_str()),
@@ -1636,6 +1641,7 @@ pub fn run_closed_loop_recorded(
         jams: totals.jams,
         squeezes: totals.squeezes,
         transit_bumps: totals.transit_bumps,
+        peak_force_n: totals.peak_force_n,
         objects_at_goal: report_true.objects_at_goal(),
         objects: task.len(),
         model_gap_m: gap,

@@ -9,7 +9,7 @@ RUN_JSON_KEYS = {
     "task", "planner", "seed", "budget_s", "success", "observed_success", "stop", "motions",
     "pushes", "robot_pushes", "guard_motions", "skipped_motions", "planning_time_s",
     "planning_time_per_motion_s", "planning_time_per_action_s", "execution_time_s",
-    "travel_m", "push_travel_m", "transit_m", "jams", "squeezes", "transit_bumps", "objects_at_goal", "objects", "model_gap_m",
+    "travel_m", "push_travel_m", "transit_m", "jams", "squeezes", "transit_bumps", "peak_force_n", "objects_at_goal", "objects", "model_gap_m",
     "cycles", "final_heuristic", "robot",
 }
 ARM_JSON_KEYS = {"joint_path_rad", "monitor_events", "arm_stopped", "arm_control_time_s", "arm_control_share"}

@@ -100,6 +100,17 @@ pub struct WorldParams {
     /// models that plan in this world turn it off (Γ keeps it on).
     #[serde(default = "default_count_squeezes")]
     pub count_squeezes: bool,
+    /// The largest contact force the lowered pusher may exert on the objects (N, the sum
+    /// over its contacts after a physics step) before the same reflex as
+    /// [`Self::jam_depth`] stops the motion, as an arm's force limit would; `None` (the
+    /// default): no limit, the kinematic pusher is as strong as it needs to be (the depth
+    /// reflex still watches the static obstacles). Every run's strongest push is in
+    /// [`WorldTotals::peak_force_n`]. Pushing objects across the table takes a few newtons
+    /// (open-space-8: at most 4.1 N over 179 000 motions of the model and Γ); pressing one
+    /// against a bin's wall, or two against each other where a wall holds them, tens
+    /// (issue 6, twenty-ninth look).
+    #[serde(default)]
+    pub force_limit: Option<f64>,
 }
 
 fn default_count_squeezes() -> bool {
@@ -131,6 +142,7 @@ impl Default for WorldParams {
             jam_depth: default_jam_depth(),
             squeeze_depth: None,
             count_squeezes: true,
+            force_limit: None,
         }
     }
 }
@@ -211,7 +223,8 @@ pub struct WorldTotals {
     /// Physics steps.
     pub steps: u64,
     /// Motions stopped because the pusher jammed an object against an obstacle or against
-    /// another object ([`WorldParams::jam_depth`], [`WorldParams::squeeze_depth`]).
+    /// another object, or pushed harder than the force limit ([`WorldParams::jam_depth`],
+    /// [`WorldParams::squeeze_depth`], [`WorldParams::force_limit`]).
     #[serde(default)]
     pub jams: u64,
     /// Motions in which the pusher pressed two objects into each other deeper than
@@ -231,6 +244,10 @@ pub struct WorldTotals {
     /// as the fence left that contact.
     #[serde(default)]
     pub transit_bumps: u64,
+    /// The largest contact force of the lowered pusher on the objects after any physics
+    /// step of a motion (N): what an arm would have to push with.
+    #[serde(default)]
+    pub peak_force_n: f64,
 }
 
 /// How far an object may move during a planar transit before the transit counts as a bump
@@ -550,6 +567,18 @@ impl ExecutionWorld {
         (v.norm() * dt * k as f64, dt * k as f64)
     }
 
+    /// The contact force of the pusher on the objects after the last physics step (N): the
+    /// magnitudes of its contacts' impulses summed, over the step.
+    fn pusher_force(&self) -> f64 {
+        let impulse: f64 = self
+            .world
+            .narrow_phase
+            .contact_pairs_with(self.pusher_collider)
+            .map(|p| f64::from(p.total_impulse_magnitude()))
+            .sum();
+        impulse / self.params.dt
+    }
+
     /// One physics step with the lowered pusher commanded to `cmd`; `false`, with the
     /// motion stopped ([`Self::stop_on`]), when the actuator refuses it.
     fn step_pusher(&mut self, cmd: &Pose2, dt: f64) -> bool {
@@ -850,7 +879,11 @@ impl ExecutionWorld {
                 done = k;
                 break;
             }
-            if self.jammed(&depths, &mut squeezed) {
+            let force = self.pusher_force();
+            self.totals.peak_force_n = self.totals.peak_force_n.max(force);
+            if self.jammed(&depths, &mut squeezed)
+                || self.params.force_limit.is_some_and(|limit| force > limit)
+            {
                 done = k + 1;
                 back = self.retract(cmd, v, omega, dt, done.min(JAM_RETRACT_STEPS));
                 self.set_back_from_obstacles();

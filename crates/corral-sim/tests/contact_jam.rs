@@ -5,7 +5,8 @@
 //! `jam_depth` into an obstacle; with `squeeze_depth` set, also once two objects are
 //! pressed more than that into each other (inside-box-3: the fence drove the object it
 //! pushed 12–18 mm into a neighbour that the wall held), and such squeezes are counted
-//! either way.
+//! either way. With `force_limit` set, the reflex also stops a motion once the pusher pushes
+//! harder than that, as a force-limited arm would; every run records its strongest push.
 
 use corral_core::math::Pose2;
 use corral_core::task::{Task, TaskSpec};
@@ -328,4 +329,64 @@ fn presses_after_a_squeeze_do_not_take_an_object_deeper_into_another_motion_by_m
         depth * 1e3,
         w.totals().jams
     );
+}
+
+/// [`WorldParams`] with the pusher's force limit at 20 N (libfranka's example contact
+/// thresholds for the Panda).
+fn force_limited() -> WorldParams {
+    WorldParams {
+        force_limit: Some(20.0),
+        ..WorldParams::default()
+    }
+}
+
+#[test]
+fn a_push_in_the_open_takes_about_a_newton_and_a_press_into_a_wall_a_hundred() {
+    // the object slid 5 cm along the wall, 1 cm clear of it: table friction only
+    let task = wall_task();
+    let mut w = ExecutionWorld::new(&task, &task.initial, WorldParams::default(), 3);
+    w.transit_to(Pose2::new(-0.0325 - 0.005 - 0.002, -0.0775, 0.0));
+    w.lower().expect("the fence is lowered beside the object");
+    w.push(0.0, 0.05);
+    assert!(
+        w.true_state().poses[0].x > 0.04,
+        "the object was pushed along"
+    );
+    let open = w.totals().peak_force_n;
+    assert!(open > 0.1 && open < 2.0, "{open:.2} N in the open");
+    // pressed into the wall until the depth reflex stops it at 3 mm
+    let wall = push_into_wall(WorldParams::default(), 0.06)
+        .totals()
+        .peak_force_n;
+    assert!(wall > 50.0, "{wall:.1} N against the wall");
+}
+
+#[test]
+fn with_a_force_limit_a_push_into_a_wall_stops_where_the_object_meets_it() {
+    let unlimited = push_into_wall(WorldParams::default(), 0.06);
+    let w = push_into_wall(force_limited(), 0.06);
+    assert_eq!(w.totals().jams, 1, "the push ends with the contact reflex");
+    assert!(!w.is_lifted(), "the pusher backs off and stays down");
+    // it stopped at the step the force first passed the limit, not 3 mm into the wall
+    let peak = w.totals().peak_force_n;
+    assert!(peak > 20.0 && peak < 30.0, "{peak:.1} N");
+    assert!(unlimited.totals().peak_force_n > 2.0 * peak);
+    assert!(depth_into_wall(&w) < 0.001);
+    assert!(depth_into_wall(&w) > -0.002, "it reached the wall");
+    assert!(w.totals().push_travel_m < unlimited.totals().push_travel_m);
+}
+
+#[test]
+fn with_a_force_limit_a_push_stops_before_it_squeezes_one_object_into_another() {
+    // the scene of `a_push_that_squeezes_an_object_against_another_is_counted`: without a
+    // limit the pushed object ends 12 mm inside the one that the wall holds, at about 60 N
+    let task = row_task();
+    let unlimited = squeeze_row(&task, WorldParams::default());
+    assert!(depth_between(&task, &unlimited) > 0.01);
+    assert!(unlimited.totals().peak_force_n > 40.0);
+    let w = squeeze_row(&task, force_limited());
+    let depth = depth_between(&task, &w);
+    assert!(depth < 0.003, "{:.1} mm inside each other", depth * 1e3);
+    assert_eq!(w.totals().squeezes, 0);
+    assert_eq!(w.totals().jams, 1);
 }
