@@ -835,6 +835,18 @@ mod tests {
         }
     }
 
+    /// `t` without the [`V3_COLUMNS`] (what an open-loop trial, or a version 2 database,
+    /// has).
+    fn without_contact(t: TrialRecord) -> TrialRecord {
+        TrialRecord {
+            jams: None,
+            squeezes: None,
+            transit_bumps: None,
+            peak_force_n: None,
+            ..t
+        }
+    }
+
     fn write(path: &Path, trials: &[TrialRecord]) {
         let db = ResultsDb::open(path).unwrap();
         let e = db.insert_experiment(&experiment()).unwrap();
@@ -886,10 +898,7 @@ mod tests {
         open_loop.placed_1cm_10deg = None;
         open_loop.push_travel_m = None;
         open_loop.transit_m = None;
-        open_loop.jams = None;
-        open_loop.squeezes = None;
-        open_loop.transit_bumps = None;
-        open_loop.peak_force_n = None;
+        let open_loop = without_contact(open_loop);
         write(&p, &[record(0), open_loop.clone()]);
         assert_eq!(stored(&p), vec![record(0), open_loop]);
         let _ = std::fs::remove_file(&p);
@@ -908,11 +917,7 @@ mod tests {
             placed_1cm_10deg: None,
             push_travel_m: None,
             transit_m: None,
-            jams: None,
-            squeezes: None,
-            transit_bumps: None,
-            peak_force_n: None,
-            ..record(0)
+            ..without_contact(record(0))
         };
         // read-only (corral report): the new columns read NULL, the file is unchanged
         assert_eq!(stored(&old), vec![blank.clone()]);
@@ -960,13 +965,7 @@ mod tests {
         let old = tmp("v2");
         write(&old, &[record(0)]);
         downgrade(&old, 2, V3_COLUMNS.iter());
-        let blank = TrialRecord {
-            jams: None,
-            squeezes: None,
-            transit_bumps: None,
-            peak_force_n: None,
-            ..record(0)
-        };
+        let blank = without_contact(record(0));
         // read-only: the paper-000 columns as stored, the contact counts NULL
         assert_eq!(stored(&old), vec![blank.clone()]);
         // opened for writing: migrated, and a new row keeps its counts
