@@ -331,8 +331,8 @@ fn presses_after_a_squeeze_do_not_take_an_object_deeper_into_another_motion_by_m
     );
 }
 
-/// [`WorldParams`] with the pusher's force limit at 20 N (libfranka's example contact
-/// thresholds for the Panda).
+/// [`WorldParams`] with the pusher's force limit at 20 N (about the collision thresholds of
+/// libfranka's examples for the Panda).
 fn force_limited() -> WorldParams {
     WorldParams {
         force_limit: Some(20.0),
