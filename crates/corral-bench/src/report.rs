@@ -1358,8 +1358,9 @@ fn nrs_section(
          than {:.0} mm into each other (a squeeze: Γ's fence is kinematic and its contacts \
          with moving objects are soft, so a wall can hold one object while the fence drives \
          another into it), of the trials with counts, and how many of those succeeded / the \
-         mean number of motions per trial that the contact reflex stopped at a static \
-         obstacle (jams) / the median and the largest of the trials' peak pushing force \
+         mean number of motions per trial that the contact reflex stopped (jams: an object \
+         pressed into a static obstacle, or the pusher past its force limit where one is \
+         set) / the median and the largest of the trials' peak pushing force \
          (the strongest contact force of the pusher on the objects: what an arm would \
          have to push with). Older databases have no counts (–).\n",
         corral_sim::SQUEEZE_DEPTH * 1000.0
