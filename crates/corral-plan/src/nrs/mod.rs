@@ -7,6 +7,14 @@
 //! end-effector docks behind a chain of objects and the MDP policy of Sec. IV-C drives it so
 //! that the chain's front object follows an RRT* path ([`crate::paths`]).
 //!
+//! The code follows the paper, one file per part: `search.rs` (Alg. 1 and corral's
+//! restarts, releases and nesting into the plan kept), `nested.rs` (NESTED-PUSH with
+//! RDV-POSE and NEAREST-POSE, Alg. 3–5, and the pairs' expected saving), `push.rs` (PUSH,
+//! Alg. 6: docking, transit, the policy along the object path), `krrt.rs` (krrt's
+//! kinodynamic RRT in place of the policy), `recovery.rs` (corral's preparatory, escape,
+//! turning and settling pushes), `layout.rs` (packed goal layouts) and `tests.rs`; this file
+//! holds the planner and the types they share ([`Config`], `Segment`, `Pusher`).
+//!
 //! * **NRS** (Alg. 1) is a depth-first search with backtracking over subsets P of the objects
 //!   not yet placed, each with its orders (Alg. 2, NLC). Placed objects are obstacles for
 //!   the object paths and must stay where they are. An object that some push leaves at its
