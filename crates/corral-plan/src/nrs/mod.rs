@@ -726,6 +726,9 @@ impl Planner for NrsPlanner {
         let nested_s = t0.elapsed().as_secs_f64();
         // whether `full` has gone to the observer already
         let mut reported = false;
+        // the nested search's own plan has no nested push (read before the singles search
+        // may replace it, so that the trace does not credit the nested search with its plan)
+        let nested_plain = full.as_ref().is_some_and(|f| f.nested == 0);
         // `compare_singles`: a plan with nested pushes against one of single pushes only,
         // searched as mono-NRS searches (the same random streams), with the budget left;
         // a first plan without nested pushes is already one of single pushes. With a plan
@@ -773,7 +776,7 @@ impl Planner for NrsPlanner {
                 }
             }
         }
-        if compare && full.as_ref().is_some_and(|f| f.nested == 0) {
+        if compare && nested_plain {
             trace(format_args!(
                 "nested search: a plan without nested pushes in {nested_s:.1} s"
             ));
