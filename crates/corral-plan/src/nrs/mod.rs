@@ -159,7 +159,10 @@
 //!   docking pose may be free for a slanted push into the wall, which does not move the
 //!   object). Placed objects must
 //!   stay at their goals. Failing that, they may be nudged by up to 3 cm and within their
-//!   rotation tolerance, provided each has a path back to its goal and a dock. Then the
+//!   rotation tolerance, provided each has a path back to its goal and a dock. A loose
+//!   object within 6 cm of its goal (a neighbour the observation has just off its slot)
+//!   must not be knocked more than 1 mm farther from it, off its goal, to where no dock is
+//!   free (pressed against a placed neighbour short of its slot). Then the
 //!   search runs again; such pushes count toward `max_opening_pushes`. They are robot
 //!   pushes (the pusher's path as planned): a pivot has no object path for the policy to
 //!   follow.
@@ -540,6 +543,11 @@ const REPLAY_REDRAWS: usize = 2;
 
 /// How far a push may move a placed object that must stay where it is (m).
 const PLACED_SLIP: f64 = 0.005;
+
+/// How much farther from its goal a turning or settling push may move a loose object
+/// near its slot (m) where the fence cannot get behind it afterwards: a few millimetres
+/// press a neighbour just off its slot against a placed one ([`Pusher::turning_push`]).
+const KNOCK_SLIP: f64 = 0.001;
 
 /// How far the first push of a search may move a released placement (m): far enough to
 /// drag a neighbour it rests against, not so far that the plan carries it away.

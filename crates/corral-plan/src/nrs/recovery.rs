@@ -15,6 +15,19 @@ impl Pusher<'_> {
         waypoints.is_empty() || self.dock(cfg, &[j], &waypoints).is_some()
     }
 
+    /// Whether a push from `before` to `after` knocks loose object `j` near its slot
+    /// (within [`SETTLE_NEAR`] of its goal) more than [`KNOCK_SLIP`] farther from it, off
+    /// its goal, to where the fence cannot get behind it ([`Self::dockable`]).
+    pub(super) fn knocks(&mut self, before: &Config, after: &Config, j: usize) -> bool {
+        let goal = self.goals[j].pose.position();
+        let off0 = before.state.position(j).dist(goal);
+        let off1 = after.state.position(j).dist(goal);
+        off0 <= SETTLE_NEAR
+            && off1 > off0 + KNOCK_SLIP
+            && !self.at_goal(j, &after.state)
+            && !self.dockable(after, j)
+    }
+
     /// Whether the fence can push object `j` at `cfg` back toward its goal, as far as the
     /// static obstacles and the other objects tell without a transit: for some push heading
     /// within 45° of the way to its goal, the fence docked behind the object (centred or
@@ -204,9 +217,10 @@ impl Pusher<'_> {
     /// in [`TURN_HEADINGS`] directions from its body axis, slid toward either end of the
     /// face so that it covers [`TURN_COVER`] shares of it, and pushed [`TURN_STEPS`]
     /// straight ahead, each simulated in the model. Of the pushes after which the object is
-    /// at least [`TURN_MIN_GAIN`] nearer its goal heading, `placed` undisturbed, and that
-    /// the fence reaches by a clear transit, the one of the largest gain is returned (the
-    /// shortest on a tie).
+    /// at least [`TURN_MIN_GAIN`] nearer its goal heading, `placed` undisturbed, no loose
+    /// object near its slot knocked where the fence cannot get behind it ([`Self::knocks`]),
+    /// and that the fence reaches by a clear transit, the one of the largest gain is
+    /// returned (the shortest on a tie).
     ///
     /// An object less turned, within [`SETTLE_NEAR`] of its goal but not at it (wedged in
     /// its slot between placed neighbours, turned or shifted just past its tolerance, where
@@ -461,7 +475,8 @@ impl Pusher<'_> {
 
     /// Turning push `t` with its transit from `cfg`, when it passes the checks of
     /// [`Pusher::turning_push`]: the turned object left where the fence can push it back,
-    /// every nudged placement one that can be pushed back, and a clear transit.
+    /// every nudged placement one that can be pushed back, no loose object near its slot
+    /// knocked where the fence cannot get behind it, and a clear transit.
     fn checked_turn(
         &mut self,
         cfg: &Config,
@@ -513,6 +528,17 @@ impl Pusher<'_> {
         if !pushed_back {
             trace(format_args!(
                 "turning push of {k}: a nudged placement {nudged:?} cannot be pushed back"
+            ));
+            return None;
+        }
+        // nor a loose object near its slot (a neighbour just off it, as the observation
+        // has it) knocked farther from it where the fence cannot get behind it: pressed
+        // against a placed neighbour short of its slot, it is lost for good
+        let knocked = (0..self.task.len())
+            .find(|&j| j != k && !placed.contains(&j) && self.knocks(cfg, &t.end, j));
+        if let Some(j) = knocked {
+            trace(format_args!(
+                "turning push of {k}: knocks object {j} where the fence cannot get behind it"
             ));
             return None;
         }

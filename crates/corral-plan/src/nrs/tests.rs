@@ -302,6 +302,49 @@ fn an_object_wedged_in_its_slot_turned_just_past_its_tolerance_is_settled_by_a_s
 }
 
 #[test]
+fn a_settling_push_does_not_knock_a_loose_neighbour_where_the_fence_cannot_get_behind_it() {
+    // regression (`corral run --task nrs/tabletop-10 --planner nrs --seed
+    // 1755632562409634`): objects 0, 6 and 8 seen just off their slots, the fence
+    // settled 6 with a push that also shoved its loose neighbour 8 against placed object
+    // 1, 1.4 cm short of its slot; no fence gets between the two to push it back, and
+    // the run ended "stuck" at 9 of 10. (The arrangement before that push, with 6 and 8
+    // shifted 3 mm, as the observation had them off their slots.)
+    let scene = [
+        (0.209374, 0.074741, 0.009829),
+        (0.199062, 0.000995, -3.085692),
+        (0.298717, -0.143626, -3.096687),
+        (0.199487, -0.075836, 0.008056),
+        (0.303192, 0.153663, -3.045415),
+        (0.304344, -0.074260, -0.053955),
+        (0.304339, 0.063800, -3.123874),
+        (0.198017, 0.150030, -0.078449),
+        (0.291668, 0.000581, -3.101765),
+        (0.193832, -0.154096, 3.059065),
+    ];
+    let ee = Pose2::new(0.146285, 0.006073, 0.058157);
+    with_scene(
+        "nrs/tabletop-10",
+        1755632562409634,
+        &scene,
+        Some(ee),
+        |p, cfg, placed, rem| {
+            assert_eq!(rem, [0, 6, 8], "the scene is the run's");
+            let (_, next) = p.turning_push(cfg, rem, placed).expect("a settling push");
+            for &j in rem {
+                let goal = p.goals[j].pose.position();
+                let farther = next.state.position(j).dist(goal) - cfg.state.position(j).dist(goal);
+                assert!(
+                    farther <= KNOCK_SLIP || p.at_goal(j, &next.state) || p.dockable(&next, j),
+                    "loose object {j} knocked {:.1} mm farther from its slot, where the fence cannot get behind it: {:?}",
+                    farther * 1000.0,
+                    next.state.poses[j]
+                );
+            }
+        },
+    );
+}
+
+#[test]
 fn a_bin_row_shifted_along_its_wall_is_settled_by_a_slid_fence() {
     // regression (`corral run --task nrs/inside-box-6 --planner nrs --seed
     // 4524540930312494`, the 6b000ec sweep's trial 19): objects 0 and 3 came to rest in
