@@ -898,6 +898,17 @@ fn fig9_charts(
 // ---------------------------------------------------------------------------------------
 // Paper 000 (NRS): Fig. 5, success rates, Table I, Fig. 6, planning time
 
+/// The median of values sorted ascending (the mean of the middle two for an even count);
+/// `None` for none.
+fn median_of_sorted(v: &[f64]) -> Option<f64> {
+    let k = v.len();
+    match k {
+        0 => None,
+        _ if k % 2 == 1 => Some(v[k / 2]),
+        _ => Some(0.5 * (v[k / 2 - 1] + v[k / 2])),
+    }
+}
+
 /// (family, number of objects) of a paper 000 task name: `nrs/open-space-12` →
 /// `("open-space", 12)`; `None` for other tasks.
 pub fn nrs_point(task: &str) -> Option<(&'static str, u32)> {
@@ -1094,13 +1105,7 @@ impl<'a> NrsView<'a> {
             return None;
         }
         ratios.sort_by(f64::total_cmp);
-        let k = ratios.len();
-        let median = if k % 2 == 1 {
-            ratios[k / 2]
-        } else {
-            0.5 * (ratios[k / 2 - 1] + ratios[k / 2])
-        };
-        Some((median, k))
+        Some((median_of_sorted(&ratios)?, ratios.len()))
     }
 
     /// The columns of a planner.
@@ -1374,12 +1379,9 @@ fn nrs_section(
                 return "–".into();
             }
             let f = &s.peak_forces_n;
-            let force = match f.last() {
-                Some(x) => {
-                    let median = (f[(f.len() - 1) / 2] + f[f.len() / 2]) / 2.0;
-                    format!("{median:.0} N, {x:.0} N")
-                }
-                None => "–".into(),
+            let force = match (median_of_sorted(f), f.last()) {
+                (Some(median), Some(x)) => format!("{median:.0} N, {x:.0} N"),
+                _ => "–".into(),
             };
             format!(
                 "{}/{} ({}) / {:.1} / {force}",
