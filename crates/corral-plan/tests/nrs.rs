@@ -148,6 +148,54 @@ fn a_singles_search_against_a_nested_plan_in_hand_stops_at_its_share_of_the_time
 }
 
 #[test]
+fn a_packed_replan_searches_single_pushes_first_and_nests_only_against_that_plan() {
+    // `CORRAL_NRS_TRACE=1 corral run --task nrs/tabletop-10 --planner nrs --seed
+    // 7192712553939205 --budget 120`: every replan's nested search found no plan, each
+    // taking half the planning time left before the singles search ran, and the run ended
+    // out of planning budget at 7 of 10 (mono-NRS: 10 of 10 in 58 s). A replan of a packed
+    // layout now searches with single pushes first; the nested search may then take
+    // `singles_time_factor` × that time, 0 here: none at all. tabletop-4 seed 1's first
+    // plan nests (see above), so the order shows in the plan.
+    let task = Task::load("nrs/tabletop-4", Some(1)).unwrap();
+    let replan = |planner: &str, overrides: &[&str]| {
+        let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+        let mut p = registry::create(planner, &task, &overrides).unwrap();
+        let out = p.solve(
+            &Problem {
+                task: &task,
+                start: &task.initial,
+                seed: 1,
+                cycle: 1,
+                pusher: None,
+            },
+            &Budget::seconds(60.0),
+            &mut (),
+        );
+        assert_eq!(
+            out.status,
+            PlanStatus::Exact,
+            "{planner}: {:?}",
+            out.message
+        );
+        out
+    };
+    let singles_first = replan("nrs", &["singles_time_factor=0"]);
+    let nested_first = replan(
+        "nrs",
+        &["singles_time_factor=0", "replan_singles_first=false"],
+    );
+    let mono = replan("mono-nrs", &[]);
+    assert!(
+        nested_pushes(&nested_first.plan) > 0,
+        "the nested search's replan did not nest"
+    );
+    assert_eq!(nested_pushes(&singles_first.plan), 0);
+    // the singles search is mono-NRS's (the same random draws)
+    assert_eq!(singles_first.plan.travel(), mono.plan.travel());
+    assert_eq!(singles_first.plan.steps.len(), mono.plan.steps.len());
+}
+
+#[test]
 fn nrs_nests_a_pair_into_its_singles_plan_where_the_whole_plan_travels_less() {
     // `CORRAL_NRS_TRACE=1 corral plan --task nrs/open-space-8 --planner nrs --seed 4`: Alg.
     // 1's plan (one nested push, 25.93 m) costs more than the singles plan (23.84 m), which

@@ -88,6 +88,14 @@
 //!   the time left, so that the singles search keeps the rest. Off, NRS is Alg. 1 as
 //!   written; krrt, the paper's baseline, always is (its kinodynamic PUSH is too slow to
 //!   search twice).
+//! * **A packed layout's replans search single pushes first** (corral's,
+//!   `replan_singles_first`): a replan starts from where a plan's execution left the
+//!   objects, most of them placed in a bin or the tabletop's grid, and there the nested
+//!   search rarely finds a plan; run first, its failure took half of each replan's time.
+//!   So a replanning call (`Problem::cycle` > 0) of a packed layout searches as mono-NRS
+//!   does first, with the whole budget, then with nested pushes for `singles_time_factor` ×
+//!   that time, and keeps the plan of less travel; a first planning call, where nesting
+//!   pays, searches nested first as above.
 //! * **Nesting into the plan kept** (corral's, `nest_tries`): Alg. 1 takes the pair of
 //!   the largest expected saving at each level wherever it lies, and the greedy order after
 //!   it sends the end-effector on a different tour, which in open space loses more travel
@@ -599,6 +607,16 @@ fn home_key(task: &Task) -> Vec<u64> {
     key
 }
 
+/// Reports a complete plan found before the planning call ends (the first of
+/// `compare_singles`' two searches), the moment it is found, as every planner does.
+fn report_solution(observer: &mut dyn PlanObserver, task: &Task, start: &State, seg: &Segment) {
+    let plan = Plan {
+        steps: seg.steps.clone(),
+    };
+    let end = plan.final_prediction().unwrap_or(start);
+    observer.solution_found(&plan, task.goal.heuristic(task, end));
+}
+
 impl NrsPlanner {
     /// NRS (or a variant) with the given pushing policy.
     pub fn new(variant: NrsVariant, params: NrsParams, policy: Arc<Policy>) -> Self {
@@ -730,65 +748,107 @@ impl Planner for NrsPlanner {
                 .map(|left| budget.capped(left * self.params.krrt_settle_share));
         }
         let all: Vec<usize> = (0..task.len()).collect();
-        let mut full = search.search_restarting(&cfg, &all);
-        let nested_s = t0.elapsed().as_secs_f64();
-        // whether `full` has gone to the observer already
+        // whether the plan kept has gone to the observer already
         let mut reported = false;
-        // the nested search's own plan has no nested push (read before the singles search
-        // may replace it, so that the trace does not credit the nested search with its plan)
-        let nested_plain = full.as_ref().is_some_and(|f| f.nested == 0);
-        // `compare_singles`: a plan with nested pushes against one of single pushes only,
-        // searched as mono-NRS searches (the same random streams), with the budget left;
-        // a first plan without nested pushes is already one of single pushes. With a plan
-        // in hand, the singles search only competes with it: it may take
-        // `singles_time_factor` × the nested search's time, not the rest of the budget
-        let singles_budget = match &full {
-            Some(_) => budget.capped(t0.elapsed().as_secs_f64() * self.params.singles_time_factor),
-            None => budget.clone(),
-        };
-        search.pusher.budget = &singles_budget;
-        if compare
-            && full.as_ref().is_none_or(|f| f.nested > 0)
-            && !budget.exhausted(&search.pusher.counters)
-        {
-            if let Some(first) = &full {
-                // reported the moment it is found, as every planner does
-                let plan = Plan {
-                    steps: first.steps.clone(),
-                };
-                let end = plan.final_prediction().unwrap_or(problem.start);
-                observer.solution_found(&plan, task.goal.heuristic(task, end));
-                reported = true;
-            }
+        let stream = || stream_with(problem.seed, Stream::Planner, problem.cycle);
+        // `replan_singles_first`: a replan of a packed layout searches with single pushes
+        // first, the nested search after it only competing with its plan
+        let singles_first =
+            compare && packed && problem.cycle > 0 && self.params.replan_singles_first;
+        // the budget of the search that competes with a plan in hand: `singles_time_factor`
+        // × the first search's time, within the budget
+        let second_budget;
+        let mut full = if singles_first {
             search.singles_only = true;
-            search.pusher.rng = stream_with(problem.seed, Stream::Planner, problem.cycle);
-            search.pusher.restart = 0;
-            search.prefix = Segment::default();
+            search.pusher.budget = budget;
             let alone = search.search_restarting(&cfg, &all);
-            trace(format_args!(
-                "nested search: {} in {:.1} s; singles search: {} in {:.1} s",
-                full.as_ref().map_or("no plan".to_string(), |f| format!(
-                    "{} nested pushes, {:.2} m",
-                    f.nested, f.cost
-                )),
-                nested_s,
-                alone
-                    .as_ref()
-                    .map_or("no plan".to_string(), |a| format!("{:.2} m", a.cost)),
-                t0.elapsed().as_secs_f64() - nested_s,
-            ));
-            if let Some(alone) = alone {
-                if full.as_ref().is_none_or(|f| alone.cost < f.cost) {
-                    full = Some(alone);
-                    reported = false;
+            let singles_s = t0.elapsed().as_secs_f64();
+            match alone {
+                Some(alone) if !budget.exhausted(&search.pusher.counters) => {
+                    // reported the moment it is found, as every planner does
+                    report_solution(observer, task, problem.start, &alone);
+                    reported = true;
+                    second_budget = budget.capped(singles_s * self.params.singles_time_factor);
+                    search.pusher.budget = &second_budget;
+                    let nested = search.search_again(&cfg, &all, false, stream());
+                    trace(format_args!(
+                        "replan, singles search first: {:.2} m in {singles_s:.1} s; nested search: {} in {:.1} s",
+                        alone.cost,
+                        nested.as_ref().map_or("no plan".to_string(), |f| format!(
+                            "{} nested pushes, {:.2} m",
+                            f.nested, f.cost
+                        )),
+                        t0.elapsed().as_secs_f64() - singles_s,
+                    ));
+                    match nested {
+                        Some(n) if n.cost < alone.cost => {
+                            reported = false;
+                            Some(n)
+                        }
+                        _ => Some(alone),
+                    }
+                }
+                alone => {
+                    if alone.is_none() {
+                        trace(format_args!(
+                            "replan, singles search first: no plan in {singles_s:.1} s"
+                        ));
+                    }
+                    alone
                 }
             }
-        }
-        if compare && nested_plain {
-            trace(format_args!(
-                "nested search: a plan without nested pushes in {nested_s:.1} s"
-            ));
-        }
+        } else {
+            let nested = search.search_restarting(&cfg, &all);
+            let nested_s = t0.elapsed().as_secs_f64();
+            // the nested search's own plan has no nested push (read before the singles
+            // search may replace it, so that the trace does not credit the nested search
+            // with its plan)
+            let nested_plain = nested.as_ref().is_some_and(|f| f.nested == 0);
+            // `compare_singles`: a plan with nested pushes against one of single pushes
+            // only, searched as mono-NRS searches (the same random streams), with the
+            // budget left; a first plan without nested pushes is already one of single
+            // pushes. With a plan in hand, the singles search only competes with it
+            second_budget = match &nested {
+                Some(_) => budget.capped(nested_s * self.params.singles_time_factor),
+                None => budget.clone(),
+            };
+            search.pusher.budget = &second_budget;
+            let mut full = nested;
+            if compare
+                && full.as_ref().is_none_or(|f| f.nested > 0)
+                && !budget.exhausted(&search.pusher.counters)
+            {
+                if let Some(first) = &full {
+                    report_solution(observer, task, problem.start, first);
+                    reported = true;
+                }
+                let alone = search.search_again(&cfg, &all, true, stream());
+                trace(format_args!(
+                    "nested search: {} in {:.1} s; singles search: {} in {:.1} s",
+                    full.as_ref().map_or("no plan".to_string(), |f| format!(
+                        "{} nested pushes, {:.2} m",
+                        f.nested, f.cost
+                    )),
+                    nested_s,
+                    alone
+                        .as_ref()
+                        .map_or("no plan".to_string(), |a| format!("{:.2} m", a.cost)),
+                    t0.elapsed().as_secs_f64() - nested_s,
+                ));
+                if let Some(alone) = alone {
+                    if full.as_ref().is_none_or(|f| alone.cost < f.cost) {
+                        full = Some(alone);
+                        reported = false;
+                    }
+                }
+            }
+            if compare && nested_plain {
+                trace(format_args!(
+                    "nested search: a plan without nested pushes in {nested_s:.1} s"
+                ));
+            }
+            full
+        };
         search.pusher.budget = budget;
         // nested pushes in place of single ones of the plan kept, its order kept; goals
         // spread out only (a packed layout's order keeps its slots open, which a pair moved

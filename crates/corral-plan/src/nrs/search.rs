@@ -185,6 +185,23 @@ impl Search<'_> {
         }
     }
 
+    /// The second search of a planning call (`compare_singles`): [`Self::search_restarting`]
+    /// from `cfg` again, with single pushes only or not, from the random stream `rng` and
+    /// its own restart count, the plan of the first search forgotten.
+    pub(super) fn search_again(
+        &mut self,
+        cfg: &Config,
+        all: &[usize],
+        singles_only: bool,
+        rng: Rng,
+    ) -> Option<Segment> {
+        self.singles_only = singles_only;
+        self.pusher.rng = rng;
+        self.pusher.restart = 0;
+        self.prefix = Segment::default();
+        self.search_restarting(cfg, all)
+    }
+
     /// [`Self::search`] of every object from `cfg`, started over with fresh random draws
     /// after a failure, up to `max_restarts` times within the budget.
     ///
