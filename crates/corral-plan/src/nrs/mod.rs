@@ -29,6 +29,10 @@
 //!     |b − g_b| + |g_a − b| − 2·d(b, a→g_a) − |g_a − g_b|.
 //!     So pairs whose rear object lies near the front object's pushing path and whose goals
 //!     are close come first; ordering singletons first would make NRS mono-NRS.
+//!   - A pair that failed `max_pair_failures` times as a nested push in the planning call
+//!     (in any branch or restart) is not tried again in it, and its place goes to a
+//!     singleton: in a packed layout one pair can otherwise fail hundreds of times, each
+//!     also keeping a singleton out of the level.
 //!   - A pair is not tried when its rear object lies ahead on the front one's way, when
 //!     the rear's goal lies behind where the chain leaves it (more than 5 cm off, and more
 //!     than about 10° past sideways from the chain's arrival axis: nothing can push it back
@@ -735,6 +739,7 @@ impl Planner for NrsPlanner {
             release: Vec::new(),
             failures: 0,
             at_start: 0,
+            pair_failures: Default::default(),
             settle: None,
         };
         search.at_start = (0..task.len())

@@ -2,6 +2,7 @@
 //! nesting into the plan kept.
 
 use super::*;
+use std::collections::HashMap;
 
 /// Alg. 1's depth-first search, with the best partial path kept for a budget cut.
 pub(crate) struct Search<'a> {
@@ -29,6 +30,9 @@ pub(crate) struct Search<'a> {
     pub(crate) failures: usize,
     /// Objects at their goals in the planning call's start state.
     pub(crate) at_start: usize,
+    /// How often each ordered pair (rear, front) failed as a nested push in this planning
+    /// call; one that failed `max_pair_failures` times is no longer tried.
+    pub(crate) pair_failures: HashMap<(usize, usize), usize>,
     /// The time after which the search stops at its best partial plan, if that places more
     /// than [`Search::at_start`] objects (`krrt_settle_share`); `None`: it never does.
     pub(crate) settle: Option<Budget>,
@@ -136,6 +140,11 @@ impl Search<'_> {
                     }
                 }
             }
+            // a pair that failed `max_pair_failures` times in this call is not tried again:
+            // its place goes to a singleton
+            pairs.retain(|&(_, b, a)| {
+                self.pair_failures.get(&(b, a)).copied().unwrap_or(0) < p.params.max_pair_failures
+            });
             pairs.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
             if packed {
                 pairs.retain(|&(_, b, a)| !self.encloses_a_slot(rem, &[b, a]));
@@ -539,14 +548,16 @@ impl Search<'_> {
                 self.pusher.nested_push(cfg, &l, &pl)
             };
             self.pusher.released.clear();
-            let Some((seg, next)) = found else {
+            let placed = found
+                .as_ref()
+                .is_some_and(|(_, next)| l.iter().all(|&k| self.pusher.at_goal(k, &next.state)));
+            let Some((seg, next)) = found.filter(|_| placed) else {
                 self.failures += 1;
+                if let [b, a] = l[..] {
+                    *self.pair_failures.entry((b, a)).or_insert(0) += 1;
+                }
                 continue;
             };
-            if !l.iter().all(|&k| self.pusher.at_goal(k, &next.state)) {
-                self.failures += 1;
-                continue;
-            }
             let seg = seg.placing(&l, cfg);
             let depth_before = self.prefix.steps.len();
             let cost_before = self.prefix.cost;

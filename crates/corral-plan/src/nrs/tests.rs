@@ -469,6 +469,7 @@ fn test_search<'a>(
         release: Vec::new(),
         failures: 0,
         at_start: 0,
+        pair_failures: Default::default(),
         settle: None,
     }
 }
@@ -656,6 +657,56 @@ fn a_packed_layout_is_filled_from_the_slot_farthest_from_home() {
         .collect();
     let farthest = order.iter().cloned().fold(0.0, f64::max);
     assert_eq!(order[0], farthest, "{order:?}");
+}
+
+#[test]
+fn a_pair_that_failed_max_pair_failures_times_gives_its_place_to_a_singleton() {
+    // regression: `CORRAL_NRS_TRACE=1 corral run --task nrs/tabletop-10 --planner nrs
+    // --seed 7192712553939205`: the first call's nested search tried the pair [6, 8] 275
+    // times in its 60 s and found no plan (the singles search then did in 26 s), each try
+    // also taking one of a level's `max_branching` places from a singleton
+    let task = Task::load("nrs/open-space-8", Some(4)).unwrap();
+    let planner = mono_nrs();
+    let goals = pose_goals(&task).unwrap();
+    let budget = Budget::unlimited();
+    let mut search = test_search(&task, &planner, &budget, goals);
+    search.pusher.variant = NrsVariant::Nrs;
+    let cfg = Config {
+        ee: search.home,
+        state: task.initial.clone(),
+    };
+    let all: Vec<usize> = (0..task.len()).collect();
+    let split = |c: Vec<Vec<usize>>| -> (Vec<Vec<usize>>, usize) {
+        let singles = c.iter().filter(|l| l.len() == 1).count();
+        (c.into_iter().filter(|l| l.len() == 2).collect(), singles)
+    };
+    let (pairs, singles) = split(search.candidates(&cfg, &all));
+    assert!(!pairs.is_empty(), "the scene has no pair to try");
+    let max = planner.params.max_pair_failures;
+    let key = (pairs[0][0], pairs[0][1]);
+    search.pair_failures.insert(key, max - 1);
+    let (kept, _) = split(search.candidates(&cfg, &all));
+    assert_eq!(kept, pairs, "a pair short of its failures is still tried");
+    search.pair_failures.insert(key, max);
+    let (left, singles_now) = split(search.candidates(&cfg, &all));
+    assert!(!left.contains(&pairs[0]), "{left:?}");
+    assert_eq!(
+        left.len() + singles_now,
+        pairs.len() + singles,
+        "the level's places stay filled"
+    );
+    // the search counts each pair's failures, and tries none past the limit
+    search.pair_failures.clear();
+    assert!(search.search_restarting(&cfg, &all).is_some());
+    assert!(
+        !search.pair_failures.is_empty(),
+        "no pair failed in this search"
+    );
+    assert!(
+        search.pair_failures.values().all(|&n| n <= max),
+        "{:?}",
+        search.pair_failures
+    );
 }
 
 /// The objects of `task` whose goals are the slots at `xs` along the row at `y`.
