@@ -98,8 +98,9 @@
 //!   search rarely finds a plan; run first, its failure took half of each replan's time.
 //!   So a replanning call (`Problem::cycle` > 0) of a packed layout searches as mono-NRS
 //!   does first, with the whole budget, then with nested pushes for `singles_time_factor` ×
-//!   that time, and keeps the plan of less travel; a first planning call, where nesting
-//!   pays, searches nested first as above.
+//!   that time, and keeps the plan of less travel (with no singles plan, the nested search
+//!   has the rest of the budget); a first planning call, where nesting pays, searches
+//!   nested first as above.
 //! * **Nesting into the plan kept** (corral's, `nest_tries`): Alg. 1 takes the pair of
 //!   the largest expected saving at each level wherever it lies, and the greedy order after
 //!   it sends the end-effector on a different tour, which in open space loses more travel
@@ -793,14 +794,22 @@ impl Planner for NrsPlanner {
                         _ => Some(alone),
                     }
                 }
-                alone => {
-                    if alone.is_none() {
-                        trace(format_args!(
-                            "replan, singles search first: no plan in {singles_s:.1} s"
-                        ));
-                    }
-                    alone
+                // no singles plan: the nested search has the budget left (its pairs may
+                // move what no single push does), as the singles search has when a
+                // nested search first finds none
+                None if !budget.exhausted(&search.pusher.counters) => {
+                    let nested = search.search_again(&cfg, &all, false, stream());
+                    trace(format_args!(
+                        "replan, singles search first: no plan in {singles_s:.1} s; nested search: {} in {:.1} s",
+                        nested.as_ref().map_or("no plan".to_string(), |f| format!(
+                            "{} nested pushes, {:.2} m",
+                            f.nested, f.cost
+                        )),
+                        t0.elapsed().as_secs_f64() - singles_s,
+                    ));
+                    nested
                 }
+                alone => alone,
             }
         } else {
             let nested = search.search_restarting(&cfg, &all);
