@@ -560,6 +560,86 @@ fn a_replan_restarts_at_most_replan_restarts_times_and_the_first_plan_max_restar
 }
 
 #[test]
+fn a_packed_replan_whose_singles_search_finds_nothing_still_searches_with_nested_pushes() {
+    // regression: `corral run --task nrs/tabletop-6 --planner nrs --seed 8802391510443063
+    // --budget 120` at 71641e0 ended stuck at 5 of 6: its 91 replans searched with single
+    // pushes first, found nothing, and ran no nested search (whose pairs can move what no
+    // single push does); the nested-first replans of a9ae6fc reached the goal. Both objects
+    // stand beyond the reachable region, their goal slots side by side (a packed layout),
+    // so that every search fails and each one shows in the restarts.
+    let toml = r#"
+        name = "out-of-reach-pair"
+        transit = "planar"
+        reachable = [[-0.55, -0.45], [0.0, 0.45]]
+        [workspace]
+        size = [1.2, 1.0]
+        out_of_bounds = 0.1
+        [[classes]]
+        name = "c"
+        [[objects]]
+        id = 0
+        class = "c"
+        shape = { type = "box", size = [0.095, 0.065] }
+        pose = [0.35, 0.0, 0.0]
+        mass = 0.2
+        friction = 0.5
+        [[objects]]
+        id = 1
+        class = "c"
+        shape = { type = "box", size = [0.095, 0.065] }
+        pose = [0.35, 0.2, 0.0]
+        mass = 0.2
+        friction = 0.5
+        [[goal.poses]]
+        object = 0
+        pose = [-0.3, 0.0, 0.0]
+        [[goal.poses]]
+        object = 1
+        pose = [-0.3, 0.075, 0.0]
+        [pusher]
+        type = "fence"
+        width = 0.12
+        thickness = 0.01
+    "#;
+    let task = TaskSpec::from_toml(toml, "out-of-reach-pair")
+        .unwrap()
+        .validate(None)
+        .unwrap();
+    let restarts = |cycle, first: &str| {
+        let overrides: Vec<String> = [
+            "max_restarts=3",
+            "replan_restarts=2",
+            "max_releases=0",
+            "max_opening_pushes=0",
+            "turning_pushes=false",
+            first,
+        ]
+        .map(String::from)
+        .to_vec();
+        let mut p = registry::create("nrs", &task, &overrides).unwrap();
+        let out = p.solve(
+            &Problem {
+                task: &task,
+                start: &task.initial,
+                seed: 1,
+                cycle,
+                pusher: None,
+            },
+            &Budget::seconds(60.0),
+            &mut (),
+        );
+        assert_ne!(out.status, PlanStatus::Exact);
+        out.counters.restarts
+    };
+    // the first plan: the nested search, then the singles search with the budget left
+    assert_eq!(restarts(0, "replan_singles_first=true"), 6);
+    // a replan: the singles search, then the nested search with the budget left, as when
+    // the nested search runs first
+    assert_eq!(restarts(1, "replan_singles_first=true"), 4);
+    assert_eq!(restarts(1, "replan_singles_first=false"), 4);
+}
+
+#[test]
 fn a_fence_boxed_into_a_bins_corner_slides_out_before_it_pushes_anything_else() {
     // `corral run --task nrs/inside-box-7 --planner nrs --seed 2964602967131240` ended
     // "stuck" with 1 of 7 placed: a push left the fence in the bin's top-left corner, between
