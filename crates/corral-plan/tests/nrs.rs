@@ -148,14 +148,15 @@ fn a_singles_search_against_a_nested_plan_in_hand_stops_at_its_share_of_the_time
 }
 
 #[test]
-fn a_packed_replan_searches_single_pushes_first_and_nests_only_against_that_plan() {
+fn a_packed_replan_searches_single_pushes_first_and_keeps_their_plan() {
     // `CORRAL_NRS_TRACE=1 corral run --task nrs/tabletop-10 --planner nrs --seed
     // 7192712553939205 --budget 120`: every replan's nested search found no plan, each
     // taking half the planning time left before the singles search ran, and the run ended
     // out of planning budget at 7 of 10 (mono-NRS: 10 of 10 in 58 s). A replan of a packed
-    // layout now searches with single pushes first; the nested search may then take
-    // `singles_time_factor` × that time, 0 here: none at all. tabletop-4 seed 1's first
-    // plan nests (see above), so the order shows in the plan.
+    // layout now searches with single pushes first and keeps the plan it finds. tabletop-4
+    // seed 1's first plan nests (see above), so the order shows in the plan: run first
+    // (and with `singles_time_factor` 0, which keeps the singles search from competing),
+    // the nested search's replan nests.
     let task = Task::load("nrs/tabletop-4", Some(1)).unwrap();
     let replan = |planner: &str, overrides: &[&str]| {
         let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
@@ -179,7 +180,7 @@ fn a_packed_replan_searches_single_pushes_first_and_nests_only_against_that_plan
         );
         out
     };
-    let singles_first = replan("nrs", &["singles_time_factor=0"]);
+    let singles_first = replan("nrs", &[]);
     let nested_first = replan(
         "nrs",
         &["singles_time_factor=0", "replan_singles_first=false"],

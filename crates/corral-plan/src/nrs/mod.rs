@@ -97,10 +97,11 @@
 //!   objects, most of them placed in a bin or the tabletop's grid, and there the nested
 //!   search rarely finds a plan; run first, its failure took half of each replan's time.
 //!   So a replanning call (`Problem::cycle` > 0) of a packed layout searches as mono-NRS
-//!   does first, with the whole budget, then with nested pushes for `singles_time_factor` ×
-//!   that time, and keeps the plan of less travel (with no singles plan, the nested search
-//!   has the rest of the budget); a first planning call, where nesting pays, searches
-//!   nested first as above.
+//!   does first, with the whole budget, and keeps its plan; only when it finds none does
+//!   the nested search run, with the rest of the budget (its pairs may move what no single
+//!   push does). In the traced replans where the singles search found a plan, a nested
+//!   search run after it found a cheaper one in none of eight. A first planning call,
+//!   where nesting pays, searches nested first as above.
 //! * **Nesting into the plan kept** (corral's, `nest_tries`): Alg. 1 takes the pair of
 //!   the largest expected saving at each level wherever it lies, and the greedy order after
 //!   it sends the end-effector on a different tour, which in open space loses more travel
@@ -758,11 +759,11 @@ impl Planner for NrsPlanner {
         let mut reported = false;
         let stream = || stream_with(problem.seed, Stream::Planner, problem.cycle);
         // `replan_singles_first`: a replan of a packed layout searches with single pushes
-        // first, the nested search after it only competing with its plan
+        // first, and with nested pushes only when that finds no plan
         let singles_first =
             compare && packed && problem.cycle > 0 && self.params.replan_singles_first;
-        // the budget of the search that competes with a plan in hand: `singles_time_factor`
-        // × the first search's time, within the budget
+        // the budget of the singles search against a nested plan in hand:
+        // `singles_time_factor` × the nested search's time, within the budget
         let second_budget;
         let mut full = if singles_first {
             search.singles_only = true;
@@ -770,29 +771,12 @@ impl Planner for NrsPlanner {
             let alone = search.search_restarting(&cfg, &all);
             let singles_s = t0.elapsed().as_secs_f64();
             match alone {
-                Some(alone) if !budget.exhausted(&search.pusher.counters) => {
-                    // reported the moment it is found, as every planner does
-                    report_solution(observer, task, problem.start, &alone);
-                    reported = true;
-                    second_budget = budget.capped(singles_s * self.params.singles_time_factor);
-                    search.pusher.budget = &second_budget;
-                    let nested = search.search_again(&cfg, &all, false, stream());
+                Some(alone) => {
                     trace(format_args!(
-                        "replan, singles search first: {:.2} m in {singles_s:.1} s; nested search: {} in {:.1} s",
-                        alone.cost,
-                        nested.as_ref().map_or("no plan".to_string(), |f| format!(
-                            "{} nested pushes, {:.2} m",
-                            f.nested, f.cost
-                        )),
-                        t0.elapsed().as_secs_f64() - singles_s,
+                        "replan, singles search first: {:.2} m in {singles_s:.1} s",
+                        alone.cost
                     ));
-                    match nested {
-                        Some(n) if n.cost < alone.cost => {
-                            reported = false;
-                            Some(n)
-                        }
-                        _ => Some(alone),
-                    }
+                    Some(alone)
                 }
                 // no singles plan: the nested search has the budget left (its pairs may
                 // move what no single push does), as the singles search has when a
