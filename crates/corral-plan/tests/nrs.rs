@@ -490,6 +490,62 @@ fn a_fence_boxed_in_by_the_objects_pushes_one_aside_before_it_places_any() {
     assert!(task.goal.satisfied(&task, end));
 }
 
+/// Cuboids standing beyond the reachable region (x > 0), each with its goal inside it, so
+/// that no fence gets behind one for a push to its goal and every run of a search fails
+/// at once: `objects` are (start, goal) positions, heading 0.
+fn out_of_reach(objects: &[([f64; 2], [f64; 2])]) -> Task {
+    let mut toml = String::from(
+        r#"
+        name = "out-of-reach"
+        transit = "planar"
+        reachable = [[-0.55, -0.45], [0.0, 0.45]]
+        [workspace]
+        size = [1.2, 1.0]
+        out_of_bounds = 0.1
+        [pusher]
+        type = "fence"
+        width = 0.12
+        thickness = 0.01
+        [[classes]]
+        name = "c"
+        "#,
+    );
+    for (id, (start, _)) in objects.iter().enumerate() {
+        toml += &format!(
+            "[[objects]]\nid = {id}\nclass = \"c\"\nshape = {{ type = \"box\", size = [0.095, 0.065] }}\npose = [{}, {}, 0.0]\nmass = 0.2\nfriction = 0.5\n",
+            start[0], start[1]
+        );
+    }
+    for (id, (_, goal)) in objects.iter().enumerate() {
+        toml += &format!(
+            "[[goal.poses]]\nobject = {id}\npose = [{}, {}, 0.0]\n",
+            goal[0], goal[1]
+        );
+    }
+    TaskSpec::from_toml(&toml, "out-of-reach")
+        .unwrap()
+        .validate(None)
+        .unwrap()
+}
+
+/// The restarts of one failed planning call (cycle `cycle`) of `planner` on `task`.
+fn restarts_of_a_failed_call(planner: &str, task: &Task, overrides: &[String], cycle: u64) -> u64 {
+    let mut p = registry::create(planner, task, overrides).unwrap();
+    let out = p.solve(
+        &Problem {
+            task,
+            start: &task.initial,
+            seed: 1,
+            cycle,
+            pusher: None,
+        },
+        &Budget::seconds(60.0),
+        &mut (),
+    );
+    assert_ne!(out.status, PlanStatus::Exact, "{planner}");
+    out.counters.restarts
+}
+
 #[test]
 fn a_replan_restarts_at_most_replan_restarts_times_and_the_first_plan_max_restarts() {
     // regression: with the first plan's 24 restarts in every cycle, a replan that found no
@@ -497,34 +553,7 @@ fn a_replan_restarts_at_most_replan_restarts_times_and_the_first_plan_max_restar
     // 8 and 10 lost three runs to the 120 s budget that 8 restarts had solved. Object 0
     // stands beyond the reachable region, so that no fence gets behind it for a push to its
     // goal: every run of the search fails at once.
-    let toml = r#"
-        name = "out-of-reach"
-        transit = "planar"
-        reachable = [[-0.55, -0.45], [0.0, 0.45]]
-        [workspace]
-        size = [1.2, 1.0]
-        out_of_bounds = 0.1
-        [[classes]]
-        name = "c"
-        [[objects]]
-        id = 0
-        class = "c"
-        shape = { type = "box", size = [0.095, 0.065] }
-        pose = [0.35, 0.0, 0.0]
-        mass = 0.2
-        friction = 0.5
-        [[goal.poses]]
-        object = 0
-        pose = [-0.3, 0.0, 0.0]
-        [pusher]
-        type = "fence"
-        width = 0.12
-        thickness = 0.01
-    "#;
-    let task = TaskSpec::from_toml(toml, "out-of-reach")
-        .unwrap()
-        .validate(None)
-        .unwrap();
+    let task = out_of_reach(&[([0.35, 0.0], [-0.3, 0.0])]);
     // the searches' restarts alone: no releases, preparatory or turning pushes, no singles
     // search beside the nested one
     let overrides: Vec<String> = [
@@ -538,22 +567,7 @@ fn a_replan_restarts_at_most_replan_restarts_times_and_the_first_plan_max_restar
     .map(String::from)
     .to_vec();
     for planner in ["nrs", "mono-nrs"] {
-        let restarts = |cycle| {
-            let mut p = registry::create(planner, &task, &overrides).unwrap();
-            let out = p.solve(
-                &Problem {
-                    task: &task,
-                    start: &task.initial,
-                    seed: 1,
-                    cycle,
-                    pusher: None,
-                },
-                &Budget::seconds(60.0),
-                &mut (),
-            );
-            assert_ne!(out.status, PlanStatus::Exact, "{planner}");
-            out.counters.restarts
-        };
+        let restarts = |cycle| restarts_of_a_failed_call(planner, &task, &overrides, cycle);
         assert_eq!(restarts(0), 5, "{planner}: the first plan");
         assert_eq!(restarts(1), 2, "{planner}: a replan");
         assert_eq!(restarts(3), 2, "{planner}: a later replan");
@@ -568,44 +582,7 @@ fn a_packed_replan_whose_singles_search_finds_nothing_still_searches_with_nested
     // single push does); the nested-first replans of a9ae6fc reached the goal. Both objects
     // stand beyond the reachable region, their goal slots side by side (a packed layout),
     // so that every search fails and each one shows in the restarts.
-    let toml = r#"
-        name = "out-of-reach-pair"
-        transit = "planar"
-        reachable = [[-0.55, -0.45], [0.0, 0.45]]
-        [workspace]
-        size = [1.2, 1.0]
-        out_of_bounds = 0.1
-        [[classes]]
-        name = "c"
-        [[objects]]
-        id = 0
-        class = "c"
-        shape = { type = "box", size = [0.095, 0.065] }
-        pose = [0.35, 0.0, 0.0]
-        mass = 0.2
-        friction = 0.5
-        [[objects]]
-        id = 1
-        class = "c"
-        shape = { type = "box", size = [0.095, 0.065] }
-        pose = [0.35, 0.2, 0.0]
-        mass = 0.2
-        friction = 0.5
-        [[goal.poses]]
-        object = 0
-        pose = [-0.3, 0.0, 0.0]
-        [[goal.poses]]
-        object = 1
-        pose = [-0.3, 0.075, 0.0]
-        [pusher]
-        type = "fence"
-        width = 0.12
-        thickness = 0.01
-    "#;
-    let task = TaskSpec::from_toml(toml, "out-of-reach-pair")
-        .unwrap()
-        .validate(None)
-        .unwrap();
+    let task = out_of_reach(&[([0.35, 0.0], [-0.3, 0.0]), ([0.35, 0.2], [-0.3, 0.075])]);
     let restarts = |cycle, first: &str| {
         let overrides: Vec<String> = [
             "max_restarts=3",
@@ -617,20 +594,7 @@ fn a_packed_replan_whose_singles_search_finds_nothing_still_searches_with_nested
         ]
         .map(String::from)
         .to_vec();
-        let mut p = registry::create("nrs", &task, &overrides).unwrap();
-        let out = p.solve(
-            &Problem {
-                task: &task,
-                start: &task.initial,
-                seed: 1,
-                cycle,
-                pusher: None,
-            },
-            &Budget::seconds(60.0),
-            &mut (),
-        );
-        assert_ne!(out.status, PlanStatus::Exact);
-        out.counters.restarts
+        restarts_of_a_failed_call("nrs", &task, &overrides, cycle)
     };
     // the first plan: the nested search, then the singles search with the budget left
     assert_eq!(restarts(0, "replan_singles_first=true"), 6);

@@ -623,6 +623,13 @@ fn report_solution(observer: &mut dyn PlanObserver, task: &Task, start: &State, 
     observer.solution_found(&plan, task.goal.heuristic(task, end));
 }
 
+/// A nested search's outcome for the trace: its nested pushes and travel, or "no plan".
+fn nested_outcome(plan: Option<&Segment>) -> String {
+    plan.map_or("no plan".to_string(), |f| {
+        format!("{} nested pushes, {:.2} m", f.nested, f.cost)
+    })
+}
+
 impl NrsPlanner {
     /// NRS (or a variant) with the given pushing policy.
     pub fn new(variant: NrsVariant, params: NrsParams, policy: Arc<Policy>) -> Self {
@@ -785,10 +792,7 @@ impl Planner for NrsPlanner {
                     let nested = search.search_again(&cfg, &all, false, stream());
                     trace(format_args!(
                         "replan, singles search first: no plan in {singles_s:.1} s; nested search: {} in {:.1} s",
-                        nested.as_ref().map_or("no plan".to_string(), |f| format!(
-                            "{} nested pushes, {:.2} m",
-                            f.nested, f.cost
-                        )),
+                        nested_outcome(nested.as_ref()),
                         t0.elapsed().as_secs_f64() - singles_s,
                     ));
                     nested
@@ -823,10 +827,7 @@ impl Planner for NrsPlanner {
                 let alone = search.search_again(&cfg, &all, true, stream());
                 trace(format_args!(
                     "nested search: {} in {:.1} s; singles search: {} in {:.1} s",
-                    full.as_ref().map_or("no plan".to_string(), |f| format!(
-                        "{} nested pushes, {:.2} m",
-                        f.nested, f.cost
-                    )),
+                    nested_outcome(full.as_ref()),
                     nested_s,
                     alone
                         .as_ref()
