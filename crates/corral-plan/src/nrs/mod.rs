@@ -769,8 +769,9 @@ impl Planner for NrsPlanner {
         // first, and with nested pushes only when that finds no plan
         let singles_first =
             compare && packed && problem.cycle > 0 && self.params.replan_singles_first;
-        // the budget of the singles search against a nested plan in hand:
-        // `singles_time_factor` × the nested search's time, within the budget
+        // the budget of the singles search after a nested search run first:
+        // `singles_time_factor` × the nested search's time against a nested plan in hand,
+        // the budget left when there is none
         let second_budget;
         let mut full = if singles_first {
             search.singles_only = true;

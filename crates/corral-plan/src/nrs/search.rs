@@ -194,7 +194,8 @@ impl Search<'_> {
         }
     }
 
-    /// The second search of a planning call (`compare_singles`): [`Self::search_restarting`]
+    /// The second search of a planning call (`compare_singles`' singles search, or a packed
+    /// replan's nested search under `replan_singles_first`): [`Self::search_restarting`]
     /// from `cfg` again, with single pushes only or not, from the random stream `rng` and
     /// its own restart count, the plan of the first search forgotten.
     pub(super) fn search_again(
