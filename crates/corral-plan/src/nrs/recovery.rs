@@ -230,9 +230,13 @@ impl Pusher<'_> {
     /// from them, centred or slid by [`SETTLE_LATERALS`], pushed [`SETTLE_STEPS`] (and the
     /// rest of the way plus [`SETTLE_BEYOND`] from farther off); in any direction when the
     /// object is within its position tolerance (a flat fence presses it square as it moves
-    /// it), otherwise within [`SETTLE_MAX_ANGLE`] of the way to its goal. One that leaves
-    /// the object at its goal is taken when no pivot is, the one that leaves it nearest
-    /// first; the settling pushes are simulated only when no pivot passes its checks.
+    /// it), otherwise within [`SETTLE_MAX_ANGLE`] of the way to its goal. The fence is
+    /// also put, the same ways, behind each placed neighbour touching the object from behind (its
+    /// centre [`SETTLE_CHAIN_BEHIND`] or more behind the object's along the push), which
+    /// pushes the object through it: an object pressed against a neighbour short of its
+    /// slot, where the fence cannot get between them. One that leaves the object at its
+    /// goal is taken when no pivot is, the one that leaves it nearest first; the settling
+    /// pushes are simulated only when no pivot passes its checks.
     ///
     /// Both are robot pushes (the pusher's path executed as planned), not policy pushes:
     /// the policy drives an object along a path, and these have none.
@@ -288,7 +292,10 @@ impl Pusher<'_> {
         let k = turn.object;
         if trace_on() {
             let what = if turn.settles {
-                format!("settling push of {k}: at its goal")
+                match turn.through {
+                    Some(j) => format!("settling push of {k} through {j}: at its goal"),
+                    None => format!("settling push of {k}: at its goal"),
+                }
             } else {
                 format!(
                     "turning push of {k}: {:.0} deg nearer its goal heading",
@@ -348,6 +355,11 @@ impl Pusher<'_> {
             if (e0 < TURN_MIN_ERROR) != settle
                 || settle && (off0 > SETTLE_NEAR || self.at_goal(k, &cfg.state))
             {
+                if settle && e0 < TURN_MIN_ERROR && off0 > SETTLE_NEAR {
+                    trace(format_args!(
+                        "settling push of {k}: {off0:.3} m off its goal, farther than {SETTLE_NEAR} m"
+                    ));
+                }
                 continue;
             }
             let (pos_tol, rot_tol) = (g.position_tolerance, g.rotation_tolerance);
@@ -355,6 +367,17 @@ impl Pusher<'_> {
             // settling push's fence is square to the goal's faces, so that it presses the
             // object square as it moves it
             let base = if settle { g.pose.theta } else { p.theta };
+            // the placed neighbours it touches (a loose one shoved along is not checked as a
+            // placed one is, and may be turned where no push works it any more)
+            let touching: Vec<usize> = if settle {
+                blockers
+                    .touching(k)
+                    .into_iter()
+                    .filter(|j| placed.contains(j))
+                    .collect()
+            } else {
+                Vec::new()
+            };
             let to_goal = g.pose.position() - p.position();
             for h in 0..TURN_HEADINGS {
                 let heading = base + std::f64::consts::TAU * h as f64 / TURN_HEADINGS as f64;
@@ -394,8 +417,25 @@ impl Pusher<'_> {
                         })
                         .collect()
                 };
-                for lateral in laterals {
-                    let start = self.policy.slid_dock_pose(&p, heading, lateral);
+                // the fence behind the object, and for a settling push also behind a placed
+                // neighbour that touches it from behind, pushing the two as a chain: an
+                // object pressed against a neighbour short of its slot, where the fence
+                // cannot get between them (the tabletop's grid)
+                let rears: Vec<usize> = std::iter::once(k)
+                    .chain(touching.iter().copied().filter(|&j| {
+                        (p.position() - cfg.state.position(j)).dot(dir) > SETTLE_CHAIN_BEHIND
+                    }))
+                    .collect();
+                let mut docks = Vec::with_capacity(rears.len() * laterals.len());
+                for &rear in &rears {
+                    for &lateral in &laterals {
+                        let dock =
+                            self.policy
+                                .slid_dock_pose(&cfg.state.poses[rear], heading, lateral);
+                        docks.push(((rear != k).then_some(rear), dock));
+                    }
+                }
+                for (through, start) in docks {
                     if !blockers.pusher_free(&start, 0.0) {
                         continue;
                     }
@@ -459,6 +499,7 @@ impl Pusher<'_> {
                                 gain,
                                 travel: w.totals().push_travel_m,
                                 object: k,
+                                through,
                                 start,
                                 end: Config {
                                     ee: w.pusher_pose(),
@@ -577,6 +618,8 @@ struct TurnTry {
     travel: f64,
     /// The object turned.
     object: usize,
+    /// The neighbour the fence pushes it through, if any (a settling push's chain).
+    through: Option<usize>,
     /// Where the fence is lowered.
     start: Pose2,
     /// The end-effector and the objects after the push.
@@ -625,6 +668,11 @@ const SETTLE_STEPS: [f64; 4] = [0.005, 0.01, 0.02, 0.03];
 /// either way. The 12 cm fence slid 4 cm still covers most of a 6.5 cm face, and it lets the
 /// fence dock beside a wall that the object lies along (a bin's row, shifted along it).
 const SETTLE_LATERALS: [f64; 9] = [0.0, 0.01, -0.01, 0.02, -0.02, 0.03, -0.03, 0.04, -0.04];
+
+/// How far behind a settling push's object, along the push, a neighbour touching it must
+/// have its centre for the fence to push the object through it (m): one behind it, not
+/// beside it.
+const SETTLE_CHAIN_BEHIND: f64 = 0.03;
 
 /// How far from its goal an object may lie for a settling push (m): beyond [`WORK_NEAR`], an
 /// object square to its goal slot but shifted along its row (pressed against a wall or

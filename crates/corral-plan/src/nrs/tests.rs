@@ -389,6 +389,60 @@ fn a_bin_row_shifted_along_its_wall_is_settled_by_a_slid_fence() {
     );
 }
 
+#[test]
+fn an_object_pressed_against_a_neighbour_short_of_its_slot_is_settled_through_the_neighbour() {
+    // regression (`corral run --task nrs/tabletop-8 --planner nrs --seed
+    // 4645762000204033`, the 54723a2 sweep's trial 4): object 7 came to rest 1.3 cm
+    // right of its slot in the grid's left column, pressed against placed object 6 in the
+    // right column. Only a push from its right moves it toward its slot, and the 12 cm
+    // fence cannot get between the two: every later cycle found no plan and the run ended
+    // "stuck" at 7 of 8. Pushing 6 from its open right side moves 7 as far.
+    let scene = [
+        (0.192768, 0.000812, 0.012887),
+        (0.299988, -0.154354, 3.128851),
+        (0.299632, -0.074862, -0.052337),
+        (0.199485, -0.076291, -0.07868),
+        (0.300585, 0.151529, -0.027172),
+        (0.297331, 0.001536, 0.109775),
+        (0.302029, 0.077289, -3.113235),
+        (0.206269, 0.067115, -3.105649),
+    ];
+    with_scene(
+        "nrs/tabletop-8",
+        4645762000204033,
+        &scene,
+        None,
+        |p, cfg, placed, rem| {
+            assert_eq!(rem, [7], "the scene is the run's");
+            let off = cfg.state.position(7).dist(p.goals[7].pose.position());
+            assert!(off > 0.01, "7 is {off} m off its goal");
+            assert!(
+                !p.dockable(cfg, 7),
+                "the fence cannot get behind 7 to push it to its slot"
+            );
+            let (seg, next) = p.turning_push(cfg, rem, placed).expect("a settling push");
+            let Some(PlanStep::Push(push)) = seg.steps.last().map(|s| &s.step) else {
+                panic!("a robot push");
+            };
+            // the fence starts beyond 6, on the far side from 7
+            let (at6, at7) = (cfg.state.position(6), cfg.state.position(7));
+            assert!(
+                (push.start.position() - at6).dot(at6 - at7) > 0.0,
+                "the fence starts behind 6: {:?}",
+                push.start
+            );
+            assert!(
+                p.at_goal(7, &next.state),
+                "7 left off its goal: {:?}",
+                next.state.poses[7]
+            );
+            for &j in placed {
+                assert!(p.at_goal(j, &next.state), "placed object {j} knocked off");
+            }
+        },
+    );
+}
+
 /// `f` on the pusher of a [`test_search`] of `task` by NRS with its defaults and the
 /// bundled policy, without a time limit.
 fn with_pusher<R>(task: &Task, f: impl FnOnce(&mut Pusher<'_>) -> R) -> R {
