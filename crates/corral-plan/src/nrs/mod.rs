@@ -191,15 +191,14 @@
 //!   and 0.5 or 1 cm more) by the fence square to the goal's faces (or at a multiple of
 //!   22.5° from them), centred or slid 1–4 cm along the face, in any direction when it is
 //!   within its position tolerance, else within 67.5° of the way to its goal. The fence
-//!   is also put behind a placed neighbour that touches the object from behind (its centre 3 cm
-//!   or more behind it along the push), so that it pushes the two as a chain: a tabletop
-//!   object pressed against a neighbour a centimetre or two short of its slot, where the
-//!   fence cannot get between them, is settled through the neighbour, which moves as far
-//!   and must stay placed or be nudged as for turning pushes (a loose neighbour shoved
-//!   along would be checked less). The push that
-//!   leaves it nearest its goal, at it and with the placed objects kept as for turning
-//!   pushes, is taken when no turning push is. They are simulated only when no pivot is
-//!   taken.
+//!   is also put behind a placed neighbour that touches the object from behind (its
+//!   centre 3 cm or more behind it along the push), so that it pushes the two as a chain:
+//!   a tabletop object pressed against a neighbour a centimetre or two short of its slot,
+//!   where the fence cannot get between them, is settled through the neighbour, which
+//!   moves as far and must stay placed or be nudged as for turning pushes (a loose
+//!   neighbour shoved along would be checked less). The push that leaves it nearest its
+//!   goal, at it and with the placed objects kept as for turning pushes, is taken when no
+//!   turning push is. They are simulated only when no pivot is taken.
 //! * **Escape pushes** (corral's): a push can leave the fence boxed into a bin's corner by
 //!   loose objects and the walls, where no planar transit leaves — not even home — so that
 //!   the preparatory and turning pushes, which start with a transit, cannot start either.

@@ -231,12 +231,12 @@ impl Pusher<'_> {
     /// rest of the way plus [`SETTLE_BEYOND`] from farther off); in any direction when the
     /// object is within its position tolerance (a flat fence presses it square as it moves
     /// it), otherwise within [`SETTLE_MAX_ANGLE`] of the way to its goal. The fence is
-    /// also put, the same ways, behind each placed neighbour touching the object from behind (its
-    /// centre [`SETTLE_CHAIN_BEHIND`] or more behind the object's along the push), which
-    /// pushes the object through it: an object pressed against a neighbour short of its
-    /// slot, where the fence cannot get between them. One that leaves the object at its
-    /// goal is taken when no pivot is, the one that leaves it nearest first; the settling
-    /// pushes are simulated only when no pivot passes its checks.
+    /// also put, the same ways, behind each placed neighbour touching the object from
+    /// behind (its centre [`SETTLE_CHAIN_BEHIND`] or more behind the object's along the
+    /// push), which pushes the object through it: an object pressed against a neighbour
+    /// short of its slot, where the fence cannot get between them. One that leaves the
+    /// object at its goal is taken when no pivot is, the one that leaves it nearest first;
+    /// the settling pushes are simulated only when no pivot passes its checks.
     ///
     /// Both are robot pushes (the pusher's path executed as planned), not policy pushes:
     /// the policy drives an object along a path, and these have none.
