@@ -289,14 +289,7 @@ fn an_object_wedged_in_its_slot_turned_just_past_its_tolerance_is_settled_by_a_s
                 matches!(seg.steps.last().map(|s| &s.step), Some(PlanStep::Push(_))),
                 "a robot push"
             );
-            assert!(
-                p.at_goal(0, &next.state),
-                "object 0 left off its goal: {:?}",
-                next.state.poses[0]
-            );
-            for &j in placed {
-                assert!(p.at_goal(j, &next.state), "placed object {j} knocked off");
-            }
+            assert_settled(p, &next, &[0], placed);
         },
     );
 }
@@ -375,16 +368,7 @@ fn a_bin_row_shifted_along_its_wall_is_settled_by_a_slid_fence() {
                 "a robot push"
             );
             // 3 pushed along the wall to its slot shoves 0 ahead of it into its own
-            for k in [0, 3] {
-                assert!(
-                    p.at_goal(k, &next.state),
-                    "object {k} left off its goal: {:?}",
-                    next.state.poses[k]
-                );
-            }
-            for &j in placed {
-                assert!(p.at_goal(j, &next.state), "placed object {j} knocked off");
-            }
+            assert_settled(p, &next, &[0, 3], placed);
         },
     );
 }
@@ -431,16 +415,23 @@ fn an_object_pressed_against_a_neighbour_short_of_its_slot_is_settled_through_th
                 "the fence starts behind 6: {:?}",
                 push.start
             );
-            assert!(
-                p.at_goal(7, &next.state),
-                "7 left off its goal: {:?}",
-                next.state.poses[7]
-            );
-            for &j in placed {
-                assert!(p.at_goal(j, &next.state), "placed object {j} knocked off");
-            }
+            assert_settled(p, &next, &[7], placed);
         },
     );
+}
+
+/// Asserts that `objects` and every placed object are at their goals after a settling push.
+fn assert_settled(p: &Pusher<'_>, next: &Config, objects: &[usize], placed: &[usize]) {
+    for &k in objects {
+        assert!(
+            p.at_goal(k, &next.state),
+            "object {k} left off its goal: {:?}",
+            next.state.poses[k]
+        );
+    }
+    for &j in placed {
+        assert!(p.at_goal(j, &next.state), "placed object {j} knocked off");
+    }
 }
 
 /// `f` on the pusher of a [`test_search`] of `task` by NRS with its defaults and the
