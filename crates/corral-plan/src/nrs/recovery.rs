@@ -370,11 +370,12 @@ impl Pusher<'_> {
             // the placed neighbours it touches (a loose one shoved along is not checked as a
             // placed one is, and may be turned where no push works it any more)
             let touching: Vec<usize> = if settle {
-                blockers
-                    .touching(k)
-                    .into_iter()
-                    .filter(|j| placed.contains(j))
-                    .collect()
+                Blockers {
+                    task: self.task,
+                    state: &cfg.state,
+                    objects: placed,
+                }
+                .touching(k)
             } else {
                 Vec::new()
             };
