@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 use corral_arm::{default_base_for, ArmParams, ArmTracker, EventCounts};
+use corral_core::geometry::point_segment_distance;
 use corral_core::math::{symmetric_angle_diff, Pose2, Vec2};
 use corral_core::plan::{
     MotionMode, ObjectMotion, PlanStep, PlannedStep, PolicyPush, RobotPush, Transit,
@@ -103,6 +104,16 @@ pub struct ExecParams {
     /// reachable region are not watched.
     #[serde(default = "default_strand_watch")]
     pub strand_watch: f64,
+    /// A policy push stops when a loose object (not at its goal, not in the chain) that
+    /// starts within [`NEAR_SLOT`] of its goal is seen this far (m; 0 or less: never) from
+    /// the line between where it was and where the model has it end, more than
+    /// [`NEAR_PLACED`] from its goal and within [`NEAR_WALL`] of a static obstacle: the
+    /// chain, off the model's prediction, is shoving a neighbour near its slot against a
+    /// wall — in a bin, into a corner past its slot where the fence cannot get behind it.
+    /// Checked like `placed_watch`, on two single observations in a row, once the object
+    /// is 8 mm from where it was. Tasks without static obstacles are not watched.
+    #[serde(default = "default_near_watch")]
+    pub near_watch: f64,
     /// The rotation margin of the goal the loop plans for and checks (rad): pose targets'
     /// rotation tolerances are tightened by it as `goal_margin` tightens their position
     /// tolerances, so that a look that shows an object just inside its rotation tolerance
@@ -130,6 +141,24 @@ fn default_placed_watch() -> f64 {
 fn default_strand_watch() -> f64 {
     0.05
 }
+
+fn default_near_watch() -> f64 {
+    0.015
+}
+
+/// How near its goal a loose object must start for the near-slot watch to look after it
+/// (m; [`ExecParams::near_watch`]): the range in which the planners' settling pushes work
+/// an object into its slot.
+pub const NEAR_SLOT: f64 = 0.06;
+
+/// A loose object the near-slot watch sees within this of its goal is not stopped for (m):
+/// a shove that all but places it (the tasks' position tolerance).
+pub const NEAR_PLACED: f64 = 0.01;
+
+/// How near a static obstacle the near-slot watch's loose object must be seen for a push
+/// to stop (m; its footprint's gap): a shove against a wall can leave it where no fence
+/// gets behind it, one in the open can be pushed back from any side.
+pub const NEAR_WALL: f64 = 0.03;
 
 /// How far the strand watch's loose object must be seen from where it was, at least, to
 /// count as carried (m): four times the noise σ of a single look, as `placed_watch`.
@@ -163,6 +192,7 @@ impl Default for ExecParams {
             policy_final_share: default_policy_final_share(),
             placed_watch: default_placed_watch(),
             strand_watch: default_strand_watch(),
+            near_watch: default_near_watch(),
             goal_margin_angle: default_goal_margin_angle(),
         }
     }
@@ -455,9 +485,10 @@ pub struct RobotPushRecord {
     /// within the final tolerances (a failed placement makes the loop replan).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub placed: Option<bool>,
-    /// For a policy push that the placed-object watch ([`ExecParams::placed_watch`]) or the
-    /// strand watch ([`ExecParams::strand_watch`]) stopped: the placed object seen moved, or
-    /// the loose object seen carried toward the edge of the reach.
+    /// For a policy push that the placed-object watch ([`ExecParams::placed_watch`]), the
+    /// strand watch ([`ExecParams::strand_watch`]) or the near-slot watch
+    /// ([`ExecParams::near_watch`]) stopped: the placed object seen moved, the loose object
+    /// seen carried toward the edge of the reach, or the one seen shoved from its slot.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disturbed: Option<ObjectId>,
 }
@@ -1018,6 +1049,29 @@ impl<'a> Executor<'a> {
         } else {
             Vec::new()
         };
+        // the loose objects near their slots that the near-slot watch looks after: where each
+        // is, where the model has it end, and its goal
+        let near_m = self.params.near_watch;
+        let near: Vec<(usize, Vec2, Vec2, Vec2)> = if near_m > 0.0 && !task.obstacles.is_empty() {
+            let at_goal = task.goal.report(task, obs).at_goal;
+            strict
+                .pose_targets()
+                .filter(|g| {
+                    !chain.contains(&g.object) && !at_goal.get(g.object).copied().unwrap_or(true)
+                })
+                .filter_map(|g| {
+                    let j = g.object;
+                    let goal = g.pose.position();
+                    let here = obs.poses.get(j)?.position();
+                    let planned = predicted
+                        .and_then(|p| p.poses.get(j))
+                        .map_or(here, |p| p.position());
+                    (here.dist(goal) <= NEAR_SLOT).then_some((j, here, planned, goal))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let seen_moved = std::cell::Cell::new(None);
         let watch = |seen: &State| {
             let moved = watched
@@ -1032,6 +1086,26 @@ impl<'a> Executor<'a> {
                                 && slack(*j, &seen.poses[*j]) < *least
                         })
                         .map(|(j, _, _)| *j)
+                })
+                .or_else(|| {
+                    near.iter()
+                        .find(|(j, here, planned, goal)| {
+                            let q = seen.poses[*j].position();
+                            q.dist(*here) > STRAND_MOVED
+                                && q.dist(*goal) > NEAR_PLACED
+                                && point_segment_distance(q, *here, *planned) > near_m
+                                && !corral_plan::paths::Blockers {
+                                    task,
+                                    state: seen,
+                                    objects: &[],
+                                }
+                                .object_free(
+                                    *j,
+                                    &seen.poses[*j],
+                                    NEAR_WALL,
+                                )
+                        })
+                        .map(|(j, ..)| *j)
                 });
             let twice = moved.filter(|j| seen_moved.get() == Some(*j));
             seen_moved.set(moved);

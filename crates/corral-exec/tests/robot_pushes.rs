@@ -639,3 +639,105 @@ fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_
         room(&stopped)
     );
 }
+
+/// Regression (nrs-paper inside-box-7 trial 4, seed 3410696076340760, nrs at `7234e3b`):
+/// object 6's push brushed loose object 3, 3.5 cm from its slot, and shoved it 4.7 cm on
+/// past it into the bin's corner where the model had it move 7 mm; no fence could get
+/// behind it there, and the run ended "stuck". The near-slot watch now stops a push that
+/// shoves a loose object near its slot and a wall 1.5 cm off the way the model has it go,
+/// and the loop replans from there; a shove the model predicts goes on, and a task without
+/// walls is not watched.
+#[test]
+fn a_push_that_shoves_a_loose_neighbour_from_its_slot_stops_where_the_model_did_not_have_it_go() {
+    // `by`, 3 cm past its slot along +x and 3.5 cm off it, standing across it (in a bin's
+    // bottom row 2.5 cm from the wall), shoved along +x by a push of `ch` from behind it; returns what stopped the push, the arrangement after it and `by`'s distances
+    // from its slot at the start and after
+    let shove = |name: &str, by: usize, ch: usize, params: &RunParams, model: Model| {
+        let mut task = Task::load(name, Some(0)).unwrap();
+        let goal = task
+            .goal
+            .pose_targets()
+            .find(|g| g.object == by)
+            .expect("a goal pose")
+            .pose;
+        task.initial.poses[by] =
+            Pose2::new(goal.x + 0.03, goal.y + 0.035, std::f64::consts::FRAC_PI_2);
+        task.initial.poses[ch] = Pose2::new(goal.x - 0.06, goal.y + 0.035, 0.0);
+        let off = |s: &State| s.poses[by].position().dist(goal.position());
+        let mut ex = Executor::new(&task, params, 1);
+        let mut obs = ex.world.observe();
+        let here = obs.poses[ch];
+        let push = corral_core::plan::PolicyPush {
+            chain: vec![task.objects[ch].id],
+            transit: vec![ex.world.pusher_pose()],
+            dock: Pose2::new(here.x - 0.06, here.y, 0.0),
+            // the 12 cm fence slid 1 cm off the wall (the policy recentres beyond 2 cm)
+            lateral: 0.01,
+            path: (1..=8)
+                .map(|k| Pose2::new(here.x + 0.03 * k as f64, here.y, 0.0))
+                .collect(),
+            ee_path: Vec::new(),
+        };
+        let predicted = match model {
+            Model::None => None,
+            Model::Stays => Some(task.initial.clone()),
+            Model::Has(s) => Some(s),
+        };
+        let rec = ex.execute_policy_push(0, &push, predicted.as_ref(), &mut obs);
+        assert!(rec.executed, "{:?}", rec.blocked);
+        let after = ex.world.true_state();
+        let seen = rec.disturbed.and_then(|id| task.index_of(id));
+        (seen, off(&task.initial), off(&after), after)
+    };
+    enum Model {
+        None,
+        Stays,
+        Has(State),
+    }
+    let bin = "nrs/inside-box-2";
+    let task = Task::load(bin, Some(0)).unwrap();
+    let goal_x = |k: usize| {
+        task.goal
+            .pose_targets()
+            .find(|g| g.object == k)
+            .expect("a goal pose")
+            .pose
+            .x
+    };
+    // the bystander by the right slot of the bin's bottom row, along its long wall, so
+    // that the chain has room behind it
+    let (by, ch) = if goal_x(1) > goal_x(0) {
+        (1, 0)
+    } else {
+        (0, 1)
+    };
+    let watched = corral_exec::RunSetup::new("nrs", &task, &[])
+        .unwrap()
+        .params;
+    assert_eq!(watched.exec.near_watch, 0.015);
+    let mut unwatched = watched.clone();
+    unwatched.exec.near_watch = 0.0;
+    // unwatched, the chain shoves the bystander along the wall to the end of the push
+    let (seen, start, unwatched_off, shoved) = shove(bin, by, ch, &unwatched, Model::None);
+    assert!(start < corral_exec::NEAR_SLOT);
+    assert_eq!(seen, None);
+    assert!(unwatched_off > 0.12, "shoved to {:?}", shoved.poses[by]);
+    // watched, with a model that has it stay, the push stops once the shove passes the
+    // margin on two looks in a row (an action of the policy moves it up to 2 cm)
+    let (seen, _, off, _) = shove(bin, by, ch, &watched, Model::Stays);
+    assert_eq!(seen, Some(by));
+    assert!(
+        off > start + 0.015 && off < start + 0.055,
+        "stopped {off} m from its slot (started {start} m)"
+    );
+    // a shove the model predicts is not stopped: the run is the unwatched one
+    let (seen, _, off, _) = shove(bin, by, ch, &watched, Model::Has(shoved));
+    assert_eq!(seen, None);
+    assert!((off - unwatched_off).abs() < 1e-9);
+    // in the open (no static obstacles) nothing is watched
+    let open = "test/nrs-2";
+    let (seen, start, off, _) = shove(open, 1, 0, &watched, Model::Stays);
+    assert!(start < corral_exec::NEAR_SLOT);
+    assert_eq!(seen, None);
+    assert!(off > 0.12, "shoved {off} m from its slot in the open");
+}
