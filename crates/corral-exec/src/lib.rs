@@ -1019,6 +1019,11 @@ impl<'a> Executor<'a> {
         // with less (by STRAND_MOVED, so that the noise of a look at one standing still
         // stops nothing)
         let strand_m = self.params.strand_watch;
+        // which objects the observation the push begins on has at their goals (the strand and
+        // near-slot watches look after the others)
+        let at_goal_now = task.goal.report(task, obs).at_goal;
+        let loose_now =
+            |j: usize| !chain.contains(&j) && !at_goal_now.get(j).copied().unwrap_or(false);
         let slack = |j: usize, p: &Pose2| {
             strict
                 .pose_targets()
@@ -1034,9 +1039,8 @@ impl<'a> Executor<'a> {
                 })
         };
         let loose: Vec<(usize, Vec2, f64)> = if strand_m >= 0.0 && task.reachable.is_some() {
-            let at_goal = task.goal.report(task, obs).at_goal;
             (0..task.len())
-                .filter(|&j| !chain.contains(&j) && !at_goal.get(j).copied().unwrap_or(false))
+                .filter(|&j| loose_now(j))
                 .map(|j| {
                     let planned = predicted.map_or(f64::INFINITY, |p| slack(j, &p.poses[j]));
                     let least = strand_m
@@ -1053,12 +1057,9 @@ impl<'a> Executor<'a> {
         // is, where the model has it end, and its goal
         let near_m = self.params.near_watch;
         let near: Vec<(usize, Vec2, Vec2, Vec2)> = if near_m > 0.0 && !task.obstacles.is_empty() {
-            let at_goal = task.goal.report(task, obs).at_goal;
             strict
                 .pose_targets()
-                .filter(|g| {
-                    !chain.contains(&g.object) && !at_goal.get(g.object).copied().unwrap_or(true)
-                })
+                .filter(|g| loose_now(g.object))
                 .filter_map(|g| {
                     let j = g.object;
                     let goal = g.pose.position();

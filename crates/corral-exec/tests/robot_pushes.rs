@@ -547,6 +547,29 @@ fn the_boundary_guard_of_a_planar_task_slides_to_its_pushes_without_lifting_the_
     );
 }
 
+/// A policy push of object `k`, seen at `here`, alone along +x: the fence docked behind it
+/// (slid `lateral` along its face) from where it stands, `n` waypoints `step` apart.
+fn push_along_x(
+    task: &Task,
+    ex: &Executor,
+    k: usize,
+    here: Pose2,
+    step: f64,
+    n: usize,
+    lateral: f64,
+) -> corral_core::plan::PolicyPush {
+    corral_core::plan::PolicyPush {
+        chain: vec![task.objects[k].id],
+        transit: vec![ex.world.pusher_pose()],
+        dock: Pose2::new(here.x - 0.06, here.y, 0.0),
+        lateral,
+        path: (1..=n)
+            .map(|i| Pose2::new(here.x + step * i as f64, here.y, 0.0))
+            .collect(),
+        ee_path: Vec::new(),
+    }
+}
+
 /// Regression (nrs-paper tabletop-8 trial 7, seed 5984316205739645, nrs at `c03b922`): a
 /// policy push of object 0 carried loose object 4 ahead of it 31 cm, where the model had it
 /// go 10 cm, past x = 0.42 m − its half-length, the edge of the fence's reach: nothing could
@@ -575,17 +598,7 @@ fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_
         task.initial.poses[1] = Pose2::new(x1, g0.y, 0.0);
         let mut ex = Executor::new(&task, params, 1);
         let mut obs = ex.world.observe();
-        let here = obs.poses[0];
-        let push = corral_core::plan::PolicyPush {
-            chain: vec![task.objects[0].id],
-            transit: vec![ex.world.pusher_pose()],
-            dock: Pose2::new(here.x - 0.06, here.y, 0.0),
-            lateral: 0.0,
-            path: (1..=10)
-                .map(|k| Pose2::new(here.x + 0.04 * k as f64, here.y, 0.0))
-                .collect(),
-            ee_path: Vec::new(),
-        };
+        let push = push_along_x(&task, &ex, 0, obs.poses[0], 0.04, 10, 0.0);
         let rec = ex.execute_policy_push(0, &push, None, &mut obs);
         assert!(rec.executed, "{:?}", rec.blocked);
         (rec.disturbed, ex.world.true_state())
@@ -650,8 +663,9 @@ fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_
 #[test]
 fn a_push_that_shoves_a_loose_neighbour_from_its_slot_stops_where_the_model_did_not_have_it_go() {
     // `by`, 3 cm past its slot along +x and 3.5 cm off it, standing across it (in a bin's
-    // bottom row 2.5 cm from the wall), shoved along +x by a push of `ch` from behind it; returns what stopped the push, the arrangement after it and `by`'s distances
-    // from its slot at the start and after
+    // bottom row 2.5 cm from the wall), shoved along +x by a push of `ch` from behind it;
+    // returns what stopped the push, `by`'s distances from its slot at the start and after,
+    // and the arrangement after it
     let shove = |name: &str, by: usize, ch: usize, params: &RunParams, model: Model| {
         let mut task = Task::load(name, Some(0)).unwrap();
         let goal = task
@@ -666,18 +680,8 @@ fn a_push_that_shoves_a_loose_neighbour_from_its_slot_stops_where_the_model_did_
         let off = |s: &State| s.poses[by].position().dist(goal.position());
         let mut ex = Executor::new(&task, params, 1);
         let mut obs = ex.world.observe();
-        let here = obs.poses[ch];
-        let push = corral_core::plan::PolicyPush {
-            chain: vec![task.objects[ch].id],
-            transit: vec![ex.world.pusher_pose()],
-            dock: Pose2::new(here.x - 0.06, here.y, 0.0),
-            // the 12 cm fence slid 1 cm off the wall (the policy recentres beyond 2 cm)
-            lateral: 0.01,
-            path: (1..=8)
-                .map(|k| Pose2::new(here.x + 0.03 * k as f64, here.y, 0.0))
-                .collect(),
-            ee_path: Vec::new(),
-        };
+        // the 12 cm fence slid 1 cm off the wall (the policy recentres beyond 2 cm)
+        let push = push_along_x(&task, &ex, ch, obs.poses[ch], 0.03, 8, 0.01);
         let predicted = match model {
             Model::None => None,
             Model::Stays => Some(task.initial.clone()),
