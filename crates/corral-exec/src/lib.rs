@@ -114,6 +114,17 @@ pub struct ExecParams {
     /// is 8 mm from where it was. Tasks without static obstacles are not watched.
     #[serde(default = "default_near_watch")]
     pub near_watch: f64,
+    /// A policy push stops when a loose object (not at its goal, not in the chain) is seen
+    /// this far (m; 0 or less: never) from the line between where it was and where the model
+    /// has it end, within [`CARRY_SLOT`] of a goal footprint (its own or another object's):
+    /// the chain, off the model's prediction, is carrying a neighbour into the goal grid,
+    /// where it can wedge between placed objects in a slot that is not its own. Checked like
+    /// `placed_watch`, on two single observations in a row, once the object is 8 mm from
+    /// where it was. Tasks without a reachable region (the tabletop's) are not watched: in a
+    /// bin the near-slot watch looks after objects near their slots, and in the open the
+    /// fence can get at a carried object from any side.
+    #[serde(default = "default_carry_watch")]
+    pub carry_watch: f64,
     /// The rotation margin of the goal the loop plans for and checks (rad): pose targets'
     /// rotation tolerances are tightened by it as `goal_margin` tightens their position
     /// tolerances, so that a look that shows an object just inside its rotation tolerance
@@ -146,6 +157,10 @@ fn default_near_watch() -> f64 {
     0.015
 }
 
+fn default_carry_watch() -> f64 {
+    0.03
+}
+
 /// How near its goal a loose object must start for the near-slot watch to look after it
 /// (m; [`ExecParams::near_watch`]): the range in which the planners' settling pushes work
 /// an object into its slot.
@@ -163,6 +178,11 @@ pub const NEAR_WALL: f64 = 0.03;
 /// How far the strand watch's loose object must be seen from where it was, at least, to
 /// count as carried (m): four times the noise σ of a single look, as `placed_watch`.
 const STRAND_MOVED: f64 = 0.008;
+
+/// How near a goal footprint (its own or another object's) the carry watch's loose object
+/// must be seen for a push to stop (m; [`ExecParams::carry_watch`]): the gap between a
+/// packed grid's slots.
+pub const CARRY_SLOT: f64 = 0.01;
 
 /// A policy push whose front object starts this close to the push's end is a correction (m).
 const CORRECTION_RANGE: f64 = 0.03;
@@ -193,6 +213,7 @@ impl Default for ExecParams {
             placed_watch: default_placed_watch(),
             strand_watch: default_strand_watch(),
             near_watch: default_near_watch(),
+            carry_watch: default_carry_watch(),
             goal_margin_angle: default_goal_margin_angle(),
         }
     }
@@ -486,9 +507,10 @@ pub struct RobotPushRecord {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub placed: Option<bool>,
     /// For a policy push that the placed-object watch ([`ExecParams::placed_watch`]), the
-    /// strand watch ([`ExecParams::strand_watch`]) or the near-slot watch
-    /// ([`ExecParams::near_watch`]) stopped: the placed object seen moved, the loose object
-    /// seen carried toward the edge of the reach, or the one seen shoved from its slot.
+    /// strand watch ([`ExecParams::strand_watch`]), the near-slot watch
+    /// ([`ExecParams::near_watch`]) or the carry watch ([`ExecParams::carry_watch`])
+    /// stopped: the placed object seen moved, the loose object seen carried toward the edge
+    /// of the reach, the one seen shoved from its slot, or the one seen carried along.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disturbed: Option<ObjectId>,
 }
@@ -1073,6 +1095,36 @@ impl<'a> Executor<'a> {
         } else {
             Vec::new()
         };
+        // the loose objects the carry watch looks after: where each is and where the model has
+        // it end
+        let carry_m = self.params.carry_watch;
+        // the goal grid: every object's goal footprint
+        let slots: Vec<Vec<corral_core::geometry::Convex>> = strict
+            .pose_targets()
+            .map(|g| task.objects[g.object].shape.world_parts(&g.pose))
+            .collect();
+        let in_the_grid = |j: usize, p: &Pose2| {
+            let parts = task.objects[j].shape.world_parts(p);
+            slots.iter().any(|slot| {
+                parts
+                    .iter()
+                    .any(|a| slot.iter().any(|b| a.distance(b) < CARRY_SLOT))
+            })
+        };
+        let carried: Vec<(usize, Vec2, Vec2)> = if carry_m > 0.0 && task.reachable.is_some() {
+            (0..task.len())
+                .filter(|&j| loose_now(j))
+                .map(|j| {
+                    let here = obs.poses[j].position();
+                    let planned = predicted
+                        .and_then(|p| p.poses.get(j))
+                        .map_or(here, |p| p.position());
+                    (j, here, planned)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let seen_moved = std::cell::Cell::new(None);
         let watch = |seen: &State| {
             let moved = watched
@@ -1105,6 +1157,17 @@ impl<'a> Executor<'a> {
                                     &seen.poses[*j],
                                     NEAR_WALL,
                                 )
+                        })
+                        .map(|(j, ..)| *j)
+                })
+                .or_else(|| {
+                    carried
+                        .iter()
+                        .find(|(j, here, planned)| {
+                            let q = seen.poses[*j].position();
+                            q.dist(*here) > STRAND_MOVED
+                                && point_segment_distance(q, *here, *planned) > carry_m
+                                && in_the_grid(*j, &seen.poses[*j])
                         })
                         .map(|(j, ..)| *j)
                 });

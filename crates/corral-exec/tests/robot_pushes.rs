@@ -603,9 +603,11 @@ fn a_push_that_carries_a_loose_object_toward_the_edge_of_the_reach_stops_before_
         assert!(rec.executed, "{:?}", rec.blocked);
         (rec.disturbed, ex.world.true_state())
     };
-    let watched = corral_exec::RunSetup::new("nrs", &task, &[])
+    let mut watched = corral_exec::RunSetup::new("nrs", &task, &[])
         .unwrap()
         .params;
+    // the strand watch alone: the carry watch would stop this carry as it enters the grid
+    watched.exec.carry_watch = 0.0;
     let mut unwatched = watched.clone();
     unwatched.exec.strand_watch = -1.0;
     let margin = watched.exec.strand_watch;
@@ -744,4 +746,73 @@ fn a_push_that_shoves_a_loose_neighbour_from_its_slot_stops_where_the_model_did_
     assert!(start < corral_exec::NEAR_SLOT);
     assert_eq!(seen, None);
     assert!(off > 0.12, "shoved {off} m from its slot in the open");
+}
+
+/// Regression (nrs-paper tabletop-6 trial 10, seed 4257772615239584, nrs at `08b2a6b`): a
+/// policy push of object 1 carried loose object 4 along 30 cm into the goal grid, where the
+/// model had it brushed 5 cm aside; object 4 wedged between two placed objects in the slot
+/// of object 5, where the fence could not get behind it, and the run spent its budget
+/// pushing object 5 about (out of budget at 4 of 6). The carry watch now stops a push that
+/// carries a loose object 3 cm off the way the model has it go into the goal grid (within
+/// 1 cm of a goal footprint), and the loop replans from there; a carry elsewhere, or one
+/// the model predicts, goes on, and a task without a reachable region is not watched.
+#[test]
+fn a_push_that_carries_a_loose_object_into_the_goal_grid_stops_where_the_model_did_not_have_it_go()
+{
+    // object 0 pushed 24 cm along +x from `x0` toward its slot, loose object 1 in line
+    // 11 cm ahead of it: returns what stopped the push, how far object 1 went and the
+    // arrangement after it
+    let carry = |name: &str, x0: f64, params: &RunParams, model: Option<&State>| {
+        let mut task = Task::load(name, Some(1)).unwrap();
+        let y = task
+            .goal
+            .pose_targets()
+            .find(|g| g.object == 0)
+            .expect("a goal pose")
+            .pose
+            .y;
+        task.initial.poses[0] = Pose2::new(x0, y, 0.0);
+        task.initial.poses[1] = Pose2::new(x0 + 0.11, y, 0.0);
+        let mut ex = Executor::new(&task, params, 1);
+        let mut obs = ex.world.observe();
+        let push = push_along_x(&task, &ex, 0, obs.poses[0], 0.04, 6, 0.0);
+        let predicted = model.cloned().unwrap_or_else(|| task.initial.clone());
+        let rec = ex.execute_policy_push(0, &push, Some(&predicted), &mut obs);
+        assert!(rec.executed, "{:?}", rec.blocked);
+        let after = ex.world.true_state();
+        let went = after.poses[1]
+            .position()
+            .dist(task.initial.poses[1].position());
+        let seen = rec.disturbed.and_then(|id| task.index_of(id));
+        (seen, went, after)
+    };
+    let table = "nrs/tabletop-2";
+    let task = Task::load(table, Some(1)).unwrap();
+    let watched = corral_exec::RunSetup::new("nrs", &task, &[])
+        .unwrap()
+        .params;
+    assert_eq!(watched.exec.carry_watch, 0.03);
+    let mut unwatched = watched.clone();
+    unwatched.exec.carry_watch = 0.0;
+    // unwatched, the chain carries object 1 into the goal grid, toward object 0's slot
+    let (seen, went, carried) = carry(table, -0.05, &unwatched, None);
+    assert_eq!(seen, None);
+    assert!(went > 0.15, "object 1 carried to {:?}", carried.poses[1]);
+    // watched, with a model that has object 1 stay, the push stops as it carries object 1
+    // into the grid (on two looks in a row: an action of the policy moves it up to 2 cm)
+    let (seen, stopped, _) = carry(table, -0.05, &watched, None);
+    assert_eq!(seen, Some(1));
+    assert!(stopped < went - 0.02, "object 1 stopped {stopped} m on");
+    // a carry the model predicts is not stopped: the run is the unwatched one
+    let (seen, went_too, _) = carry(table, -0.05, &watched, Some(&carried));
+    assert_eq!(seen, None);
+    assert!((went - went_too).abs() < 1e-9);
+    // a carry within the left region, far from the goal grid, goes on
+    let (seen, went, _) = carry(table, -0.4, &watched, None);
+    assert_eq!(seen, None);
+    assert!(went > 0.15, "object 1 carried {went} m in the left region");
+    // in the open (no reachable region) nothing is watched
+    let (seen, went, _) = carry("test/nrs-2", -0.05, &watched, None);
+    assert_eq!(seen, None);
+    assert!(went > 0.15, "object 1 carried {went} m in the open");
 }
