@@ -120,9 +120,9 @@ pub struct ExecParams {
     /// the chain, off the model's prediction, is carrying a neighbour into the goal grid,
     /// where it can wedge between placed objects in a slot that is not its own. Checked like
     /// `placed_watch`, on two single observations in a row, once the object is 8 mm from
-    /// where it was. Tasks without a reachable region (the tabletop's) are not watched: in a
-    /// bin the near-slot watch looks after objects near their slots, and in the open the
-    /// fence can get at a carried object from any side.
+    /// where it was. Only tasks with a reachable region (the tabletop) are watched: in a bin
+    /// the near-slot watch looks after objects near their slots, and in the open the fence
+    /// can get at a carried object from any side.
     #[serde(default = "default_carry_watch")]
     pub carry_watch: f64,
     /// The rotation margin of the goal the loop plans for and checks (rad): pose targets'
@@ -1096,13 +1096,17 @@ impl<'a> Executor<'a> {
             Vec::new()
         };
         // the loose objects the carry watch looks after: where each is and where the model has
-        // it end
+        // it end; and the goal grid, every object's goal footprint
         let carry_m = self.params.carry_watch;
-        // the goal grid: every object's goal footprint
-        let slots: Vec<Vec<corral_core::geometry::Convex>> = strict
-            .pose_targets()
-            .map(|g| task.objects[g.object].shape.world_parts(&g.pose))
-            .collect();
+        let carry_watched = carry_m > 0.0 && task.reachable.is_some();
+        let slots: Vec<Vec<corral_core::geometry::Convex>> = if carry_watched {
+            strict
+                .pose_targets()
+                .map(|g| task.objects[g.object].shape.world_parts(&g.pose))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let in_the_grid = |j: usize, p: &Pose2| {
             let parts = task.objects[j].shape.world_parts(p);
             slots.iter().any(|slot| {
@@ -1111,7 +1115,7 @@ impl<'a> Executor<'a> {
                     .any(|a| slot.iter().any(|b| a.distance(b) < CARRY_SLOT))
             })
         };
-        let carried: Vec<(usize, Vec2, Vec2)> = if carry_m > 0.0 && task.reachable.is_some() {
+        let carried: Vec<(usize, Vec2, Vec2)> = if carry_watched {
             (0..task.len())
                 .filter(|&j| loose_now(j))
                 .map(|j| {
