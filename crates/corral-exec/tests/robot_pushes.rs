@@ -750,7 +750,7 @@ fn a_push_that_shoves_a_loose_neighbour_from_its_slot_stops_where_the_model_did_
 
 /// Regression (nrs-paper tabletop-6 trial 10, seed 4257772615239584, nrs at `08b2a6b`): a
 /// policy push of object 1 carried loose object 4 along 30 cm into the goal grid, where the
-/// model had it brushed 5 cm aside; object 4 wedged between two placed objects in the slot
+/// model had it brushed 6 cm aside; object 4 wedged between two placed objects in the slot
 /// of object 5, where the fence could not get behind it, and the run spent its budget
 /// pushing object 5 about (out of budget at 4 of 6). The carry watch now stops a push that
 /// carries a loose object 3 cm off the way the model has it go into the goal grid (within
