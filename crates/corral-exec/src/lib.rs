@@ -1075,6 +1075,18 @@ impl<'a> Executor<'a> {
         } else {
             Vec::new()
         };
+        // where loose object `j` is as the push begins and where the model has it end (the
+        // near-slot and carry watches stop a push for one seen off the line between them)
+        let course = |j: usize| {
+            let here = obs.poses[j].position();
+            let planned = predicted
+                .and_then(|p| p.poses.get(j))
+                .map_or(here, |p| p.position());
+            (here, planned)
+        };
+        let off_course = |q: Vec2, here: Vec2, planned: Vec2, margin: f64| {
+            q.dist(here) > STRAND_MOVED && point_segment_distance(q, here, planned) > margin
+        };
         // the loose objects near their slots that the near-slot watch looks after: where each
         // is, where the model has it end, and its goal
         let near_m = self.params.near_watch;
@@ -1082,13 +1094,11 @@ impl<'a> Executor<'a> {
             strict
                 .pose_targets()
                 .filter(|g| loose_now(g.object))
+                .filter(|g| g.object < obs.poses.len())
                 .filter_map(|g| {
                     let j = g.object;
                     let goal = g.pose.position();
-                    let here = obs.poses.get(j)?.position();
-                    let planned = predicted
-                        .and_then(|p| p.poses.get(j))
-                        .map_or(here, |p| p.position());
+                    let (here, planned) = course(j);
                     (here.dist(goal) <= NEAR_SLOT).then_some((j, here, planned, goal))
                 })
                 .collect()
@@ -1119,10 +1129,7 @@ impl<'a> Executor<'a> {
             (0..task.len())
                 .filter(|&j| loose_now(j))
                 .map(|j| {
-                    let here = obs.poses[j].position();
-                    let planned = predicted
-                        .and_then(|p| p.poses.get(j))
-                        .map_or(here, |p| p.position());
+                    let (here, planned) = course(j);
                     (j, here, planned)
                 })
                 .collect()
@@ -1148,9 +1155,8 @@ impl<'a> Executor<'a> {
                     near.iter()
                         .find(|(j, here, planned, goal)| {
                             let q = seen.poses[*j].position();
-                            q.dist(*here) > STRAND_MOVED
-                                && q.dist(*goal) > NEAR_PLACED
-                                && point_segment_distance(q, *here, *planned) > near_m
+                            q.dist(*goal) > NEAR_PLACED
+                                && off_course(q, *here, *planned, near_m)
                                 && !corral_plan::paths::Blockers {
                                     task,
                                     state: seen,
@@ -1169,8 +1175,7 @@ impl<'a> Executor<'a> {
                         .iter()
                         .find(|(j, here, planned)| {
                             let q = seen.poses[*j].position();
-                            q.dist(*here) > STRAND_MOVED
-                                && point_segment_distance(q, *here, *planned) > carry_m
+                            off_course(q, *here, *planned, carry_m)
                                 && in_the_grid(*j, &seen.poses[*j])
                         })
                         .map(|(j, ..)| *j)
